@@ -52,13 +52,13 @@ def five_bar_chain_yaml(count: int) -> str:
 
 
 def run_once(path: Path) -> dict[str, float]:
-    from topo.coupling import coupling_degree
-    from topo.driving import check_driving_pairs, choose_driving_pairs
-    from topo.loader import load
     from topo.analysis import analyze
+    from topo.loader import load
     from topo.loops import find_loops
-    from topo.mobility import analyze_mobility
-    from topo.poc import analyze_poc
+    from topo.structure.coupling import coupling_degree
+    from topo.structure.driving import check_driving_pairs, choose_driving_pairs
+    from topo.structure.mobility import analyze_mobility
+    from topo.structure.poc import analyze_poc
 
     times = {}
     start = time.perf_counter()

@@ -4,13 +4,13 @@ Times, for each driver (kinematic, servo):
 
 - bare ``pymunk.Space.step`` calls on the lizard's space (13 bodies, 16
   pivots), the simulation's ceiling;
-- :meth:`topo.physics.Simulation.step` with the actuators steered toward a
+- :meth:`topo.physics.simulation.Simulation.step` with the actuators steered toward a
   moving target each step (what a played gait costs without reading back);
-- the ``walk`` gait played through :func:`topo.physics_check.play_gait`,
+- the ``walk`` gait played through :func:`topo.physics.check.play_gait`,
   which also reads every joint and point each step and compares with the
   kinematic solution: its steps per second and how much faster than real
   time it runs (simulated seconds per wall-clock second);
-- the whole pose check (:func:`topo.physics_check.check`, 8 poses).
+- the whole pose check (:func:`topo.physics.check.check`, 8 poses).
 
 Each figure is the best of ``--runs`` runs. Usage:
 ``python benchmarks/bench_physics.py [--runs R] [--steps N] [--dt S]``
@@ -42,10 +42,10 @@ def main() -> None:
 
     import pymunk
 
-    from topo.assembly import assembly_plan
+    from topo.kinematics.assembly import assembly_plan
     from topo.loader import load
-    from topo.physics import Simulation
-    from topo.physics_check import check, play_gait
+    from topo.physics.check import check, play_gait
+    from topo.physics.simulation import Simulation
 
     lizard = load("lizard")
     plan = assembly_plan(lizard)

@@ -1,6 +1,6 @@
 """Speed and time-step convergence of the lizard walking in pymunk.
 
-For each time step, :func:`topo.locomotion.walk` walks the bundled lizard's
+For each time step, :func:`topo.physics.locomotion.walk` walks the bundled lizard's
 ``walk`` gait for ``--cycles`` cycles on the default floor and prints the
 steps per second, how much faster than real time it ran (simulated seconds
 per wall-clock second, best of ``--runs``) and the walk's figures: forward
@@ -25,9 +25,9 @@ def main() -> None:
 
     import pymunk
 
-    from topo.assembly import assembly_plan
+    from topo.kinematics.assembly import assembly_plan
     from topo.loader import load
-    from topo.locomotion import Floor, walk
+    from topo.physics.locomotion import Floor, walk
 
     lizard = load("lizard")
     plan = assembly_plan(lizard)

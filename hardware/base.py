@@ -43,7 +43,8 @@ from __future__ import annotations
 import abc
 import difflib
 import importlib
-from typing import Any, ClassVar, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any, ClassVar
 
 from topo.errors import HardwareError, TopoError, UsageError
 from topo.model import ServoCalibration
@@ -91,7 +92,7 @@ class Backend(abc.ABC):
         self._attached: dict[int, ServoCalibration] = {}
 
     # -- lifecycle -------------------------------------------------------
-    def open(self) -> "Backend":
+    def open(self) -> Backend:
         """Connect to the device (handshake included); a no-op when connected."""
         if not self._connected:
             self._device = self._guard(self._open)
@@ -177,7 +178,7 @@ class Backend(abc.ABC):
             self._connected = False
             self._guard(self._close)
 
-    def __enter__(self) -> "Backend":
+    def __enter__(self) -> Backend:
         return self.open()
 
     def __exit__(self, exc_type, exc, tb) -> None:

@@ -41,13 +41,14 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
 from topo.errors import MechanismFileError, Problem, UnreachableError, UsageError
-from topo.gaits import frame_times, interpolate, sample
+from topo.kinematics.gaits import frame_times, interpolate, sample
 from topo.model import Gait, Mechanism, ServoCalibration
 
 from .base import Backend
@@ -104,13 +105,13 @@ class Schedule:
 
 
 def _assembly_plan(mechanism: Mechanism):
-    from topo.assembly import assembly_plan
+    from topo.kinematics.assembly import assembly_plan
 
     return assembly_plan(mechanism)
 
 
 def _gait_times(gait: Gait, actuators: list[str], rate: float, cycles: int) -> np.ndarray:
-    """The rate grid of :func:`topo.gaits.sample`, every key frame and the end, sorted, once each."""
+    """The rate grid of :func:`topo.kinematics.gaits.sample`, every key frame and the end, sorted, once each."""
     grid, _ = sample(gait, actuators, rate, cycles)
     keys = (frame_times(gait)[None, :] + gait.period * np.arange(cycles)[:, None]).ravel()
     times = np.sort(np.concatenate([grid, keys, [cycles * gait.period]]))

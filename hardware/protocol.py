@@ -31,8 +31,8 @@ hardware.protocol.FrameError: CHECKSUM: checksum 00 does not match 19
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 __all__ = [
     "NAME",

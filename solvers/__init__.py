@@ -34,8 +34,9 @@ Examples
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping
 from importlib import metadata
-from typing import Mapping, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 from .base import BlockResult, Cycle, LoopProblem, Relation, Status, Term
 from .dyad import DyadRPR, DyadRRP, DyadRRR, RigidClosure, circle_intersection

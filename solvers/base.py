@@ -1,6 +1,6 @@
 """What a position solver is given and what it returns.
 
-The assembly (:mod:`topo.assembly`) cuts a mechanism into small closure
+The assembly (:mod:`topo.kinematics.assembly`) cuts a mechanism into small closure
 problems, solved one after another. Each :class:`LoopProblem` is one loop, or
 several loops whose unknowns stay coupled, written as **vector-loop
 equations**: every cycle of the problem is a sum of vector terms equal to
@@ -39,9 +39,9 @@ A two-link problem: two unit bars from the origin must reach the point
 from __future__ import annotations
 
 import enum
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Mapping
 
 import numpy as np
 

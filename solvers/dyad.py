@@ -43,7 +43,7 @@ Two unit bars from the origin reaching (1.5, 0), apex above the span:
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 

@@ -50,7 +50,7 @@ Two unit bars from the origin reaching (1.5, 0):
 from __future__ import annotations
 
 import functools
-from typing import Callable, Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 

@@ -1,4 +1,4 @@
-"""``topo animate`` and the drawing helpers of :mod:`topo.animation`."""
+"""``topo animate`` and the drawing helpers of :mod:`topo.plot.animation`."""
 
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from topo.animation import _outline, link_shapes
 from topo.geometry import convex_hull as hull
 from topo.loader import load
+from topo.plot.animation import _outline, link_shapes
 
 
 def _frames(path):

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import BUNDLED
-from topo.assembly import Solution, assembly_plan, solve_pose
+
 from topo.errors import UnreachableError, UsageError
+from topo.kinematics.assembly import Solution, assembly_plan, solve_pose
 from topo.loader import load
 
 
@@ -182,7 +182,7 @@ def test_analytic_work_never_imports_sympy():
     code = ("import sys; from topo.cli import main; import io, contextlib\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n"
             "    assert main(['analyze', 'lizard']) == 0\n"
-            "    from topo.assembly import assembly_plan; from topo.loader import load\n"
+            "    from topo.kinematics.assembly import assembly_plan; from topo.loader import load\n"
             "    assembly_plan(load('five-bar')).solve({'A': [100.0, 120.0]})\n"
             "print('sympy' in sys.modules)")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
@@ -201,8 +201,8 @@ def _without_actuators(name):
 
 @pytest.mark.parametrize("name", ["five-bar", "lizard", "slider-crank", "3-rrr"])
 def test_without_declared_actuators_topo_chooses_driving_pairs(name):
-    from topo.driving import choose_driving_pairs
     from topo.loader import load_text
+    from topo.structure.driving import choose_driving_pairs
 
     m = load_text(_without_actuators(name))
     assert not m.actuators

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from mechanisms import bundled_names, bundled_path
-from topo.dof import grubler
 from topo.loader import load
 from topo.loops import find_loops
 from topo.model import UNIT_SCALE, Actuator, JointKind, Mechanism
+from topo.structure.dof import grubler
 
 #: (links n, pairs j, independent loops, Grübler 3(n - 1) - 2j) of each chain.
 EXPECTED = {

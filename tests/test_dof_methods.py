@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 from mechanisms import bundled_names
-from topo.dof import grubler, loop_count, mobility_report, numeric_dof, poc_dof
 from topo.loader import load
 from topo.loops import find_loops
-from topo.mobility import (
+from topo.model import JointKind
+from topo.structure.dof import grubler, loop_count, mobility_report, numeric_dof, poc_dof
+from topo.structure.mobility import (
     CLOSURE_TOL,
     Kinematics,
     Structure,
@@ -26,7 +27,6 @@ from topo.mobility import (
     numeric_label,
     rank_and_null,
 )
-from topo.model import JointKind
 
 DATA = Path(__file__).parent / "data"
 SOURCES = [*bundled_names(), *sorted(str(p) for p in DATA.glob("*.yaml"))]

@@ -12,11 +12,11 @@ from pathlib import Path
 
 import pytest
 
-from topo.coupling import coupling_degree
-from topo.dof import grubler, mobility_report
-from topo.driving import check_driving_pairs
 from topo.loader import load
 from topo.loops import find_loops
+from topo.structure.coupling import coupling_degree
+from topo.structure.dof import grubler, mobility_report
+from topo.structure.driving import check_driving_pairs
 
 DATA = Path(__file__).parent / "data"
 

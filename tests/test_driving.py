@@ -15,13 +15,13 @@ from pathlib import Path
 import pytest
 
 from mechanisms import bundled_names
-from topo.coupling import coupling_degree
-from topo.driving import check_driving_pairs, choose_driving_pairs
 from topo.errors import UsageError
 from topo.loader import load
 from topo.loops import find_loops
-from topo.mobility import analyze_mobility
-from topo.poc import analyze_poc
+from topo.structure.coupling import coupling_degree
+from topo.structure.driving import check_driving_pairs, choose_driving_pairs
+from topo.structure.mobility import analyze_mobility
+from topo.structure.poc import analyze_poc
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
-
 from conftest import BUNDLED
-from topo.assembly import assembly_plan
-from topo.equations import _build, _Symbols, actuator_equations, format_equations, loop_equations
+
+from topo.kinematics.assembly import assembly_plan
+from topo.kinematics.equations import _build, _Symbols, actuator_equations, format_equations, loop_equations
 from topo.loader import load
 
 

@@ -186,9 +186,8 @@ def test_board_that_stops_mid_gait_is_noticed_and_stopped(uno):
                               {"R1": 115.0, "R5": 75.0, "R11": 65.0, "R12": 105.0}))
     walk = plan_gait(_with_gait(LIZARD, gait), "sway", rate=50)
     host = FirmataBackend(emu.port, timeout=0.05, heartbeat=0.05, connect_timeout=0.6)
-    with pytest.raises(HardwareError, match="stopped answering"):
-        with host:
-            play(walk, host, SystemClock())
+    with pytest.raises(HardwareError, match="stopped answering"), host:
+        play(walk, host, SystemClock())
     time.sleep(0.05)
     received = bytes(emu.received)
     poses = sum(1 for m in fp.Decoder().feed(received) if m.command == fp.ANALOG_MESSAGE) // 4

@@ -10,7 +10,7 @@ import pytest
 from mechanisms import bundled_path
 from topo.errors import MechanismFileError, UnreachableError, UsageError
 from topo.gaitfile import insert_gait, write_gait
-from topo.gaits import check_assembles, diagonal_contacts, generate, interpolate, sample, stance_at
+from topo.kinematics.gaits import check_assembles, diagonal_contacts, generate, interpolate, sample, stance_at
 from topo.loader import load, load_file
 from topo.model import Gait
 

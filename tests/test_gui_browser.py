@@ -41,9 +41,9 @@ from typing import Any
 import pytest
 
 from hardware import open_backend
-from topo.assembly import assembly_plan, solve_pose
 from topo.gui.control import Controller
 from topo.gui.server import ControlServer
+from topo.kinematics.assembly import assembly_plan, solve_pose
 from topo.loader import load
 
 #: WebDriver key codes used by the tests.
@@ -432,11 +432,11 @@ def test_every_slider_and_the_estop_are_visible_without_horizontal_scrolling(bro
             browser.run("document.getElementById(arguments[0]).scrollIntoView({block: 'center'})", name)
         box = browser.run(check, name)
         assert box["w"] > 0 and box["h"] > 0, name
-        assert 0 <= box["left"] and box["right"] <= width, (name, box)
-        assert 0 <= box["top"] and box["bottom"] <= height, (name, box)
+        assert box["left"] >= 0 and box["right"] <= width, (name, box)
+        assert box["top"] >= 0 and box["bottom"] <= height, (name, box)
         assert box["scrollX"] == 0, name
         # The emergency stop stays on screen, unobstructed, wherever the page is scrolled.
-        assert 0 <= box["estopTop"] and box["estopBottom"] <= height and box["estopOnTop"], (name, box)
+        assert box["estopTop"] >= 0 and box["estopBottom"] <= height and box["estopOnTop"], (name, box)
     if size == DESKTOP:     # everything fits on one laptop screen
         assert browser.run("return document.documentElement.scrollHeight") <= height
     browser.run("window.scrollTo(0, 0)")

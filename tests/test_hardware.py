@@ -15,8 +15,8 @@ from hardware.emulators.firmata import _Servo as EmulatedServo
 from hardware.fake import FakeBackend
 from hardware.player import plan_gait, plan_pose, play
 from topo import load
-from topo.loader import resolve
 from topo.errors import HardwareError, MechanismFileError, UnreachableError, UsageError
+from topo.loader import resolve
 from topo.model import ServoCalibration
 
 LIZARD = load("lizard")
@@ -155,11 +155,10 @@ def test_fake_refuses_channels_it_does_not_have():
 
 def test_context_manager_stops_and_keeps_the_original_error():
     board = FakeBackend(clock=ManualClock())
-    with pytest.raises(ZeroDivisionError):
-        with board:
-            board.attach(LIZARD.hardware)
-            board.move({0: 1500})
-            1 / 0
+    with pytest.raises(ZeroDivisionError), board:
+        board.attach(LIZARD.hardware)
+        board.move({0: 1500})
+        1 / 0
     assert board.state["connected"] is False and board.state["attached"] == []
 
 

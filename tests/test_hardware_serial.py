@@ -101,9 +101,8 @@ def test_board_that_stops_mid_gait_gets_the_emergency_stop(board):
     emu = board(hang_after=20)
     walk = plan_gait(LIZARD, "walk")
     host = hardware.open_backend("arduino", emu.port, timeout=0.05, connect_timeout=0.6)
-    with pytest.raises(HardwareError, match=f"no valid reply to MOVE after {1 + RESENDS} tries"):
-        with host:
-            play(walk, host, ManualClock())
+    with pytest.raises(HardwareError, match=f"no valid reply to MOVE after {1 + RESENDS} tries"), host:
+        play(walk, host, ManualClock())
     time.sleep(0.05)
     assert len(emu.moves) == 20 - 6           # HELLO, 4 ATTACH, WATCHDOG, then 14 MOVEs
     tail = bytes(emu.received).rsplit(b"MOVE", 1)[1]
@@ -148,9 +147,8 @@ def test_board_that_did_not_reset_cannot_replay_an_old_session(board):
 def test_device_refusal_keeps_the_link_and_stops_cleanly(board):
     emu = board(pins=range(2, 10))             # a board without pin 11
     host = hardware.open_backend("arduino", emu.port, **FAST)
-    with pytest.raises(HardwareError, match="refused ATTACH: PIN"):
-        with host:
-            host.attach([ServoCalibration("R1", 0, 11)])
+    with pytest.raises(HardwareError, match="refused ATTACH: PIN"), host:
+        host.attach([ServoCalibration("R1", 0, 11)])
     assert words(emu)[-1] == "STOP"            # an orderly STOP, not the emergency byte
     assert b"!" not in bytes(emu.received)
 

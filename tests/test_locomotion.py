@@ -1,4 +1,4 @@
-"""Walking in pymunk: the floating lizard on a friction floor (topo.locomotion)."""
+"""Walking in pymunk: the floating lizard on a friction floor (topo.physics.locomotion)."""
 
 from __future__ import annotations
 
@@ -8,12 +8,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from topo.assembly import assembly_plan
 from topo.errors import UnreachableError, UsageError
-from topo.gaits import generate, interpolate, stance_at
+from topo.kinematics.assembly import assembly_plan
+from topo.kinematics.gaits import generate, interpolate, stance_at
 from topo.loader import load
-from topo.locomotion import Floor, body_frame, criteria_failures, walk
 from topo.model import Gait
+from topo.physics.locomotion import Floor, body_frame, criteria_failures, walk
 
 LIZARD = load("lizard")
 PLAN = assembly_plan(LIZARD)

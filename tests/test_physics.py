@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 from mechanisms import bundled_names
-from topo.assembly import assembly_plan
 from topo.errors import UnreachableError, UsageError
+from topo.kinematics.assembly import assembly_plan
 from topo.loader import load, load_text
-from topo.physics import Simulation, straight_path
-from topo.physics_check import check, deviations, play_gait, spread_poses
+from topo.physics.check import check, deviations, play_gait, spread_poses
+from topo.physics.simulation import Simulation, straight_path
 
 #: Mechanisms the issue names; the rest of the bundled library is checked too.
 NAMED = ("five-bar", "four-bar", "slider-crank", "jansen-leg", "lizard")

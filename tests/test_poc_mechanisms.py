@@ -15,8 +15,8 @@ import pytest
 from mechanisms import bundled_names
 from topo.loader import load, load_text
 from topo.loops import find_loops
-from topo.mobility import rank_and_null
-from topo.poc import (
+from topo.structure.mobility import rank_and_null
+from topo.structure.poc import (
     analyze_poc,
     decompose,
     parallel_classes,
@@ -107,7 +107,7 @@ def test_a_bridge_falls_back_on_the_generic_rank_and_agrees_with_the_jacobian():
     loops = find_loops(m)
     result = analyze_poc(m, loops)
     assert result.generic_branches  # the fallback was used, and the result is still right
-    from topo.mobility import analyze_mobility
+    from topo.structure.mobility import analyze_mobility
 
     assert result.dof == analyze_mobility(m, loops).dof == 3
 

@@ -10,7 +10,7 @@ import itertools
 
 import pytest
 
-from topo.poc import (
+from topo.structure.poc import (
     ZERO,
     Generator,
     PocSet,

@@ -6,9 +6,9 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import BUNDLED
-from topo.assembly import assembly_plan, solve_pose
+
+from topo.kinematics.assembly import assembly_plan, solve_pose
 from topo.loader import load
 
 

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import BUNDLED
+
 from solvers.base import Status
 from solvers.newton import NewtonSolver, compiled_equations
-from topo.assembly import assembly_plan
+from topo.kinematics.assembly import assembly_plan
 from topo.loader import load, load_text
 
 #: A planar 3-RRR platform (base joints driven): its two loops stay coupled (κ = 1).

@@ -11,8 +11,8 @@ import pytest
 
 import solvers
 from solvers.dyad import DyadRRR
-from topo.assembly import AssemblyPlan, assembly_plan
 from topo.errors import UsageError
+from topo.kinematics.assembly import AssemblyPlan, assembly_plan
 from topo.loader import load
 
 
@@ -105,7 +105,7 @@ def test_entry_point_plugins(tmp_path):
             warnings.simplefilter("always")
             import solvers
             names = solvers.available()
-        from topo.assembly import AssemblyPlan
+        from topo.kinematics.assembly import AssemblyPlan
         from topo.loader import load
         print(sorted(n for n in names if n.startswith(("plugin", "broken", "missing"))))
         print(AssemblyPlan(load("four-bar"), "plugin-rrr").solvers)

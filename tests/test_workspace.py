@@ -7,11 +7,11 @@ import textwrap
 
 import numpy as np
 import pytest
-
 from conftest import BUNDLED
-from topo.assembly import assembly_plan
+
+from topo.kinematics.assembly import assembly_plan
+from topo.kinematics.workspace import _chunks, grid_values, sweep
 from topo.loader import load
-from topo.workspace import _chunks, grid_values, sweep
 
 
 def _plain_five_bar(n):
@@ -155,13 +155,12 @@ def test_plot_writes_a_png(run_cli, tmp_path, name):
 
 def test_progress_bar_on_a_terminal_only():
     """stderr a real pseudo-terminal: a tqdm bar; stdout stays the JSON result."""
+    import fcntl
     import os
     import pty
+    import struct
     import subprocess
     import sys
-
-    import fcntl
-    import struct
     import termios
 
     leader, follower = pty.openpty()

@@ -12,8 +12,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from .dof import grubler
-from .errors import (
+from topo.errors import (
     CheckFailedError,
     HardwareError,
     MechanismFileError,
@@ -21,9 +20,10 @@ from .errors import (
     UnreachableError,
     UsageError,
 )
-from .loader import load, load_file, load_text
-from .loops import Loop, find_loops
-from .model import Actuator, Gait, Joint, JointKind, Link, Mechanism, Point, ServoCalibration
+from topo.loader import load, load_file, load_text
+from topo.loops import Loop, find_loops
+from topo.model import Actuator, Gait, Joint, JointKind, Link, Mechanism, Point, ServoCalibration
+from topo.structure.dof import grubler
 
 __all__ = [
     "__version__", "load", "load_file", "load_text", "find_loops", "Loop", "grubler",

@@ -19,9 +19,9 @@ from __future__ import annotations
 import textwrap
 from typing import Any
 
-from .dof import grubler
-from .loops import find_loops
-from .model import Mechanism
+from topo.loops import find_loops
+from topo.model import Mechanism
+from topo.structure.dof import grubler
 
 __all__ = ["analyze", "format_report"]
 
@@ -42,7 +42,7 @@ def analyze(mechanism: Mechanism) -> dict[str, Any]:
         "dof": {"grubler": grubler(mechanism)},
         "warnings": [],
     }
-    from .dof import mobility_report  # POC sets, ξ, numeric mobility, driving pairs, κ
+    from topo.structure.dof import mobility_report  # POC sets, ξ, numeric mobility, driving pairs, κ
 
     mobility = mobility_report(mechanism, loops)
     for entry, extra in zip(report["loops"], mobility["loops"]):
@@ -51,7 +51,7 @@ def analyze(mechanism: Mechanism) -> dict[str, Any]:
     for key in ("poc", "driving", "inactive", "kappa"):
         report[key] = mobility[key]
     report["warnings"] += mobility["warnings"]
-    from .assembly import reference_solution  # the solved reference pose (spec section 3)
+    from topo.kinematics.assembly import reference_solution  # the solved reference pose (spec section 3)
 
     report["solution"], pose_warnings = reference_solution(mechanism)
     report["warnings"] += pose_warnings
@@ -81,13 +81,13 @@ def format_report(report: dict[str, Any]) -> str:
     for key, label in (("poc", "Yang POC  F = Σf - Σξ"), ("numeric", "Jacobian rank  j - rank")):
         if key in dof:
             lines.append(f"  {label} = {dof[key]}")
-    from .dof import format_procedure
+    from topo.structure.dof import format_procedure
 
     procedure = format_procedure(report)
     if procedure:
         lines += [""] + procedure
     if "solution" in report:
-        from .assembly import format_pose
+        from topo.kinematics.assembly import format_pose
 
         lines += ["", "Reference pose"] + format_pose(report["solution"], report.get("units", ""))
     if report["warnings"]:

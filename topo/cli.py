@@ -18,10 +18,10 @@ import argparse
 import importlib
 import sys
 import traceback
-from typing import Sequence
+from collections.abc import Sequence
 
-from . import __version__
-from .errors import TopoError, UsageError
+from topo import __version__
+from topo.errors import TopoError, UsageError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 

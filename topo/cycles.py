@@ -35,7 +35,7 @@ Examples
 from __future__ import annotations
 
 import heapq
-from typing import Hashable, Iterable, Mapping
+from collections.abc import Hashable, Iterable, Mapping
 
 __all__ = ["minimum_cycle_basis"]
 

@@ -15,8 +15,8 @@ Anything else escaping a command is a bug (status 1).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 __all__ = [
     "TopoError",

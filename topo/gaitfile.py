@@ -35,8 +35,8 @@ from pathlib import Path
 
 import yaml
 
-from .loader import load_text
-from .model import Gait, Mechanism
+from topo.loader import load_text
+from topo.model import Gait, Mechanism
 
 __all__ = ["gait_block", "insert_gait", "write_gait"]
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from .model import Mechanism
+from topo.model import Mechanism
 
 if TYPE_CHECKING:
     import networkx as nx

@@ -23,12 +23,13 @@ from __future__ import annotations
 import difflib
 import math
 import os
+from collections.abc import Iterable
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Iterable
+from typing import Any
 
-from .errors import MechanismFileError, Problem, UsageError
-from .model import (
+from topo.errors import MechanismFileError, Problem, UsageError
+from topo.model import (
     UNIT_SCALE,
     Actuator,
     Gait,
@@ -39,7 +40,7 @@ from .model import (
     Point,
     ServoCalibration,
 )
-from .yamlsource import Node, is_number, parse_text
+from topo.yamlsource import Node, is_number, parse_text
 
 __all__ = ["load", "load_file", "load_text", "resolve"]
 
@@ -114,7 +115,7 @@ def load_text(text: str, file: str = "<string>") -> Mechanism:
     root = parse_text(text, file)
     mechanism = _Checker(file).mechanism(root)
     if any(link.length is not None for link in mechanism.links):
-        from .assembly import apply_lengths  # length overrides: the reference pose is re-assembled
+        from topo.kinematics.assembly import apply_lengths  # length overrides: the reference pose is re-assembled
 
         mechanism = apply_lengths(mechanism)
     return mechanism

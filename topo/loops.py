@@ -26,9 +26,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .cycles import minimum_cycle_basis
-from .graph import link_node, pin_node
-from .model import Mechanism
+from topo.cycles import minimum_cycle_basis
+from topo.graph import link_node, pin_node
+from topo.model import Mechanism
 
 __all__ = ["Loop", "find_loops", "loop_kind"]
 

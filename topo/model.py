@@ -38,9 +38,9 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Mapping
 
 __all__ = [
     "JointKind",
@@ -233,7 +233,7 @@ class Mechanism:
         default_factory=lambda: MappingProxyType({}), compare=False, repr=False
     )
 
-    _index: "_Index" = field(init=False, repr=False, compare=False)
+    _index: _Index = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # Lookups are served from an index built once: analyses of mechanisms

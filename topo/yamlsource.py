@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-from .errors import MechanismFileError, Problem
+from topo.errors import MechanismFileError, Problem
 
 __all__ = ["Node", "parse_text", "MAX_NODES"]
 

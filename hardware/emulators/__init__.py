@@ -96,7 +96,7 @@ class PtyDevice(abc.ABC):
             os.write(self._master, data)
 
     # -- lifecycle -------------------------------------------------------
-    def start(self) -> "PtyDevice":
+    def start(self) -> PtyDevice:
         self._thread = threading.Thread(target=self._serve, name=f"{type(self).__name__} {self.port}",
                                         daemon=True)
         self._thread.start()

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_mechanism_argument, to_json
 
 
 def configure(parser) -> None:
@@ -11,8 +11,8 @@ def configure(parser) -> None:
 
 
 def run(args) -> Output:
-    from ..analysis import analyze, format_report
-    from ..loader import load
+    from topo.analysis import analyze, format_report
+    from topo.loader import load
 
     report = analyze(load(args.file))
     return Output(to_json(report) if args.json else format_report(report))

@@ -5,7 +5,7 @@ cycle, or with ``--physics`` the pymunk simulation playing the gait. The GIF
 plays in real time (frames / period frames per second). A gait with a pose
 that cannot be assembled, key frame or interpolated step, is refused (exit
 status 3, frame and loop named). ``--walk`` draws the mechanism walking the
-gait on the floor (:func:`topo.locomotion.walk`) for ``--cycles`` cycles,
+gait on the floor (:func:`topo.physics.locomotion.walk`) for ``--cycles`` cycles,
 with the path of its body and the feet in stance ringed.
 """
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from . import Output, add_mechanism_argument
+from topo.commands import Output, add_mechanism_argument
 
 
 def configure(parser) -> None:
@@ -35,9 +35,9 @@ def configure(parser) -> None:
 def run(args) -> Output:
     import numpy as np
 
-    from ..animation import animate, output_path
-    from ..errors import UsageError
-    from ..loader import load
+    from topo.errors import UsageError
+    from topo.loader import load
+    from topo.plot.animation import animate, output_path
 
     out = output_path(args.out, ".gif", "--out")
     if args.frames is None:
@@ -53,9 +53,9 @@ def run(args) -> Output:
     mechanism = load(args.file)
     if args.walk:
         return _walk(args, mechanism, out)
-    from ..assembly import assembly_plan
-    from ..gaits import interpolate
-    from ..physics_check import gait_named, gait_solution
+    from topo.kinematics.assembly import assembly_plan
+    from topo.kinematics.gaits import interpolate
+    from topo.physics.check import gait_named, gait_solution
 
     plan = assembly_plan(mechanism)
     gait = gait_named(mechanism, args.gait)
@@ -65,7 +65,7 @@ def run(args) -> Output:
     _, inputs, sol = gait_solution(mechanism, plan, gait.name, times)  # refuses an unreachable gait
     names = list(mechanism.pins) + [p.name for p in mechanism.points]
     if args.physics:
-        from ..physics import Simulation
+        from topo.physics.simulation import Simulation
 
         sim = Simulation(mechanism, plan, dt=dt)
         first = {a: float(v[0]) for a, v in interpolate(gait, sim.actuators, np.zeros(1)).items()}
@@ -94,9 +94,9 @@ def _walk(args, mechanism, out) -> Output:
     """``--walk``: the gait walked on the floor, ``--frames`` frames per cycle."""
     import numpy as np
 
-    from ..animation import animate
-    from ..locomotion import walk
-    from ..physics_check import gait_named
+    from topo.physics.check import gait_named
+    from topo.physics.locomotion import walk
+    from topo.plot.animation import animate
 
     gait = gait_named(mechanism, args.gait)
     per_frame = max(1, math.ceil(gait.period / args.frames / args.dt))  # steps between frames

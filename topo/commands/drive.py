@@ -9,7 +9,7 @@ and Ctrl-C the servos are stopped.
 
 from __future__ import annotations
 
-from . import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_mechanism_argument, to_json
 
 #: The clock that paces gaits (tests replace it with a ManualClock).
 CLOCK = None
@@ -38,10 +38,9 @@ def run(args) -> Output:
     from hardware import backend_class, open_backend, split_url
     from hardware.clock import SystemClock
     from hardware.player import DEFAULT_RATE_HZ, plan_gait, plan_pose, play
-
-    from ..actuation import parse_settings
-    from ..errors import MechanismFileError, Problem, UsageError
-    from ..loader import load
+    from topo.errors import MechanismFileError, Problem, UsageError
+    from topo.kinematics.actuation import parse_settings
+    from topo.loader import load
 
     mechanism = load(args.file)
     if args.settings:

@@ -7,7 +7,7 @@ angles of its two links. The constants (link lengths) are listed after.
 
 from __future__ import annotations
 
-from . import Output, add_mechanism_argument
+from topo.commands import Output, add_mechanism_argument
 
 
 def configure(parser) -> None:
@@ -16,7 +16,7 @@ def configure(parser) -> None:
 
 
 def run(args) -> Output:
-    from ..equations import format_equations
-    from ..loader import load
+    from topo.kinematics.equations import format_equations
+    from topo.loader import load
 
     return Output(format_equations(load(args.file), latex=args.latex))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_mechanism_argument, to_json
 
 
 def configure(parser) -> None:
@@ -26,7 +26,7 @@ def configure(parser) -> None:
 
 
 def _settings(items: list[str], option: str) -> dict[str, float]:
-    from ..actuation import parse_settings
+    from topo.kinematics.actuation import parse_settings
 
     return parse_settings(items, option)
 
@@ -35,11 +35,10 @@ def run(args) -> Output:
     from pathlib import Path
 
     import mechanisms
-
-    from ..errors import MechanismFileError, TopoError, UsageError
-    from ..gaitfile import write_gait
-    from ..gaits import check_assembles, generate
-    from ..loader import load, resolve
+    from topo.errors import MechanismFileError, TopoError, UsageError
+    from topo.gaitfile import write_gait
+    from topo.kinematics.gaits import check_assembles, generate
+    from topo.loader import load, resolve
 
     path = resolve(args.file)
     bundled = Path(mechanisms.__file__).resolve().parent

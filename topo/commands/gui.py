@@ -14,8 +14,9 @@ import signal
 import sys
 import threading
 
-from . import Output, add_mechanism_argument
-from ..errors import UsageError
+from topo.commands import Output, add_mechanism_argument
+from topo.errors import UsageError
+
 
 def configure(parser) -> None:
     add_mechanism_argument(parser)
@@ -33,8 +34,8 @@ def _terminate(signum, frame):  # SIGTERM ends the server like Ctrl-C: STOP is s
 
 
 def run(args) -> Output:
-    from ..loader import load
-    from ..gui.control import Controller
+    from topo.gui.control import Controller
+    from topo.loader import load
 
     if not 0 <= args.http_port <= 65535:
         raise UsageError(f"--http-port must be in 0..65535, not {args.http_port}")
@@ -53,7 +54,7 @@ def run(args) -> Output:
 
 
 def _serve(args, controller, backend) -> Output:
-    from ..gui.server import ControlServer
+    from topo.gui.server import ControlServer
 
     try:
         server = ControlServer(controller, port=args.http_port)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import textwrap
 
-from . import Output, to_json
+from topo.commands import Output, to_json
 
 
 def configure(parser) -> None:
@@ -13,8 +13,7 @@ def configure(parser) -> None:
 
 def run(args) -> Output:
     from mechanisms import bundled_names
-
-    from ..loader import load
+    from topo.loader import load
 
     rows = []
     for name in bundled_names():

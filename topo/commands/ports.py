@@ -6,7 +6,7 @@ the USB-serial chips of common clones); an empty list is a normal answer.
 
 from __future__ import annotations
 
-from . import Output, to_json
+from topo.commands import Output, to_json
 
 #: USB vendor id -> what it usually is on a hobby robot.
 KNOWN_VENDORS = {

@@ -7,7 +7,7 @@ the kinematic solution. Exit status 5 when the largest deviation exceeds the
 tolerance (a fraction of the mechanism's size). ``--gait`` also plays a gait
 through the simulation and reports how closely it tracks the kinematics and
 how much faster than real time it ran. ``--gait NAME --walk`` lets the
-mechanism walk the gait on a floor instead (:mod:`topo.locomotion`) and
+mechanism walk the gait on a floor instead (:mod:`topo.physics.locomotion`) and
 exits 5 when it misses the walking criteria.
 """
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import sys
 
-from . import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_mechanism_argument, to_json
 
 
 def configure(parser) -> None:
@@ -49,8 +49,8 @@ def configure(parser) -> None:
 
 
 def run(args) -> Output:
-    from ..errors import UsageError
-    from ..loader import load
+    from topo.errors import UsageError
+    from topo.loader import load
 
     if not (args.dt > 0):
         raise UsageError(f"--dt must be a positive number of seconds, not {args.dt}")
@@ -62,12 +62,12 @@ def run(args) -> Output:
     args.driver = args.driver or "kinematic"
     args.cycles = 1 if args.cycles is None else args.cycles
     if args.plot:
-        from ..animation import output_path
+        from topo.plot.animation import output_path
 
         output_path(args.plot, ".png", "--plot")
     mechanism = load(args.file)
-    from ..assembly import assembly_plan
-    from ..physics_check import check, gait_named, play_gait
+    from topo.kinematics.assembly import assembly_plan
+    from topo.physics.check import check, gait_named, play_gait
 
     plan = assembly_plan(mechanism)
     gait = None
@@ -109,18 +109,18 @@ def _walk(args) -> Output:
     """``--walk``: the gait walked on a floor, checked against the walking criteria."""
     import math
 
-    from ..errors import UsageError
-    from ..loader import load
+    from topo.errors import UsageError
+    from topo.loader import load
 
     if args.gait is None:
         raise UsageError("--walk needs --gait NAME")
     if args.driver == "kinematic":
         raise UsageError("--walk drives the actuators as servo constraints (the body floats); drop --driver kinematic")
     if args.plot:
-        from ..animation import output_path
+        from topo.plot.animation import output_path
 
         output_path(args.plot, ".png", "--plot")
-    from ..locomotion import Floor, criteria_failures, format_walk, walk
+    from topo.physics.locomotion import Floor, criteria_failures, format_walk, walk
 
     floor = Floor(**{k: getattr(args, k) for k in ("friction", "mass", "gravity") if getattr(args, k) is not None})
     max_drift = 5.0 if args.max_drift is None else args.max_drift
@@ -132,7 +132,7 @@ def _walk(args) -> Output:
     run = walk(mechanism, args.gait, cycles=6 if args.cycles is None else args.cycles, dt=args.dt, floor=floor,
                body_length=args.body_length, poses_per_cycle=1 if args.plot else 0)
     if args.plot:
-        from ..locomotion_plot import plot_walk
+        from topo.plot.locomotion import plot_walk
 
         plot_walk(mechanism, run, args.plot, min_distance=args.min_distance, max_drift=max_drift)
     failures = criteria_failures(run, args.min_distance, max_drift)
@@ -197,7 +197,7 @@ def format_report(report, gait, units: str) -> str:
 
 
 def _plot(mechanism, report, out) -> None:
-    from ..animation import plot_overlay
+    from topo.plot.animation import plot_overlay
 
     pairs = []
     for i, pose in enumerate(report.poses):

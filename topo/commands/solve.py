@@ -8,7 +8,7 @@ how far it is from closing.
 
 from __future__ import annotations
 
-from . import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_mechanism_argument, to_json
 
 
 def configure(parser) -> None:
@@ -23,9 +23,8 @@ def configure(parser) -> None:
 def plan_for(mechanism, solver: str):
     """The assembly plan with ``solver``, an unknown solver name being a usage error."""
     import solvers
-
-    from ..assembly import assembly_plan
-    from ..errors import UsageError
+    from topo.errors import UsageError
+    from topo.kinematics.assembly import assembly_plan
 
     if solver != "auto" and solver not in solvers.available():
         raise UsageError(f"--solver {solver!r}: no such solver; available: auto, {', '.join(solvers.available())}")
@@ -33,9 +32,9 @@ def plan_for(mechanism, solver: str):
 
 
 def run(args) -> Output:
-    from ..actuation import parse_settings
-    from ..assembly import format_pose
-    from ..loader import load
+    from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.assembly import format_pose
+    from topo.loader import load
 
     mechanism = load(args.file)
     values = parse_settings(args.settings)

@@ -11,7 +11,7 @@ and point, one panel per loop, with the links at the reference pose.
 
 from __future__ import annotations
 
-from . import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_mechanism_argument, to_json
 
 DEFAULT_GRID = 60
 
@@ -41,10 +41,11 @@ def run(args) -> Output:
     import time
     from pathlib import Path
 
-    from ..errors import UsageError
-    from ..loader import load
-    from ..workspace import KEEP, plot_workspace, sweep
-    from .solve import plan_for
+    from topo.commands.solve import plan_for
+    from topo.errors import UsageError
+    from topo.kinematics.workspace import KEEP, sweep
+    from topo.loader import load
+    from topo.plot.workspace import plot_workspace
 
     mechanism = load(args.file)
     if args.grid < 1:

@@ -37,18 +37,18 @@ from __future__ import annotations
 import math
 import threading
 import time
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
 from hardware.calibration import calibrations_for
 from solvers.base import Status
-
-from ..assembly import assembly_plan
-from ..errors import HardwareError, UnreachableError, UsageError
-from ..gaits import check_assembles, interpolate
-from ..model import Mechanism
-from .scene import describe, slider_specs
+from topo.errors import HardwareError, UnreachableError, UsageError
+from topo.gui.scene import describe, slider_specs
+from topo.kinematics.assembly import assembly_plan
+from topo.kinematics.gaits import check_assembles, interpolate
+from topo.model import Mechanism
 
 __all__ = ["Controller", "GAIT_TICK", "GAIT_CHECK_RATE"]
 

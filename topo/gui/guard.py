@@ -35,8 +35,8 @@ from __future__ import annotations
 
 import hmac
 import secrets
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 __all__ = ["Guard", "new_token", "TOKEN_HEADER"]
 

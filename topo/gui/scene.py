@@ -24,12 +24,13 @@ Examples
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from ..loops import find_loops
-from ..model import JointKind, Mechanism
+from topo.loops import find_loops
+from topo.model import JointKind, Mechanism
 
 __all__ = ["describe", "link_outline", "slider_specs", "moving_pins", "REGION_SAMPLES"]
 
@@ -139,7 +140,7 @@ def describe(mechanism: Mechanism, plan, *, backend: str | None = None,
     ----------
     mechanism : Mechanism
     plan : AssemblyPlan
-        From :func:`topo.assembly.assembly_plan`; solves the region sample.
+        From :func:`topo.kinematics.assembly.assembly_plan`; solves the region sample.
     backend : str, optional
         Name of the backend the poses go to (None: drawn, not sent).
     samples, seed : int

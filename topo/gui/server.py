@@ -40,9 +40,9 @@ from importlib import resources
 from typing import Any
 from urllib.parse import parse_qs, urlsplit
 
-from ..errors import UsageError
-from .control import Controller
-from .guard import Guard, new_token
+from topo.errors import UsageError
+from topo.gui.control import Controller
+from topo.gui.guard import Guard, new_token
 
 __all__ = ["ControlServer", "Controller", "page_html", "MAX_BODY"]
 
@@ -64,7 +64,7 @@ def page_html() -> bytes:
 class _Handler(BaseHTTPRequestHandler):
     """Routes one request; the server carries the guard and the controller."""
 
-    server: "_Server"
+    server: _Server
     server_version = "topo-gui"
     sys_version = ""
 
@@ -235,7 +235,7 @@ class ControlServer:
         """Address of ``path`` on this server with the token as a query parameter."""
         return f"http://{self.host}:{self.port}{path}?token={self.token}"
 
-    def start(self) -> "ControlServer":
+    def start(self) -> ControlServer:
         """Attach the servos and serve in a background thread."""
         self.controller.attach()
         self._thread = threading.Thread(target=self._server.serve_forever, name="topo-gui-http", daemon=True)
@@ -260,7 +260,7 @@ class ControlServer:
             self._server.server_close()
             self.controller.close()
 
-    def __enter__(self) -> "ControlServer":
+    def __enter__(self) -> ControlServer:
         return self.start() if self._thread is None else self
 
     def __exit__(self, *exc_info) -> None:

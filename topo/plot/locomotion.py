@@ -1,6 +1,6 @@
 """Pictures of a walk: the path of the body, the footprints, the start and the end.
 
-:func:`plot_walk` draws a :class:`topo.locomotion.WalkRun` seen from above:
+:func:`plot_walk` draws a :class:`topo.physics.locomotion.WalkRun` seen from above:
 the mechanism where it started and where it ended, the path of the body's
 reference point with a dot at the start of each cycle, and every footprint
 (an anchor laid at touchdown) coloured by foot. Matplotlib's Agg backend; no window opens.
@@ -12,9 +12,9 @@ import os
 
 import numpy as np
 
-from .animation import draw_pose
-from .locomotion import WalkRun, criteria_failures
-from .model import Mechanism
+from topo.model import Mechanism
+from topo.physics.locomotion import WalkRun, criteria_failures
+from topo.plot.animation import draw_pose
 
 __all__ = ["plot_walk"]
 

@@ -47,18 +47,18 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
 import solvers as solver_registry
 from solvers.base import Cycle, LoopProblem, Relation, Status, Term
-
-from .actuation import Drive, check_values, default_actuator, drives
-from .errors import MechanismFileError, Problem, UnreachableError, UsageError
-from .loops import Loop, find_loops
-from .model import JointKind, Mechanism
+from topo.errors import MechanismFileError, Problem, UnreachableError, UsageError
+from topo.kinematics.actuation import Drive, check_values, default_actuator, drives
+from topo.loops import Loop, find_loops
+from topo.model import JointKind, Mechanism
 
 __all__ = ["AssemblyPlan", "Solution", "Step", "assembly_plan", "solve_pose", "apply_lengths",
            "reference_solution", "format_pose"]
@@ -719,7 +719,7 @@ class AssemblyPlan:
         elif mechanism.actuators:
             chosen, self.source = mechanism.actuators, "declared"
         else:
-            from .driving import choose_driving_pairs  # lazily: POC/DOF work is not needed to solve
+            from topo.structure.driving import choose_driving_pairs  # lazily: POC/DOF work is not needed to solve
 
             chosen = tuple(default_actuator(mechanism, pair) for pair in choose_driving_pairs(mechanism))
             self.source = "auto"
@@ -1006,7 +1006,7 @@ class AssemblyPlan:
 # --------------------------------------------------------------------------
 # public functions
 # --------------------------------------------------------------------------
-_CACHE: "OrderedDict[tuple, tuple[Mechanism, AssemblyPlan]]" = OrderedDict()
+_CACHE: OrderedDict[tuple, tuple[Mechanism, AssemblyPlan]] = OrderedDict()
 _CACHE_SIZE = 32
 
 

@@ -1,6 +1,6 @@
 """The physics check: drive a pymunk model to many poses and compare with the kinematics.
 
-:func:`check` builds a :class:`topo.physics.Simulation` at the reference pose,
+:func:`check` builds a :class:`topo.physics.simulation.Simulation` at the reference pose,
 picks reachable poses spread over the actuator ranges (:func:`spread_poses`),
 drives the actuators there along straight, reachable paths, lets the
 mechanism settle and measures, for every joint and point, the distance
@@ -25,15 +25,16 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import numpy as np
 
-from .errors import UnreachableError, UsageError
-from .gaits import check_assembles, interpolate
-from .model import Gait, JointKind, Mechanism
-from .physics import Simulation
+from topo.errors import UnreachableError, UsageError
+from topo.kinematics.gaits import check_assembles, interpolate
+from topo.model import Gait, JointKind, Mechanism
+from topo.physics.simulation import Simulation
 
 __all__ = ["PoseCheck", "CheckReport", "GaitRun", "spread_poses", "check", "play_gait", "deviations",
            "gait_named", "gait_solution", "SETTLE_STEPS"]
@@ -215,7 +216,7 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
     tolerance : float
         Largest deviation allowed, as a fraction of the mechanism's size.
     driver : {"kinematic", "servo"}
-        See :class:`topo.physics.Simulation`.
+        See :class:`topo.physics.simulation.Simulation`.
     plan : AssemblyPlan, optional
         Gives the actuators, the reference inputs and reachability.
     answer : callable, optional
@@ -229,7 +230,7 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
     if not (tolerance > 0 and math.isfinite(tolerance)):
         raise UsageError(f"--tolerance must be a positive number, not {tolerance}")
     if plan is None:
-        from .assembly import assembly_plan
+        from topo.kinematics.assembly import assembly_plan
 
         plan = assembly_plan(mechanism)
     answer = plan.solve if answer is None else answer
@@ -329,7 +330,7 @@ def gait_solution(mechanism: Mechanism, plan: Any, name: str, times: np.ndarray)
         For an unknown gait.
     UnreachableError
         When a key frame, or a pose between two frames, cannot be assembled,
-        naming the frame and the loop (:func:`topo.gaits.check_assembles`,
+        naming the frame and the loop (:func:`topo.kinematics.gaits.check_assembles`,
         at the simulation's own step rate).
     """
     gait = gait_named(mechanism, name)
@@ -359,7 +360,7 @@ def play_gait(mechanism: Mechanism, name: str, *, cycles: int = 1, driver: str =
     if cycles < 1:
         raise UsageError(f"--cycles must be at least 1, not {cycles}")
     if plan is None:
-        from .assembly import assembly_plan
+        from topo.kinematics.assembly import assembly_plan
 
         plan = assembly_plan(mechanism)
     sim = Simulation(mechanism, plan, driver=driver, dt=dt) if sim is None else sim

@@ -43,8 +43,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .loops import Loop, loop_kind
-from .model import JointKind, Mechanism
+from topo.loops import Loop, loop_kind
+from topo.model import JointKind, Mechanism
 
 __all__ = [
     "RANK_RTOL",
@@ -250,7 +250,7 @@ class Kinematics:
     index: dict = field(default_factory=dict)
 
     @classmethod
-    def build(cls, mechanism: Mechanism, loops: tuple[Loop, ...] | None = None) -> "Kinematics":
+    def build(cls, mechanism: Mechanism, loops: tuple[Loop, ...] | None = None) -> Kinematics:
         """Kinematics of ``mechanism`` with the closure equations of ``loops``
         (default: :func:`fast_loops`)."""
         loops = fast_loops(mechanism) if loops is None else tuple(loops)
@@ -369,7 +369,7 @@ class Kinematics:
                         np.stack([np.ones_like(cx), cy, -cx], axis=1),
                         np.stack([np.zeros_like(cx), ux, uy], axis=1))
 
-    def project(self, q: np.ndarray, structure: "Structure | None" = None,
+    def project(self, q: np.ndarray, structure: Structure | None = None,
                 iterations: int = 20) -> np.ndarray | None:
         """Gauss-Newton from ``q`` onto the closure equations; None when it
         does not reach :data:`CLOSURE_TOL`."""
@@ -412,7 +412,7 @@ class Structure:
     local_shared: tuple[np.ndarray, ...]
 
     @classmethod
-    def of(cls, kin: "Kinematics", loops: np.ndarray | None = None) -> "Structure":
+    def of(cls, kin: Kinematics, loops: np.ndarray | None = None) -> Structure:
         """Structure of the closure equations of ``loops`` (indices; default all)."""
         loops = np.arange(kin.walk_pair.shape[0]) if loops is None else np.asarray(loops, dtype=int)
         users: dict[int, set[int]] = {}
@@ -575,7 +575,7 @@ class Pose:
     residual: float
 
 
-def _pose(kin: "Kinematics", q: np.ndarray, structure: Structure) -> Pose:
+def _pose(kin: Kinematics, q: np.ndarray, structure: Structure) -> Pose:
     residual, _ = kin.closure(q)
     twists = kin.twists(q)
     jac = kin.jacobian(twists)
@@ -598,7 +598,7 @@ class Mobility:
         ``j - rank``.
     """
 
-    kinematics: "Kinematics"
+    kinematics: Kinematics
     poses: tuple[Pose, ...]
     rank: int
     dof: int

@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .loops import Loop, find_loops
-from .model import JointKind, Mechanism
+from topo.loops import Loop, find_loops
+from topo.model import JointKind, Mechanism
 
 __all__ = ["LoopEquations", "loop_equations", "actuator_equations", "format_equations"]
 
@@ -174,7 +174,7 @@ def _build(mechanism: Mechanism):
 
 def actuator_equations(mechanism: Mechanism, actuators=None) -> list[sp.Eq]:
     """``value = θ_driven - θ_base + const`` per actuator (radians), or ``value = s_J`` for P."""
-    from .actuation import reference_value
+    from topo.kinematics.actuation import reference_value
 
     names = _Symbols(mechanism)
     out = []
@@ -188,10 +188,7 @@ def actuator_equations(mechanism: Mechanism, actuators=None) -> list[sp.Eq]:
         # v = (direction of the driven link's main segment + c_d) - (the base's + c_b), exact in degrees
         c = reference_value(mechanism, act) - names.main_direction(driven)
         expr = names.direction(driven, 0.0)
-        if base not in names.fixed:
-            c += names.main_direction(base)
-            expr = expr - names.direction(base, 0.0)
-        elif driven in names.fixed:  # both fixed to the ground: a constant (a finding of analyze)
+        if base not in names.fixed or driven in names.fixed:
             c += names.main_direction(base)
             expr = expr - names.direction(base, 0.0)
         c = (c + 180.0) % 360.0 - 180.0

@@ -30,11 +30,11 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Iterable, Mapping
 
-from .errors import MechanismFileError, Problem, UsageError
-from .model import Actuator, JointKind, Mechanism
+from topo.errors import MechanismFileError, Problem, UsageError
+from topo.model import Actuator, JointKind, Mechanism
 
 __all__ = [
     "Drive",

@@ -1,7 +1,7 @@
 """Walking: a mechanism floating on a floor, its feet held there by friction.
 
 Whether a gait walks is a question for a mechanism that is *not* bolted
-down. :func:`walk` builds the pymunk model of :class:`topo.physics.Simulation`
+down. :func:`walk` builds the pymunk model of :class:`topo.physics.simulation.Simulation`
 with ``floating=True`` (the ground link is a dynamic body like every other
 link, and every actuator a servo constraint between its two links) and puts
 it on a floor, seen from above:
@@ -18,8 +18,8 @@ it on a floor, seen from above:
   limits; nothing else touches the floor.
 
 The feet in stance are those of the key frame in force
-(:func:`topo.gaits.stance_at`) and the servo targets the gait's interpolated
-values (:func:`topo.gaits.interpolate`), as for every consumer of a gait. The
+(:func:`topo.kinematics.gaits.stance_at`) and the servo targets the gait's interpolated
+values (:func:`topo.kinematics.gaits.interpolate`), as for every consumer of a gait. The
 body is held still while the servos move from the reference pose to the first
 key frame, then let go at rest. Two diagonal feet in stance and four driven
 actuators over-constrain the floating body (the distance between the two feet
@@ -58,14 +58,15 @@ True
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
-from .errors import CheckFailedError, UsageError
-from .gaits import check_assembles, interpolate, stance_at
-from .model import UNIT_SCALE, Gait, Mechanism
+from topo.errors import CheckFailedError, UsageError
+from topo.kinematics.gaits import check_assembles, interpolate, stance_at
+from topo.model import UNIT_SCALE, Gait, Mechanism
 
 __all__ = ["Floor", "BodyFrame", "WalkRun", "body_frame", "walk", "criteria_failures", "format_walk"]
 
@@ -301,14 +302,14 @@ def walk(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 6, dt: float =
         For a gait without contacts, fewer than 2 cycles or a bad time step.
     UnreachableError
         When a pose of the gait cannot be assembled
-        (:func:`topo.gaits.check_assembles`) or the first key frame cannot be
+        (:func:`topo.kinematics.gaits.check_assembles`) or the first key frame cannot be
         reached from the reference pose.
     CheckFailedError
         When the simulation diverges.
     """
     import pymunk
 
-    from .physics import Simulation
+    from topo.physics.simulation import Simulation
 
     gait = _gait(mechanism, gait)
     if gait.contacts is None:

@@ -21,14 +21,14 @@ Examples
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import UsageError
-from .geometry import convex_hull
-from .model import Mechanism
+from topo.errors import UsageError
+from topo.geometry import convex_hull
+from topo.model import Mechanism
 
 __all__ = ["link_shapes", "draw_pose", "plot_overlay", "animate", "output_path"]
 

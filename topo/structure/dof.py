@@ -6,9 +6,9 @@ geometry and whose disagreement is itself a finding:
 * :func:`grubler`: the Grübler-Kutzbach count for planar one-degree-of-freedom
   pairs, ``F = 3 (n - 1) - 2 j``: it sees only the numbers of links and pairs;
 * ``poc``: Yang's formula ``F = Σ f - Σ ξ`` with ξ of each loop from the POC
-  sets of its branches (:mod:`topo.poc`);
+  sets of its branches (:mod:`topo.structure.poc`);
 * ``numeric``: ``j`` minus the largest rank of the loop-closure Jacobian over a
-  few assembled poses (:mod:`topo.mobility`).
+  few assembled poses (:mod:`topo.structure.mobility`).
 
 References
 ----------
@@ -21,7 +21,7 @@ which: Grübler-Kutzbach misses loops whose closure equations are dependent
 (a loop of sliders cannot constrain rotation; a double parallelogram closes
 its second loop on a motion the first already allows); Yang's rules see
 structure (coaxial pairs, parallel sliders) but not metric special geometry,
-which the twist-space rank of :mod:`topo.mobility` does. Every branch
+which the twist-space rank of :mod:`topo.structure.mobility` does. Every branch
 dimension and every ξ is checked against the twist spaces, and a difference
 becomes a warning naming the loop and the geometry behind it.
 
@@ -44,12 +44,13 @@ Examples
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
-from .model import JointKind, Mechanism
+from topo.model import JointKind, Mechanism
 
-if TYPE_CHECKING:  # topo.dof stays importable without networkx
-    from .loops import Loop
+if TYPE_CHECKING:  # topo.structure.dof stays importable without networkx
+    from topo.loops import Loop
 
 __all__ = ["grubler", "loop_count", "poc_dof", "numeric_dof", "mobility_report", "format_procedure"]
 
@@ -74,14 +75,14 @@ def loop_count(mechanism: Mechanism) -> int:
 
 
 def poc_dof(mechanism: Mechanism, loops: Sequence[Loop] | None = None) -> int:
-    """Yang's ``F = Σ f - Σ ξ`` with ξ from the POC set rules (:mod:`topo.poc`).
+    """Yang's ``F = Σ f - Σ ξ`` with ξ from the POC set rules (:mod:`topo.structure.poc`).
 
     >>> from topo.loader import load
     >>> poc_dof(load("lizard"))
     4
     """
-    from .loops import find_loops
-    from .poc import analyze_poc
+    from topo.loops import find_loops
+    from topo.structure.poc import analyze_poc
 
     return analyze_poc(mechanism, find_loops(mechanism) if loops is None else loops).dof
 
@@ -93,7 +94,7 @@ def numeric_dof(mechanism: Mechanism) -> int:
     >>> numeric_dof(load("lizard"))
     4
     """
-    from .mobility import analyze_mobility
+    from topo.structure.mobility import analyze_mobility
 
     return analyze_mobility(mechanism).dof
 
@@ -174,7 +175,7 @@ def _numeric_loop_xi(mob, order: list[int], new_pairs: list[list[int]]) -> list[
     """
     import numpy as np
 
-    from .mobility import Structure, factor, rank_and_null
+    from topo.structure.mobility import Structure, factor, rank_and_null
 
     kin = mob.kinematics
     prefix = np.zeros((len(mob.poses), len(order)), dtype=int)
@@ -197,7 +198,7 @@ def _platform_numeric(mechanism: Mechanism, mob) -> tuple[int, int, int] | None:
     """``(t, r, dim)`` of the output link relative to the ground, largest over generic poses."""
     import numpy as np
 
-    from .mobility import numeric_label
+    from topo.structure.mobility import numeric_label
 
     kin = mob.kinematics
     out = mechanism.output
@@ -235,10 +236,10 @@ def mobility_report(mechanism: Mechanism, loops: Sequence[Loop]) -> dict[str, An
     ``joints``, the open chains ``socs`` of its best decomposition, their
     constraint degrees ``deltas`` and its ``kappa``.
     """
-    from .coupling import coupling_degree
-    from .driving import check_driving_pairs, choose_driving_pairs
-    from .mobility import analyze_mobility, rank_and_null
-    from .poc import analyze_poc
+    from topo.structure.coupling import coupling_degree
+    from topo.structure.driving import check_driving_pairs, choose_driving_pairs
+    from topo.structure.mobility import analyze_mobility, rank_and_null
+    from topo.structure.poc import analyze_poc
 
     loops = tuple(loops)
     mob = analyze_mobility(mechanism, loops)

@@ -10,7 +10,7 @@ velocities confirm it rigid at the reference pose).
 Each BKC is then cut into single open chains between known links, in every
 possible order. Chain ``j`` has the constraint degree
 ``Δ_j = f_j - ξ_j`` (``f_j`` its pairs, ``ξ_j`` from the POC rules of
-:mod:`topo.poc`, drivers being rigid), and
+:mod:`topo.structure.poc`, drivers being rigid), and
 
     κ = ½ · min over decompositions of Σ_j |Δ_j|.
 
@@ -33,14 +33,15 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
-from .mobility import Mobility, analyze_mobility, rank_and_null
-from .model import Mechanism
-from .poc import ZERO, PocSet, pair_sets, relative_poc, relative_space, serial, structural_twists, union
+from topo.model import Mechanism
+from topo.structure.mobility import Mobility, analyze_mobility, rank_and_null
+from topo.structure.poc import ZERO, PocSet, pair_sets, relative_poc, relative_space, serial, structural_twists, union
 
 __all__ = ["Chain", "Coupling", "coupling_degree", "MAX_CHAIN_LINKS", "MAX_STATES"]
 
@@ -187,7 +188,7 @@ def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], *,
     """Basic kinematic chains of ``mechanism`` with ``drivers`` fixed, and their κ.
 
     ``drivers`` should be a valid driving set (see
-    :func:`topo.driving.check_driving_pairs`): otherwise the mechanism still
+    :func:`topo.structure.driving.check_driving_pairs`): otherwise the mechanism still
     moves and what is left beyond the rigid chains is reported as one inexact
     chain.
     """

@@ -37,15 +37,16 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
-from .errors import UsageError
-from .loops import Loop
-from .mobility import NULL_ATOL, RANK_RTOL, Mobility, analyze_mobility, rank_and_null
-from .model import Mechanism
+from topo.errors import UsageError
+from topo.loops import Loop
+from topo.model import Mechanism
+from topo.structure.mobility import NULL_ATOL, RANK_RTOL, Mobility, analyze_mobility, rank_and_null
 
 __all__ = ["DrivingCheck", "check_driving_pairs", "choose_driving_pairs", "WELL_CONDITIONED"]
 
@@ -147,7 +148,7 @@ def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], *,
                         yang: bool = True) -> DrivingCheck:
     """Check whether ``joints`` can drive ``mechanism``.
 
-    ``mobility`` (from :func:`topo.mobility.analyze_mobility`) is reused when
+    ``mobility`` (from :func:`topo.structure.mobility.analyze_mobility`) is reused when
     given; ``loops`` feed Yang's symbolic F* (default: the mobility's loops);
     ``yang=False`` skips it.
 
@@ -189,7 +190,7 @@ def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], *,
         movable = _names(mob, _moving_rows(null @ vt[rank_d:].T))
     f_poc = None
     if yang:
-        from .poc import analyze_poc
+        from topo.structure.poc import analyze_poc
 
         f_poc = analyze_poc(mechanism, mob.kinematics.loops if loops is None else loops,
                             rigid=set(names)).dof

@@ -27,13 +27,13 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from types import MappingProxyType
-from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import UnreachableError, UsageError
-from .model import Gait, JointKind, Mechanism
+from topo.errors import UnreachableError, UsageError
+from topo.model import Gait, JointKind, Mechanism
 
 __all__ = [
     "frame_times",
@@ -145,7 +145,7 @@ def generate(mechanism: Mechanism, name: str, *, period: float = 2.0, frames: in
         For an unknown actuator name, a value outside its range, a bad
         period or frame count, or a diagonal schedule without four feet.
     """
-    from .actuation import reference_value
+    from topo.kinematics.actuation import reference_value
 
     if not mechanism.actuators:
         raise UsageError(f"{mechanism.name}: a gait needs declared actuators")
@@ -203,7 +203,7 @@ def check_assembles(mechanism: Mechanism, gait: Gait, rate: float = 50.0) -> int
         Naming the first pose that cannot be assembled (its key frame or the
         frames it lies between) and the loop at fault.
     """
-    from .assembly import assembly_plan
+    from topo.kinematics.assembly import assembly_plan
 
     plan = assembly_plan(mechanism)
     names = [a.joint for a in mechanism.actuators] or list(plan.actuators)

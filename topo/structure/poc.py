@@ -32,7 +32,7 @@ Rules (planar R and P pairs; seed-math 3.3-3.4)
   coupler ``(R∥R) ∩ (R∥R)`` 1.
 
 Metric special geometry (a parallelogram, collinear pins) is outside the
-rules on purpose: the numeric twist-space check (:mod:`topo.mobility`)
+rules on purpose: the numeric twist-space check (:mod:`topo.structure.mobility`)
 catches it, and the report says where the two differ.
 
 The mechanism is cut into single open chains (SOCs, "branches") following
@@ -65,11 +65,11 @@ Examples
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Iterable, Sequence
 
-from .loops import Loop
-from .model import JointKind, Mechanism
+from topo.loops import Loop
+from topo.model import JointKind, Mechanism
 
 __all__ = [
     "Direction",
@@ -235,9 +235,7 @@ def _join_t(a: PocSet, b: PocSet, rotates: bool) -> tuple[int, Direction | None]
         t, d = 1, a.t_dir
     elif a.t == 1 and b.t == 1 and a.t_dir.kind == "line" and b.t_dir.kind == "line":
         t, d = 2, Direction("plane", f"{a.t_dir.key},{b.t_dir.key}")
-    elif a.t == 2 and b.t == 2 and a.t_dir == b.t_dir:
-        t, d = 2, a.t_dir
-    elif a.t == 2 and b.t == 1 and b.t_dir.kind == "line" and a.t_dir.key:
+    elif a.t == 2 and b.t == 2 and a.t_dir == b.t_dir or a.t == 2 and b.t == 1 and b.t_dir.kind == "line" and a.t_dir.key:
         t, d = 2, a.t_dir
     elif b.t == 2 and a.t == 1 and a.t_dir.kind == "line" and b.t_dir.key:
         t, d = 2, b.t_dir
@@ -424,7 +422,7 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
     >>> [(b.joints, b.loop) for b in decompose(m, find_loops(m))]
     [(('A', 'B', 'C'), None), (('D', 'E'), 'L1')]
     """
-    from .mobility import loop_walk
+    from topo.structure.mobility import loop_walk
 
     walks = {loop.id: loop_walk(mechanism, loop) for loop in loops}
     in_loops = {move.pair for walk in walks.values() for move in walk}
@@ -621,7 +619,7 @@ def relative_space(edges: Sequence[tuple], start, end):
     """
     import numpy as np
 
-    from .mobility import rank_and_null
+    from topo.structure.mobility import rank_and_null
 
     nodes = sorted({n for u, v, _ in edges for n in (u, v)} - {start}, key=str)
     col = {n: 3 * i for i, n in enumerate(nodes)}
@@ -651,7 +649,7 @@ def generic_xi(mechanism: Mechanism, built: Sequence[str], branch: Branch,
     """
     import numpy as np
 
-    from .mobility import rank_and_null
+    from topo.structure.mobility import rank_and_null
 
     rigid = set(rigid)
     twists = structural_twists(mechanism, rigid, seed)
@@ -749,7 +747,7 @@ def analyze_poc(mechanism: Mechanism, loops: Sequence[Loop], *, rigid: Iterable[
     if out and out != mechanism.ground:
         platform = relative_poc(edges, mechanism.ground, out)
         if platform is None:
-            from .mobility import numeric_label
+            from topo.structure.mobility import numeric_label
 
             twists = structural_twists(mechanism, rigid)
             space = relative_space([(*joints[p].links, None if p in rigid else twists[p])

@@ -26,7 +26,7 @@ Model
   mechanism never collide with each other; there is no gravity (a planar
   linkage moves in its own plane).
 - ``floating=True`` makes the ground link a dynamic body like the others
-  (the model of a walking robot, :mod:`topo.locomotion`): the space's static
+  (the model of a walking robot, :mod:`topo.physics.locomotion`): the space's static
   body is then part of no link.
 
 Without momentum the kinematic driver is quasi-static: every step pymunk
@@ -76,13 +76,14 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
-from .errors import UnreachableError, UsageError
-from .model import JointKind, Mechanism
+from topo.errors import UnreachableError, UsageError
+from topo.model import JointKind, Mechanism
 
 __all__ = ["DRIVERS", "Probe", "Simulation", "reference_geometry", "straight_path"]
 
@@ -114,7 +115,7 @@ def reference_geometry(mechanism: Mechanism) -> tuple[dict[str, np.ndarray], dic
     """Reference positions of every pin and point: the file's ``at``, taken as written.
 
     Nothing here comes from a kinematic solution (link ``length`` overrides
-    are honoured by :func:`topo.assembly.apply_lengths`, which rewrites
+    are honoured by :func:`topo.kinematics.assembly.apply_lengths`, which rewrites
     ``at`` to the assembled reference pose before anyone sees it).
 
     >>> from topo.loader import load
@@ -236,7 +237,7 @@ class Simulation:
     plan : AssemblyPlan, optional
         The kinematic plan; used for the actuator list, their reference
         values and to check that a path is reachable before driving along it
-        (built with :func:`topo.assembly.assembly_plan` when omitted).
+        (built with :func:`topo.kinematics.assembly.assembly_plan` when omitted).
     driver : {"kinematic", "servo"}
         How the actuators move their links (see the module docstring).
     dt : float
@@ -260,7 +261,7 @@ class Simulation:
         (``driver="servo"``).
     floating : bool
         Make the ground link a dynamic body too, so that nothing holds the
-        mechanism in place (:mod:`topo.locomotion` stands it on a floor);
+        mechanism in place (:mod:`topo.physics.locomotion` stands it on a floor);
         every actuator is then a constraint between its two links.
 
     Attributes
@@ -285,7 +286,7 @@ class Simulation:
         if not (dt > 0 and math.isfinite(dt)):
             raise UsageError(f"time step must be a positive number, not {dt!r}")
         if plan is None:
-            from .assembly import assembly_plan
+            from topo.kinematics.assembly import assembly_plan
 
             plan = assembly_plan(mechanism)
         self.mechanism, self.plan, self.driver, self.dt = mechanism, plan, driver, float(dt)

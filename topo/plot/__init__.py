@@ -1,0 +1,1 @@
+"""Plots and animations (matplotlib, imported inside the functions)."""
