@@ -16,7 +16,9 @@ a hundred coupled loops, so topo uses Horton's algorithm on a reduced graph:
    there are ``E - V + 1`` of them.
 
 Horton (1987) showed that the candidates contain a minimum cycle basis, so
-the greedy choice is one. The cycles are returned as edge lists of the
+the greedy choice is one. Ties between cycles of one length are broken by the
+order of the graph's nodes (for a mechanism, the file's order), never by hash
+order, so the basis is the same under every ``PYTHONHASHSEED``. The cycles are returned as edge lists of the
 original graph. Plain Python: no networkx import is needed.
 
 References
@@ -44,12 +46,13 @@ Node = Hashable
 
 def _reduce(graph) -> tuple[list[Node], list[tuple[Node, Node, list[tuple[Node, Node]]]]]:
     """Branch nodes and the weighted edges between them (each with its original edges)."""
-    core = {node: set(graph[node]) - {node} for node in graph}
+    # neighbours in insertion order (dicts, not sets): the basis must not depend on hash seeds
+    core = {node: dict.fromkeys(n for n in graph[node] if n != node) for node in graph}
     leaves = [node for node, near in core.items() if len(near) < 2]
     while leaves:  # prune trees: they are in no cycle
         node = leaves.pop()
         for other in core.pop(node, ()):
-            core[other].discard(node)
+            core[other].pop(node, None)
             if len(core[other]) < 2:
                 leaves.append(other)
     if not core:
@@ -72,6 +75,20 @@ def _reduce(graph) -> tuple[list[Node], list[tuple[Node, Node, list[tuple[Node, 
             seen.add((node, prev))
             edges.append((start, node, path))
     return branch, edges
+
+
+def _bits(vector: int) -> tuple[int, ...]:
+    """Indices of the set bits of ``vector``, lowest first.
+
+    >>> _bits(0b10110)
+    (1, 2, 4)
+    """
+    out = []
+    while vector:
+        low = vector & -vector
+        out.append(low.bit_length() - 1)
+        vector ^= low
+    return tuple(out)
 
 
 def _components(nodes: list[Node], edges: list[tuple[Node, Node, list]]) -> int:
@@ -130,7 +147,9 @@ def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]]) -> list[list[tuple
             candidates.setdefault(cycle, dist[a] + dist[b] + weight[index])
     basis: dict[int, int] = {}  # pivot bit -> reduced vector
     chosen: list[int] = []
-    for cycle, _ in sorted(candidates.items(), key=lambda item: (item[1], item[0])):
+    # shortest first; among equally short cycles the one whose edges come first in the
+    # graph's order (for a mechanism: the file's order), so ties never depend on a hash seed
+    for cycle, _ in sorted(candidates.items(), key=lambda item: (item[1], _bits(item[0]))):
         vector = cycle
         while vector:
             pivot = vector.bit_length() - 1
