@@ -238,7 +238,7 @@ def _line(rng, n):
 
 
 def _r(v):
-    return [round(float(x), 9) for x in v]
+    return [round(float(x), 12) for x in v]  # exact special geometry to ~1e-12
 
 
 def special(seed: int) -> Case:
@@ -407,9 +407,9 @@ def independent_mobility(doc: dict, tries: int = 8, seed: int = 0):
                 f, j = con.equations(x)
                 if np.max(np.abs(f), initial=0.0) < 1e-13:
                     break
-                x = x - np.linalg.lstsq(j, f, rcond=None)[0]
+                x = x - np.linalg.lstsq(j, f, rcond=1e-6)[0]  # truncated: redundant pairs stay stable
             f, j = con.equations(x)
-            if np.max(np.abs(f), initial=0.0) < 1e-12 and np.max(np.abs(x - x0)) > 0.2 * h:
+            if np.max(np.abs(f), initial=0.0) < 1e-11 and np.max(np.abs(x - x0)) > 0.2 * h:
                 found = True
                 best = max(best, _rank(j))
                 break

@@ -107,8 +107,9 @@ def test_nearby_poses_are_assembled_and_distinct(source):
     m = load(source)
     mob = analyze_mobility(m)
     kin = mob.kinematics
-    if mob.reference.null.shape[1]:
-        assert len(mob.poses) == 3
+    if mob.reference.null.shape[1]:  # a rigid stretched drawing has no distinct pose near it
+        assert len(mob.poses) == (3 if mob.decided else 1)
+        assert mob.decided == ("stretched" not in str(source))
     for pose in mob.poses[1:]:
         assert pose.residual < CLOSURE_TOL
         assert np.max(np.abs(pose.q)) > 1e-3  # moved away from the reference

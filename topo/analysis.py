@@ -80,7 +80,8 @@ def format_report(report: dict[str, Any]) -> str:
     lines += ["", "Degrees of freedom", f"  Grübler-Kutzbach 3(n - 1) - 2j = {dof['grubler']}"]
     for key, label in (("poc", "Yang POC  F = Σf - Σξ"), ("numeric", "Jacobian rank  j - rank")):
         if key in dof:
-            lines.append(f"  {label} = {dof[key]}")
+            value = "undecided at this pose (see the warnings)" if dof[key] is None else dof[key]
+            lines.append(f"  {label} = {value}")
     from topo.structure.dof import format_procedure
 
     procedure = format_procedure(report)

@@ -87,8 +87,11 @@ def poc_dof(mechanism: Mechanism, loops: Sequence[Loop] | None = None) -> int:
     return analyze_poc(mechanism, find_loops(mechanism) if loops is None else loops).dof
 
 
-def numeric_dof(mechanism: Mechanism) -> int:
-    """``j`` minus the largest loop-closure Jacobian rank over a few assembled poses.
+def numeric_dof(mechanism: Mechanism) -> int | None:
+    """``j`` minus the largest loop-closure Jacobian rank over a few assembled poses,
+    None when no distinct assembled pose near the drawn one could be found
+    although the drawn pose can move instantaneously (undecided; see
+    :attr:`topo.structure.mobility.Mobility.decided`).
 
     >>> from topo.loader import load
     >>> numeric_dof(load("lizard"))
@@ -96,7 +99,8 @@ def numeric_dof(mechanism: Mechanism) -> int:
     """
     from topo.structure.mobility import analyze_mobility
 
-    return analyze_mobility(mechanism).dof
+    mob = analyze_mobility(mechanism)
+    return mob.dof if mob.decided else None
 
 
 # ---------------------------------------------------------------------------
@@ -272,9 +276,14 @@ def mobility_report(mechanism: Mechanism, loops: Sequence[Loop]) -> dict[str, An
         warnings.append(f"the reference pose is singular: the loop-closure Jacobian has rank "
                         f"{mob.reference.rank} there and {mob.rank} at nearby assembled poses{detail}; "
                         "mobility and driving pairs use the generic rank")
-    if mob.reference.null.shape[1] and len(mob.poses) == 1 and kin.walk_pair.size:
-        warnings.append("no nearby assembled pose could be reached: numeric mobility from the "
-                        "reference pose alone")
+    if not mob.decided:
+        lines = _collinear_triples(mechanism, loops)
+        detail = f" (pins in line: {'; '.join(lines)})" if lines else ""
+        warnings.append(f"the numeric DOF could not be decided at this pose: the loop-closure Jacobian has rank "
+                        f"{mob.reference.rank} at the drawn pose (instantaneous mobility {mob.dof}), but no "
+                        f"distinct assembled pose was found near it along those motions{detail}; a fully "
+                        "stretched or folded linkage is rigid there although its Jacobian loses rank; "
+                        "driving pairs are judged on the instantaneous mobility")
     ears = {lid: sum(1 for b in poc.branches if b.loop == lid) for lid in order_ids}
     segment: list[str] = []
     for lid in order_ids:
@@ -295,7 +304,9 @@ def mobility_report(mechanism: Mechanism, loops: Sequence[Loop]) -> dict[str, An
             geometry = _special_geometry(mechanism, loops, [b.loop] if b.loop else []) or "special geometry"
             warnings.append(f"branch {' '.join(b.joints)}: POC dimension {s.dim} by the rules, {n} from its "
                             f"twists ({geometry})")
-    if g != mob.dof:
+    if not mob.decided:
+        pass  # no mobility to compare with: the warning above says why
+    elif g != mob.dof:
         short = [lid for lid in order_ids if xi_numeric[lid] < 3]
         reasons = []
         joints = {j.name: j for j in mechanism.joints}
@@ -372,7 +383,7 @@ def mobility_report(mechanism: Mechanism, loops: Sequence[Loop]) -> dict[str, An
         poc_entry["output"] = out
         poc_entry["reference_point"] = reference_point
     return {
-        "dof": {"poc": poc.dof, "numeric": mob.dof},
+        "dof": {"poc": poc.dof, "numeric": mob.dof if mob.decided else None},
         "loops": [{"xi": poc.loop_xi[loop.id], "xi_numeric": xi_numeric[loop.id]} for loop in loops],
         "poc": poc_entry,
         "driving": driving,
@@ -407,8 +418,10 @@ def format_procedure(report: dict[str, Any]) -> list[str]:
     loops = report.get("loops", [])
     xis = ", ".join(f"{l['id']} = {l['xi']}" for l in loops if "xi" in l)
     lines.append(f"  4. xi per loop: {xis or 'no loops'}")
+    numeric = report["dof"].get("numeric")
     lines.append(f"  5. F = Σf - Σξ = {poc['sum_f']} - {poc['sum_xi']} = {report['dof']['poc']}"
-                 f"   (Jacobian rank: {report['dof']['numeric']}, Grübler: {report['dof']['grubler']})"
+                 f"   (Jacobian rank: {'undecided' if numeric is None else numeric}, "
+                 f"Grübler: {report['dof']['grubler']})"
                  if "grubler" in report["dof"] else
                  f"  5. F = Σf - Σξ = {poc['sum_f']} - {poc['sum_xi']} = {report['dof']['poc']}")
     inactive = report.get("inactive", [])

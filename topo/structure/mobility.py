@@ -82,6 +82,13 @@ NEARBY_POSES = 2
 #: enough to stay in the drawn assembly mode.
 STEP = 0.15
 
+#: A projected pose counts as a distinct nearby pose when it is at least this
+#: fraction of the step away from the reference pose (in its largest pair coordinate).
+DISTINCT = 0.2
+
+#: Directions tried beyond :data:`NEARBY_POSES` when steps do not lead to distinct poses.
+EXTRA_TRIES = 4
+
 #: Null-space rows whose norm (in an orthonormal basis) is below this count as
 #: zero: the pair does not move.
 NULL_ATOL = 1e-7
@@ -596,12 +603,19 @@ class Mobility:
         Largest Jacobian rank over the poses (the generic rank).
     dof : int
         ``j - rank``.
+    decided : bool
+        False when the reference pose can move instantaneously but no
+        distinct assembled pose was found near it (a fully stretched or
+        folded linkage, rigid although its Jacobian loses rank): ``dof`` is
+        then the instantaneous mobility of the reference pose alone, an
+        upper bound, not the mobility.
     """
 
     kinematics: Kinematics
     poses: tuple[Pose, ...]
     rank: int
     dof: int
+    decided: bool = True
 
     @property
     def reference(self) -> Pose:
@@ -629,7 +643,13 @@ def analyze_mobility(mechanism: Mechanism, loops: tuple[Loop, ...] | None = None
     (seeded, hence reproducible) direction of the reference null space,
     projected back onto the closure equations by Gauss-Newton; a step that
     does not project is shortened, and a pose that cannot be reached is left
-    out.
+    out. A projection that lands back next to the reference pose (within
+    :data:`DISTINCT` of the step) is no distinct pose: near a pose where the
+    linkage is rigid but singular (all pins of a four-bar in line) the
+    closure residual is quadratic in the distance, so Gauss-Newton "converges"
+    a hair away from it, where the rank is full and would claim a motion that
+    does not exist. Up to :data:`EXTRA_TRIES` more directions are tried
+    before the mobility is left undecided (:attr:`Mobility.decided`).
     """
     kin = Kinematics.build(mechanism, loops)
     structure = Structure.of(kin)
@@ -637,16 +657,20 @@ def analyze_mobility(mechanism: Mechanism, loops: tuple[Loop, ...] | None = None
     poses = [reference]
     rng = np.random.default_rng(seed)
     nullity = reference.null.shape[1]
-    for _ in range(nearby if nullity and kin.walk_pair.size else 0):
+    wanted = nearby if nullity and kin.walk_pair.size else 0
+    tries = 0
+    while len(poses) - 1 < wanted and tries < wanted + EXTRA_TRIES:
+        tries += 1
         direction = reference.null @ rng.standard_normal(nullity)
         direction /= np.max(np.abs(direction))
         for length in (STEP, STEP / 4, STEP / 16):
             q = kin.project(reference.q + length * direction, structure)
-            if q is not None:
+            if q is not None and np.max(np.abs(q - reference.q)) > DISTINCT * length:
                 poses.append(_pose(kin, q, structure))
                 break
     rank = max(p.rank for p in poses)
-    return Mobility(kin, tuple(poses), rank, len(kin.pairs) - rank)
+    decided = not wanted or len(poses) > 1
+    return Mobility(kin, tuple(poses), rank, len(kin.pairs) - rank, decided)
 
 
 def numeric_label(twists: np.ndarray) -> tuple[int, int, int]:
