@@ -140,6 +140,7 @@ class _Checker:
         # (links without joints, defaults of actuators) report follow-on noise.
         self.broken = False
         self.locations: dict[str, tuple[int, int]] = {}
+        self.joint_keys: dict[str, Node] = {}  # every joint key given, loaded or not
 
     # -- reporting -----------------------------------------------------
     def error(self, node: Node, message: str) -> None:
@@ -287,6 +288,7 @@ class _Checker:
         for name, value in items.items():
             key = node.keys[name]
             self.mark(f"joints.{name}", key)
+            self.joint_keys[name] = key
             if "#" in name:
                 self.error(key, f"joint name {name!r} must not contain '#' (reserved for pin pairs)")
                 self.broken = True
@@ -415,6 +417,18 @@ class _Checker:
             elif link.length is not None and len(degree[link.name]) != 2:
                 self.error(key, f"length is only for binary links; link {link.name!r} has "
                                 f"{len(degree[link.name])} joints")
+        at_link: dict[tuple[str, tuple[float, float]], str] = {}
+        for joint in joints:  # a binary link drawn with both R pins at one point has no length
+            if joint.kind is not JointKind.R:
+                continue
+            for member in joint.links:
+                first = at_link.setdefault((member, joint.at), joint.pin)
+                if first != joint.pin:
+                    self.error(self.joint_keys[joint.pin],
+                               f"joints {first!r} and {joint.pin!r} of link {member!r} are both at "
+                               f"({_fmt(joint.at[0])}, {_fmt(joint.at[1])}): a link of zero length; draw one "
+                               f"pin through the links it joins instead (links: [a, b, c])")
+                    at_link[(member, joint.at)] = joint.pin
         if ground not in degree or not joints:
             return
         adjacency: dict[str, set[str]] = {name: set() for name in degree}
@@ -446,7 +460,9 @@ class _Checker:
             key = node.keys[name]
             self.mark(f"actuators.{name}", key)
             if name not in by_name:
-                self.error(key, f"actuator {name!r} is not a joint{_suggest(name, by_name)}")
+                pin = name.split("#")[0]
+                if pin not in self.joint_keys:  # a joint that failed to load is reported once, there
+                    self.error(key, f"actuator {name!r} is not a joint{_suggest(name, by_name)}")
                 continue
             joint = by_name[name]
             fields: dict[str, Node] = {}

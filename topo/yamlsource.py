@@ -22,10 +22,13 @@ import yaml
 
 from topo.errors import MechanismFileError, Problem
 
-__all__ = ["Node", "parse_text", "MAX_NODES"]
+__all__ = ["Node", "parse_text", "MAX_NODES", "MAX_DEPTH"]
 
 #: Most values a file may expand to (aliases counted at every use).
 MAX_NODES = 100_000
+
+#: Deepest nesting of mappings and sequences a file may have (a mechanism needs 4).
+MAX_DEPTH = 64
 
 _STANDARD_TAGS = {
     "tag:yaml.org,2002:null",
@@ -108,15 +111,42 @@ def _convert(node: yaml.Node, file: str, problems: list[Problem], budget: _Budge
         return Node(values, line, column, keys)
     if isinstance(node, yaml.SequenceNode):
         return Node([_convert(item, file, problems, budget) for item in node.value], line, column)
+    if any("\ud800" <= ch <= "\udfff" for ch in node.value):
+        problems.append(Problem(file, line, column, f"invalid value {node.value!r}: an unpaired surrogate "
+                                                    "is not a character (the file must be valid Unicode text)"))
+        return Node(None, line, column)
     try:
         return Node(_scalar(node), line, column)
-    except (ValueError, yaml.YAMLError) as exc:
-        problems.append(Problem(file, line, column, f"invalid value {node.value!r}: {exc}"))
+    except (ValueError, KeyError, TypeError, yaml.YAMLError) as exc:
+        # a standard tag on a value it cannot hold (`!!bool four-bar`: PyYAML's KeyError)
+        what = node.tag.rsplit(":", 1)[-1]
+        reason = f"not a {what}" if isinstance(exc, KeyError) else str(exc)
+        problems.append(Problem(file, line, column, f"invalid value {node.value!r}: {reason}"))
         return Node(None, line, column)
 
 
 class _TooLarge(Exception):
     pass
+
+
+def _check_depth(text: str, file: str, limit: int = MAX_DEPTH) -> None:
+    """Refuse documents nested deeper than ``limit`` collections.
+
+    PyYAML's composer recurses once per level, so a few kilobytes of ``[[[...``
+    would exhaust the interpreter's stack; its event parser does not recurse,
+    so the depth is measured on the events before anything is composed.
+    """
+    depth = 0
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > limit:
+                mark = event.start_mark
+                raise MechanismFileError([Problem(file, mark.line + 1, mark.column + 1,
+                                                  f"the document is nested more than {limit} levels deep; "
+                                                  "refused")])
+        elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
 
 
 def parse_text(text: str, file: str = "<string>", max_nodes: int = MAX_NODES) -> Node:
@@ -130,6 +160,7 @@ def parse_text(text: str, file: str = "<string>", max_nodes: int = MAX_NODES) ->
         values (an alias bomb).
     """
     try:
+        _check_depth(text, file)
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
