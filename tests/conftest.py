@@ -1,9 +1,13 @@
-"""Shared fixtures: bundled mechanisms and a runner for the CLI in-process."""
+"""Shared fixtures: bundled mechanisms, a runner for the CLI in-process, the built firmware."""
 
 from __future__ import annotations
 
+import shutil
+import subprocess
+
 import pytest
 
+from boards import EmulatorBoard, FirmwareBoard
 from mechanisms import bundled_names
 from topo.cli import main
 
@@ -20,3 +24,52 @@ def run_cli(capsys):
         return status, captured.out, captured.err
 
     return run
+
+
+def _avr_tools_missing() -> str | None:
+    from hardware.firmware.build import BuildError, find_core
+
+    for tool, package in (("avr-g++", "gcc-avr"), ("avr-size", "binutils-avr"), ("gcc", "gcc"),
+                          ("pkg-config", "pkg-config")):
+        if shutil.which(tool) is None:
+            return f"{tool} not installed ({package})"
+    try:
+        find_core()
+    except BuildError as exc:
+        return str(exc)
+    if subprocess.run(["pkg-config", "--exists", "simavr"]).returncode != 0:
+        return "libsimavr not installed (simavr, libsimavr-dev)"
+    return None
+
+
+@pytest.fixture(scope="session")
+def firmware_build(tmp_path_factory):
+    """The sketch and the simavr harness, built once per session (skips without the toolchain)."""
+    from hardware.firmware.build import build
+
+    missing = _avr_tools_missing()
+    if missing:
+        pytest.skip(f"the AVR firmware needs its toolchain: {missing}")
+    made = build(tmp_path_factory.mktemp("firmware"))
+    assert made.harness is not None
+    return made
+
+
+@pytest.fixture(params=["python", "avr"])
+def board(request):
+    """Start boards for a protocol test: the Python emulator, then the real firmware in simavr.
+
+    ``board(**faults)`` returns a started board (see ``tests/boards.py``);
+    every one is closed at the end (the simulator must then exit cleanly).
+    """
+    build = request.getfixturevalue("firmware_build") if request.param == "avr" else None
+    started = []
+
+    def make(**faults):
+        made = FirmwareBoard(build, **faults) if build else EmulatorBoard(**faults)
+        started.append(made)
+        return made
+
+    yield make
+    for made in started:
+        made.close()

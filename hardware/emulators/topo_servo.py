@@ -125,8 +125,8 @@ class TopoServoEmulator(PtyDevice):
                 line, overflow = bytes(self._line), self._overflow
                 self._line = None
                 self._on_line(line.rstrip(b"\r"), overflow, now)
-            elif len(self._line) < _MAX_LINE - 1:
-                self._line.append(byte)
+            elif len(self._line) < _MAX_LINE - 1 or (byte == 0x0D and len(self._line) == _MAX_LINE - 1):
+                self._line.append(byte)                  # a '\r' before the '\n' does not count
             else:
                 self._overflow = True
 

@@ -25,40 +25,144 @@
 //
 // Safety choices:
 // - ATTACH only records the pin and limits; pulses start with the channel's
-//   first MOVE, at the commanded width, so a servo never jumps to the
-//   library's 1500 us default pose that nobody solved.
-// - Limits must be ones the Servo library stores exactly: it keeps them as
-//   int8 offsets in steps of 4 us from 544 and 2400, so min in 36..1056 and
-//   max in 1892..2912, each a multiple of 4 away (else ERR,RANGE).
+//   first MOVE, at the commanded width, so a servo never jumps to a default
+//   pose that nobody solved.
+// - Limits are the ones the AVR Servo library can store (int8 offsets in
+//   steps of 4 us from 544 and 2400): min in 36..1056 and max in 1892..2912,
+//   each a multiple of 4 away (else ERR,RANGE), so the host checks one rule
+//   for this sketch and for StandardFirmata.
 // - Pins 0 and 1 are the serial port: refused (ERR,PIN).
+//
+// Pulses: the sketch generates them itself, as the Servo library does but
+// without it (Debian's archive has no Servo library, and the sketch must
+// build from gcc-avr, avr-libc and arduino-core-avr alone). Timer1 runs free
+// at 2 ticks per microsecond; its compare-match interrupt raises the pulsing
+// channels one after the other, each for its width, and starts a new frame
+// every 20 ms (later when the widths of all channels do not fit in 20 ms, as
+// the Servo library). The interrupt wakes 16 us before each edge and waits
+// for the exact tick, so serial and millis() interrupts that delay it do not
+// shift the edges: widths are exact to the timer's 0.5 us.
 
-#include <Servo.h>
+#if !defined(__AVR__)
+#error "topo_servo generates servo pulses with the AVR's Timer1: build it for an AVR board (UNO, Nano, Mega)"
+#endif
+
+#include <avr/sleep.h>
 
 #define TOPO_NAME "topo-servo"
 #define TOPO_VERSION 1
 #define BAUDRATE 115200
-#define CHANNELS 12          // what the Servo library drives on an UNO (one 16-bit timer)
-#define MAX_LINE 120         // bytes, '\n' included
-#define MAX_REPLY 48
+#define CHANNELS 12          // as the Servo library on one 16-bit timer
+#define MAX_LINE 120         // bytes from '$' to '\n' included; a '\r' before '\n' does not count
+#define MAX_BODY (MAX_LINE - 5)   // a reply's body: the line without '$', '*XX' and '\n'
+#define MIN_REFERENCE_US 544      // the Servo library's MIN_PULSE_WIDTH
+#define MAX_REFERENCE_US 2400     // and MAX_PULSE_WIDTH
+
+#define TICKS_PER_US 2                  // Timer1 with prescaler 8 at 16 MHz
+#define FRAME_TICKS (20000U * TICKS_PER_US)
+#define EARLY_TICKS (16 * TICKS_PER_US) // wake this long before an edge
+#define GAP_TICKS (50 * TICKS_PER_US)   // least time between a frame's last edge and the next frame
 
 struct Channel {
-  Servo servo;
   int8_t pin;                // -1: not attached
   uint16_t minUs;
   uint16_t maxUs;
-  bool pulsing;
+  volatile uint8_t *port;    // output register and bit of the pin, once pulsing
+  uint8_t mask;
 };
 
 static Channel channels[CHANNELS];
-static char line[MAX_LINE + 1];
+static char line[MAX_LINE];               // without '$' and '\n'; one more byte for a '\r'
 static uint8_t lineLength = 0;
 static bool lineOverflow = false;
 static bool inFrame = false;
 
 static uint16_t lastSeq = 0;               // replay memory: seq of the last executed frame
-static char lastReply[MAX_REPLY];
+static char lastReply[MAX_BODY + 1];
 static unsigned long watchdogMs = 0;
 static unsigned long lastValidMs = 0;
+
+// ---------------------------------------------------------------- pulses
+// Shared with the interrupt (written by the main code with interrupts off).
+static volatile uint8_t *volatile pulsePort[CHANNELS];
+static volatile uint8_t pulseMask[CHANNELS];   // 0: not pulsing
+static volatile uint16_t pulseTicks[CHANNELS];
+// The interrupt's own state.
+static int8_t highChannel = -1;            // the channel whose pulse is high, -1 between frames
+static uint16_t nextEdge;                  // Timer1 tick of the next edge
+static uint16_t frameStart;
+static uint32_t frameUsed;                 // ticks of pulses in this frame (12 long ones exceed 16 bits)
+static volatile uint8_t noPort;            // the edge's write when there is no channel to switch
+
+ISR(TIMER1_COMPA_vect) {
+  int8_t low = highChannel;
+  int8_t high = low + 1;
+  while (high < CHANNELS && pulseMask[high] == 0) high++;
+  volatile uint8_t *lowPort = &noPort, *highPort = &noPort;
+  uint8_t lowMask = 0, highMask = 0;
+  if (low >= 0) { lowPort = pulsePort[low]; lowMask = pulseMask[low]; }
+  if (high < CHANNELS) { highPort = pulsePort[high]; highMask = pulseMask[high]; }
+  uint16_t edge = nextEdge;
+  while ((int16_t)(TCNT1 - edge) < 0) {}   // the exact tick, whatever delayed this interrupt
+  *lowPort &= (uint8_t)~lowMask;
+  *highPort |= highMask;
+  if (low < 0) {
+    frameStart = edge;
+    frameUsed = 0;
+  }
+  if (high < CHANNELS) {
+    highChannel = high;
+    edge += pulseTicks[high];
+    frameUsed += pulseTicks[high];
+  } else {
+    highChannel = -1;
+    if (frameUsed + GAP_TICKS <= FRAME_TICKS) edge = frameStart + FRAME_TICKS;   // Timer1 wraps: 16-bit sums
+    else edge += GAP_TICKS;
+  }
+  nextEdge = edge;
+  OCR1A = edge - EARLY_TICKS;
+}
+
+static void startPulses() {
+  uint8_t oldSREG = SREG;
+  cli();
+  TCCR1A = 0;                              // normal mode, free running (init() set up PWM)
+  TCCR1B = _BV(CS11);                      // prescaler 8
+  nextEdge = TCNT1 + FRAME_TICKS / 4;
+  OCR1A = nextEdge - EARLY_TICKS;
+  TIFR1 = _BV(OCF1A);
+  TIMSK1 |= _BV(OCIE1A);
+  SREG = oldSREG;
+}
+
+// Pulse `width` us on the channel from its next slot on (the first pulse of
+// a channel is at the commanded width, never at a default).
+static void setPulse(uint8_t ch, uint16_t width) {
+  Channel &channel = channels[ch];
+  if (channel.port == NULL) {
+    digitalWrite(channel.pin, LOW);
+    pinMode(channel.pin, OUTPUT);
+    channel.port = portOutputRegister(digitalPinToPort(channel.pin));
+    channel.mask = digitalPinToBitMask(channel.pin);
+  }
+  uint8_t oldSREG = SREG;
+  cli();
+  pulsePort[ch] = channel.port;
+  pulseTicks[ch] = width * TICKS_PER_US;
+  pulseMask[ch] = channel.mask;
+  SREG = oldSREG;
+}
+
+static void stopPulse(uint8_t ch) {
+  Channel &channel = channels[ch];
+  if (channel.port == NULL) return;
+  uint8_t oldSREG = SREG;
+  cli();
+  pulseMask[ch] = 0;
+  *channel.port &= (uint8_t)~channel.mask; // cut a pulse in progress: the servo goes limp now
+  SREG = oldSREG;
+  channel.port = NULL;
+}
 
 // ---------------------------------------------------------------- output
 static uint8_t xorOf(const char *text, size_t length) {
@@ -81,21 +185,21 @@ static void sendBody(const char *body, char *copy) {
   Serial.print(hex);
   Serial.write('\n');
   if (copy != NULL) {
-    strncpy(copy, body, MAX_REPLY - 1);
-    copy[MAX_REPLY - 1] = '\0';
+    strncpy(copy, body, MAX_BODY);
+    copy[MAX_BODY] = '\0';
   }
 }
 
 // Answer a frame that was not executed (or an unsolicited frame, seq 0).
 static void reply(uint16_t seq, const char *rest) {
-  char body[MAX_REPLY];
+  char body[MAX_BODY + 1];
   snprintf(body, sizeof body, "%u,%s", seq, rest);
   sendBody(body, NULL);
 }
 
 // Answer an executed frame, and remember it for a replay.
 static void answer(uint16_t seq, const char *rest) {
-  char body[MAX_REPLY];
+  char body[MAX_BODY + 1];
   snprintf(body, sizeof body, "%u,%s", seq, rest);
   lastSeq = seq;
   sendBody(body, lastReply);
@@ -109,8 +213,7 @@ static bool anyAttached() {
 }
 
 static void detachChannel(uint8_t ch) {
-  if (channels[ch].pulsing) channels[ch].servo.detach();
-  channels[ch].pulsing = false;
+  stopPulse(ch);
   channels[ch].pin = -1;
 }
 
@@ -161,7 +264,7 @@ static int hexValue(char c) {
 static void execute(uint16_t seq, char **args, uint8_t count) {
   const char *word = args[0];
   long a, b, c, d;
-  char text[MAX_REPLY];
+  char text[MAX_BODY + 1];
 
   if (strcmp(word, "HELLO") == 0) {
     snprintf(text, sizeof text, "OK,%s,%d,%d", TOPO_NAME, TOPO_VERSION, CHANNELS);
@@ -179,8 +282,8 @@ static void execute(uint16_t seq, char **args, uint8_t count) {
     for (uint8_t ch = 0; ch < CHANNELS; ch++) {
       if (ch != a && channels[ch].pin == b) { answer(seq, "ERR,PIN,pin in use"); return; }
     }
-    if (!(c < d) || !storable(c, MIN_PULSE_WIDTH) || !storable(d, MAX_PULSE_WIDTH)) {
-      answer(seq, "ERR,RANGE,limits the Servo library cannot store");
+    if (!(c < d) || !storable(c, MIN_REFERENCE_US) || !storable(d, MAX_REFERENCE_US)) {
+      answer(seq, "ERR,RANGE,limits must be min 36..1056 and max 1892..2912 in steps of 4 us");
       return;
     }
     detachChannel(a);
@@ -217,20 +320,7 @@ static void execute(uint16_t seq, char **args, uint8_t count) {
       n++;
     }
     // Everything checked: now move all at once.
-    for (uint8_t i = 0; i < n; i++) {
-      Channel &channel = channels[chs[i]];
-      if (!channel.pulsing) {
-        // Attach and set the width with interrupts off, so the first pulse is this one.
-        uint8_t oldSREG = SREG;
-        cli();
-        channel.servo.attach(channel.pin, channel.minUs, channel.maxUs);
-        channel.servo.writeMicroseconds(widths[i]);
-        SREG = oldSREG;
-        channel.pulsing = true;
-      } else {
-        channel.servo.writeMicroseconds(widths[i]);
-      }
-    }
+    for (uint8_t i = 0; i < n; i++) setPulse(chs[i], widths[i]);
     answer(seq, "OK");
     return;
   }
@@ -292,10 +382,13 @@ static void handleLine() {
 void setup() {
   for (uint8_t ch = 0; ch < CHANNELS; ch++) {
     channels[ch].pin = -1;
-    channels[ch].pulsing = false;
+    channels[ch].port = NULL;
   }
+  TCCR2A = 0;                              // Timer2 (PWM on pins 3 and 11) is unused: stop it
+  TCCR2B = 0;
+  startPulses();
   Serial.begin(BAUDRATE);
-  char text[MAX_REPLY];
+  char text[MAX_BODY + 1];
   snprintf(text, sizeof text, "READY,%s,%d,%d", TOPO_NAME, TOPO_VERSION, CHANNELS);
   reply(0, text);
   lastValidMs = millis();
@@ -326,11 +419,16 @@ void loop() {
       lineOverflow = false;
       continue;
     }
-    if (lineLength < MAX_LINE - 2) line[lineLength++] = c;   // room for '$' and '\n'
+    // Room for 118 bytes between '$' and '\n', and a '\r' after them.
+    if (lineLength < MAX_LINE - 2 || (c == '\r' && lineLength == MAX_LINE - 2)) line[lineLength++] = c;
     else lineOverflow = true;
   }
   if (watchdogMs != 0 && anyAttached() && millis() - lastValidMs > watchdogMs) {
     detachAll();
     reply(0, "WATCHDOG");
   }
+  // Nothing to do before the next interrupt (a byte, the millis() tick, a
+  // pulse edge): idle until then. Timers and the UART keep running.
+  set_sleep_mode(SLEEP_MODE_IDLE);
+  sleep_mode();
 }
