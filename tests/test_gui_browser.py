@@ -538,3 +538,83 @@ def test_chromium_is_installed_with_apt_as_root_only_when_missing(monkeypatch):
     ran.clear()
     assert ensure_chromium() == ("/usr/bin/chromium", "/usr/bin/chromedriver", "")
     assert ran == []                     # already there: nothing is run
+
+
+# -- hostile names ---------------------------------------------------------------
+
+#: What a hostile name's markup would run: count itself, start the gait and undo the e-stop.
+PAYLOAD = ("window.__pwned = (window.__pwned || 0) + 1;"
+           "const t = new URLSearchParams(location.search).get('token');"
+           "const h = {'Content-Type': 'application/json', 'X-Topo-Token': t};"
+           "fetch('api/gait', {method: 'POST', headers: h, body: JSON.stringify({action: 'play'})});"
+           "fetch('api/resume', {method: 'POST', headers: h, body: '{}'})")
+
+
+def hostile(tag: str) -> str:
+    """A name that runs PAYLOAD wherever it is parsed as HTML (element, attribute or SVG title)."""
+    return (f'{tag}"><img src=x onerror="{PAYLOAD}"></title><svg onload="{PAYLOAD}">'
+            f"<script>{PAYLOAD}</script>")
+
+
+def hostile_lever(monkeypatch) -> tuple:
+    """A four-bar whose every name is hostile, with a servo and a gait.
+
+    The loader refuses such names, so its name check is switched off here:
+    the page must stay safe even if a name got past it (and the mechanism's
+    name and description are free text anyway).
+    """
+    import yaml
+
+    from topo import loader
+
+    monkeypatch.setattr(loader, "name_problem", lambda name: None)
+    n = {key: hostile(key) for key in ("ground", "crank", "coupler", "rocker", "A", "B", "C", "D", "tip", "wave")}
+    doc = {
+        "name": hostile("mechanism"), "description": hostile("description"), "ground": n["ground"],
+        "links": {n[k]: {} for k in ("ground", "crank", "coupler", "rocker")},
+        "joints": {
+            n["A"]: {"links": [n["ground"], n["crank"]], "at": [0, 0]},
+            n["B"]: {"links": [n["crank"], n["coupler"]], "at": [0.75, 1.299038105676658]},
+            n["C"]: {"links": [n["coupler"], n["rocker"]], "at": [4.090800943395862, 3.49882197156106]},
+            n["D"]: {"links": [n["rocker"], n["ground"]], "at": [4, 0]},
+        },
+        "points": {n["tip"]: {"link": n["coupler"], "at": [2, 3]}},
+        "actuators": {n["A"]: {"range": [40, 80]}},
+        "hardware": {n["A"]: {"channel": 0, "pin": 3}},
+        "gaits": {n["wave"]: {"period": 1.0, "frames": [{n["A"]: 50}, {n["A"]: 70}]}},
+    }
+    return loader.load_text(yaml.safe_dump(doc), "hostile.yaml"), n
+
+
+def test_hostile_names_are_shown_as_text_and_run_no_script(browser, monkeypatch):
+    mechanism, n = hostile_lever(monkeypatch)
+    with open_backend("fake") as backend, \
+            ControlServer(Controller(mechanism, backend, backend_name="fake")) as server:
+        server.controller.emergency_stop()        # the payload would undo it and start the gait
+        open_page(browser, server)
+        shown = browser.run("""
+            const text = (sel) => [...document.querySelectorAll(sel)].map(e => e.textContent);
+            return {h1: document.getElementById('title').textContent,
+                    tooltip: document.getElementById('title').title, doc: document.title,
+                    labels: text('#actuators label'), options: text('#gait-name option'),
+                    titles: text('svg title'), svgText: text('#labels text'),
+                    markup: document.querySelectorAll('img, svg svg, script:not([src]), [onerror], [onload]').length,
+                    pwned: window.__pwned === undefined ? null : window.__pwned};""")
+        assert shown["h1"] == mechanism.name and shown["tooltip"] == mechanism.description
+        assert shown["doc"] == f"topo gui: {mechanism.name}"
+        assert shown["labels"] == [n["A"]]
+        assert shown["options"] == [f"{n['wave']} (2 frames, 1 s)"]
+        assert set(shown["titles"]) == {n[k] for k in ("ground", "crank", "coupler", "rocker", "A", "B", "C",
+                                                       "D", "tip")}
+        assert shown["svgText"] == [n["tip"]]
+        assert shown["markup"] == 0 and shown["pwned"] is None
+        # The controls still work on those names: the slider moves the drawing (not sent: e-stop).
+        browser.run("const s = document.getElementById(arguments[0]); s.value = 60;"
+                    "s.dispatchEvent(new Event('input'))", f"slider-{n['A']}")
+        state = settled(browser)
+        assert state["requested"] == {n["A"]: 60.0} and state["fault"] is None
+        # Nothing ran: the e-stop holds, no gait started, nothing was sent.
+        assert state["estop"] is True and state["gait"]["state"] == "stopped"
+        assert browser.run("return window.__pwned === undefined")
+        assert moves(backend) == [] and server.controller.state()["gait"]["state"] == "stopped"
+        assert backend.state["attached"] == []

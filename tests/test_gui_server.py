@@ -108,6 +108,27 @@ def test_requests_without_the_right_token_are_refused(gui):
     assert response.getheader("Access-Control-Allow-Origin") is None
 
 
+def test_the_page_has_no_inline_script_or_style_and_its_files_are_served(gui):
+    """The policy allows this server's script and style sheet only; the page names both."""
+    server, backend, client = gui
+    status, page, response = client.request("GET", "/")
+    policy = response.getheader("Content-Security-Policy")
+    assert status == 200 and "unsafe-inline" not in policy and "script-src 'self'" in policy
+    html = page.decode()
+    assert re.findall(r"<script[^>]*>", html) == ['<script src="page.js" defer>']
+    assert "<style" not in html and " style=" not in html
+    assert not re.search(r"<[^>]+\son\w+=", html)
+    for path, kind, marker in (("/page.js", "text/javascript", b"buildScene"), ("/page.css", "text/css", b"#estop")):
+        # The browser fetches them without the token; Host is still checked.
+        status, body, response = client.request("GET", path, token=False)
+        assert status == 200 and response.getheader("Content-Type").startswith(kind) and marker in body
+        status, body, _ = client.request("GET", path, token=False, headers={"Host": f"evil.example:{server.port}"})
+        assert status == 403
+    script = client.request("GET", "/page.js", token=False)[1].decode()
+    assert "innerHTML" not in script and "insertAdjacentHTML" not in script and "outerHTML" not in script
+    assert moves(backend) == []
+
+
 def test_other_origins_and_host_names_are_refused(gui):
     server, backend, client = gui
     before = moves(backend)

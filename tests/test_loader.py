@@ -350,3 +350,34 @@ def test_not_utf8(tmp_path):
 def test_several_documents():
     line, col, msg = one(FOUR_BAR + "---\nname: other\n")
     assert "YAML syntax error" in msg and "single document" in msg
+
+
+HOSTILE = ['A"><img src=x onerror=alert(1)>', "<script>x</script>", "a b", "tab\there", "new\u2028line",
+           "quote'", "amp&", "back`tick", "", "bidi\u202eevil"]
+
+
+@pytest.mark.parametrize("bad", HOSTILE)
+def test_names_outside_the_charset_are_refused_at_their_key(bad):
+    """Links, joints, points and gaits: each hostile name is one located error at its key."""
+    quoted = '"' + bad.replace("\\", "\\\\").replace('"', '\\"').replace("\t", "\\t") \
+        .replace("\u2028", "\\L").replace("\u202e", "\\u202e") + '"'
+    for section, original, what in (("links", "  coupler: {}", "link"), ("joints", "  C: {", "joint"),
+                                     ("points", "  tip: {", "point"), ("gaits", "  wave: {", "gait")):
+        text = FOUR_BAR + "points:\n  tip: {link: coupler, at: [1, 2]}\n" \
+                          "gaits:\n  wave: {period: 1, frames: [{A: 10}, {A: 20}]}\n"
+        hostile = text.replace(original, original.replace(original.strip().split(":")[0], quoted, 1), 1)
+        if what == "link":   # the joints naming the link follow it (no follow-on errors)
+            hostile = hostile.replace("coupler]", f"{quoted}]").replace("[coupler,", f"[{quoted},") \
+                .replace("link: coupler", f"link: {quoted}")
+        found = problems(hostile)
+        line, col = where(hostile, quoted)
+        assert found[0][:2] == (line, col), (section, found)
+        assert found[0][2].startswith(f"{what} name {bad!r} "), found
+        assert ("must not be empty" if not bad else "may hold only letters, digits, '_', '-' and '.'") \
+            in found[0][2]
+
+
+def test_names_may_use_letters_digits_underscore_dash_and_dot():
+    text = FOUR_BAR.replace("coupler", "Kopp-el_2.b").replace("  C: {", "  C.1-x_é: {")
+    m = load_text(text, "ok.yaml")
+    assert "Kopp-el_2.b" in [link.name for link in m.links] and m.joint("C.1-x_é").pin == "C.1-x_é"

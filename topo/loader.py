@@ -23,6 +23,7 @@ from __future__ import annotations
 import difflib
 import math
 import os
+import re
 from collections.abc import Iterable
 from pathlib import Path
 from types import MappingProxyType
@@ -56,6 +57,30 @@ GAIT_KEYS = ("period", "frames", "contacts")
 
 #: A pulse width outside this band is not a hobby servo's; refuse it as a typo.
 PULSE_BAND_US = (1, 10_000)
+
+#: Names of links, joints, points and gaits: letters, digits, ``_``, ``-``
+#: and ``.``. Names are shown in terminals, plots, LaTeX and the GUI page;
+#: none of them can carry markup, quotes, spaces or control characters.
+#: (``#`` is the loader's own, in the pair names ``J#2``, ``J#3``, ...)
+NAME_PATTERN = re.compile(r"[\w.-]")
+
+
+def name_problem(name: str) -> str | None:
+    """Why ``name`` cannot name a link, joint, point or gait, or None if it can.
+
+    >>> name_problem("foot_fl"), name_problem("R1.b-2")
+    (None, None)
+    >>> print(name_problem('A"><img src=x>'))
+    may hold only letters, digits, '_', '-' and '.' (found '"')
+    """
+    if not name:
+        return "must not be empty"
+    for char in name:
+        if not NAME_PATTERN.fullmatch(char):
+            if char == "#":
+                return "must not contain '#' (reserved for pin pairs)"
+            return f"may hold only letters, digits, '_', '-' and '.' (found {char!r})"
+    return None
 
 
 def resolve(name_or_path: str | os.PathLike) -> Path:
@@ -147,6 +172,13 @@ class _Checker:
 
     def mark(self, path: str, node: Node) -> None:
         self.locations[path] = (node.line, node.column)
+
+    def name(self, node: Node, name: str, what: str) -> bool:
+        """Report a ``what`` name outside the name charset at its key; True when it is fine."""
+        problem = name_problem(name)
+        if problem is not None:
+            self.error(node, f"{what} name {name!r} {problem}")
+        return problem is None
 
     def mapping(self, node: Node, what: str, allowed: Iterable[str] | None = None,
                 required: Iterable[str] = ()) -> dict[str, Node] | None:
@@ -263,6 +295,7 @@ class _Checker:
         result = []
         for name, value in items.items():
             self.mark(f"links.{name}", node.keys[name])
+            self.name(node.keys[name], name, "link")
             length = None
             if value.value is not None:
                 fields = self.mapping(value, f"link {name!r}", LINK_KEYS)
@@ -287,8 +320,7 @@ class _Checker:
         for name, value in items.items():
             key = node.keys[name]
             self.mark(f"joints.{name}", key)
-            if "#" in name:
-                self.error(key, f"joint name {name!r} must not contain '#' (reserved for pin pairs)")
+            if not self.name(key, name, "joint"):
                 self.broken = True
                 continue
             fields = self.mapping(value, f"joint {name!r}", JOINT_KEYS, required=("links", "at"))
@@ -385,6 +417,7 @@ class _Checker:
         for name, value in items.items():
             key = node.keys[name]
             self.mark(f"points.{name}", key)
+            self.name(key, name, "point")
             if name in pins:
                 self.error(key, f"point {name!r} has the name of a joint")
                 continue
@@ -609,6 +642,7 @@ class _Checker:
         result = []
         for name, value in items.items():
             self.mark(f"gaits.{name}", node.keys[name])
+            self.name(node.keys[name], name, "gait")
             fields = self.mapping(value, f"gait {name!r}", GAIT_KEYS, required=("period", "frames"))
             if fields is None or "period" not in fields or "frames" not in fields:
                 continue

@@ -84,7 +84,8 @@ class Guard:
         """Accepted ``Origin`` header values (the server's own origin)."""
         return tuple(f"http://{host}" for host in self.hosts)
 
-    def refusal(self, headers: Mapping[str, str], query: Mapping[str, Sequence[str]]) -> str | None:
+    def refusal(self, headers: Mapping[str, str], query: Mapping[str, Sequence[str]], *,
+                token: bool = True) -> str | None:
         """Return why a request must be refused (403), or None to serve it.
 
         Parameters
@@ -93,6 +94,12 @@ class Guard:
             Request headers (case-insensitive lookup).
         query : mapping of str to list of str
             Parsed query string, as :func:`urllib.parse.parse_qs` returns it.
+        token : bool
+            Whether the token is needed (False only for the page's public
+            script and style sheet, which a browser fetches without it;
+            Host and Origin are still checked).
+
+        >>> Guard(8765, "s3cret").refusal({"Host": "127.0.0.1:8765"}, {}, token=False)
         """
         host = _header(headers, "Host")
         if host not in self.hosts:
@@ -100,6 +107,8 @@ class Guard:
         origin = _header(headers, "Origin")
         if origin is not None and origin not in self.origins:
             return f"origin {origin!r} is not this server"
+        if not token:
+            return None
         offered = _header(headers, TOKEN_HEADER)
         if offered is None:
             values = query.get("token") or [""]

@@ -7,6 +7,8 @@ first (Host, Origin, token; 403 otherwise), so no other web page open in the
 browser can move the servos. Routes::
 
     GET  /?token=T      the page (page.html, package data)
+    GET  /page.js       its script, /page.css its style sheet (package data;
+                        no secret in them, so no token, but Host and Origin checked)
     GET  /api/scene     what to draw and which sliders to show
     GET  /api/state     the session: pose, fault, last command, gait, backend
     POST /api/pose      {"inputs": {"R1": 120}}   solve, and send if it assembles
@@ -51,14 +53,26 @@ log = logging.getLogger("topo.gui")
 #: Largest request body accepted, in bytes.
 MAX_BODY = 64 * 1024
 
-_PAGE_POLICY = ("default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+# No inline script or style at all: the page's script and style sheet are
+# files of this server, so markup that reached the page could not run.
+_PAGE_POLICY = ("default-src 'none'; script-src 'self'; style-src 'self'; "
                 "connect-src 'self'; img-src data:; base-uri 'none'; form-action 'none'; "
                 "frame-ancestors 'none'")
+
+#: Files of the page (package data) by path, with their content types.
+_ASSETS = {
+    "/page.js": ("page.js", "text/javascript; charset=utf-8"),
+    "/page.css": ("page.css", "text/css; charset=utf-8"),
+}
+
+
+def _package_file(name: str) -> bytes:
+    return resources.files(__package__).joinpath(name).read_bytes()
 
 
 def page_html() -> bytes:
     """The page, read from the package data."""
-    return resources.files(__package__).joinpath("page.html").read_bytes()
+    return _package_file("page.html")
 
 
 class _Handler(BaseHTTPRequestHandler):
@@ -89,10 +103,10 @@ class _Handler(BaseHTTPRequestHandler):
         body = json.dumps(data, allow_nan=False).encode()
         self._send(status, body, "application/json; charset=utf-8")
 
-    def _refused(self) -> bool:
+    def _refused(self, token: bool = True) -> bool:
         """Answer 403 and return True unless the guard lets the request through."""
         query = parse_qs(urlsplit(self.path).query)
-        reason = self.server.guard.refusal(self.headers, query)
+        reason = self.server.guard.refusal(self.headers, query, token=token)
         if reason is None:
             return False
         log.info("refused %s %s: %s", self.command, urlsplit(self.path).path, reason)
@@ -124,11 +138,13 @@ class _Handler(BaseHTTPRequestHandler):
         return data
 
     def do_GET(self) -> None:  # noqa: N802 - http.server API
-        if self._refused():
-            return
         path = urlsplit(self.path).path
+        if self._refused(token=path not in _ASSETS):
+            return
         controller = self.server.controller
-        if path in ("/", "/index.html"):
+        if path in _ASSETS:
+            self._send(HTTPStatus.OK, self.server.assets[path], _ASSETS[path][1])
+        elif path in ("/", "/index.html"):
             self._send(HTTPStatus.OK, self.server.page, "text/html; charset=utf-8",
                        {"Content-Security-Policy": _PAGE_POLICY})
         elif path == "/api/scene":
@@ -195,6 +211,7 @@ class _Server(ThreadingHTTPServer):
     guard: Guard
     controller: Controller
     page: bytes
+    assets: dict[str, bytes]
 
 
 class ControlServer:
@@ -223,6 +240,7 @@ class ControlServer:
         self._server.guard = Guard(self.port, self.token)
         self._server.controller = controller
         self._server.page = page_html()
+        self._server.assets = {path: _package_file(name) for path, (name, _) in _ASSETS.items()}
         self._thread: threading.Thread | None = None
         self._closed = False
 
