@@ -42,7 +42,9 @@ def test_solve_prints_the_solution_object_alone(run_cli):
     assert {"inputs", "joints", "points", "max_residual"} <= set(solution)
     assert solution["inputs"] == {"A": 100.0, "E": 60.0}
     analyzed = run_json(run_cli, "analyze", "five-bar")["solution"]
-    assert set(solution) <= set(analyzed)  # the same object (analyze may add whether it was solved)
+    # the same object (analyze may add whether it was solved); solve adds the margins of spec 6
+    assert "margins" in solution
+    assert set(solution) - {"margins"} <= set(analyzed)
 
 
 def test_workspace_keys(run_cli):

@@ -4,6 +4,10 @@
 actuator not set keeps its reference value, and the output says so. A pose
 that cannot be assembled exits with status 3, naming the loop at fault and
 how far it is from closing.
+
+``--rate J=W`` and ``--accel J=A`` add the velocities and accelerations of
+every joint, point and link (:mod:`topo.kinematics.motion`); every solve
+reports each loop's margin to singularity (:mod:`topo.kinematics.margins`).
 """
 
 from __future__ import annotations
@@ -17,6 +21,10 @@ def configure(parser) -> None:
                         help="an actuator value (degrees for R, length units for P); repeatable")
     parser.add_argument("--solver", default="auto",
                         help="'auto' (analytic before numeric, per loop) or a solver name, e.g. 'newton'")
+    parser.add_argument("--rate", dest="rates", action="append", default=[], metavar="J=W",
+                        help="an actuator rate (deg/s for R, units/s for P; unset rates are 0): adds velocities")
+    parser.add_argument("--accel", dest="accels", action="append", default=[], metavar="J=A",
+                        help="an actuator acceleration (deg/s^2 for R, units/s^2 for P): adds accelerations")
     parser.add_argument("--json", action="store_true", help="print the solution object as JSON")
 
 
@@ -31,20 +39,52 @@ def plan_for(mechanism, solver: str):
     return assembly_plan(mechanism, solver)
 
 
+def format_motion(motion: dict, title: str, units: str, per: str) -> list[str]:
+    """Text lines for a velocities or accelerations entry."""
+    lines = [f"  {title} ({units}{per}, links deg{per}):"]
+    names = list(motion["joints"]) + list(motion["points"]) + list(motion["links"])
+    width = max([len(n) for n in names] or [1])
+    for table in ("joints", "points"):
+        for name, (x, y) in motion[table].items():
+            lines.append(f"    {name:<{width}}  {x:12.6g} {y:12.6g}")
+    for name, omega in motion["links"].items():
+        lines.append(f"    {name:<{width}}  {omega:12.6g}")
+    return lines
+
+
 def run(args) -> Output:
+    from topo.errors import UnreachableError, UsageError
     from topo.kinematics.actuation import parse_settings
     from topo.kinematics.assembly import format_pose
+    from topo.kinematics.margins import loop_margins
+    from topo.kinematics.motion import differential
     from topo.loader import load
 
     mechanism = load(args.file)
     values = parse_settings(args.settings)
+    rates = parse_settings(args.rates, "--rate")
+    accels = parse_settings(args.accels, "--accel")
     plan = plan_for(mechanism, args.solver)
     plan.check(values)
+    for option, given in (("--rate", rates), ("--accel", accels)):
+        unknown = [name for name in given if name not in plan.actuators]
+        if unknown:
+            raise UsageError(f"{option} {unknown[0]}: not an actuator; the actuators are {', '.join(plan.actuators)}")
     solution = plan.solve(values)
     error = plan.failure(solution, 0)
     if error is not None:
         raise error
     pose = solution.pose(0)
+    diff = differential(plan, solution)
+    pose["margins"] = {k: float(v[0]) for k, v in loop_margins(plan, solution, diff.constraints).items()}
+    if (rates or accels) and diff.singular[0]:
+        loop = min(pose["margins"], key=pose["margins"].get)
+        raise UnreachableError(f"the pose is singular (loop {loop} has margin {pose['margins'][loop]:.3g}): "
+                               "the actuators do not determine the velocities there", loop=loop)
+    if rates:
+        pose["velocities"] = diff.velocities(rates).report(0)
+    if accels:
+        pose["accelerations"] = diff.accelerations(rates, accels).report(0)
     if args.json:
         return Output(to_json(pose))
     defaulted = tuple(n for n in plan.actuators if n not in values)
@@ -52,6 +92,10 @@ def run(args) -> Output:
     if plan.source == "auto":
         lines.append(f"  actuators chosen by topo (the file declares none): {', '.join(plan.actuators)}")
     lines += format_pose(pose, mechanism.units, defaulted=defaulted)
+    lines.append("  margins to singularity: " + ", ".join(f"{k} {v:.3g}" for k, v in pose["margins"].items()))
+    for key, unit in (("velocities", "/s"), ("accelerations", "/s^2")):
+        if key in pose:
+            lines += format_motion(pose[key], key, mechanism.units, unit)
     if defaulted:
         lines.append(f"  not set, kept at the reference value: {', '.join(defaulted)}")
     return Output("\n".join(lines))

@@ -1,0 +1,216 @@
+"""Distance to singularity of each loop, in [0, 1].
+
+A loop is singular where the links it closes lose their stiffness: a dyad
+whose two links are collinear (a four-bar's dead point), a coupled platform
+whose legs meet in one point. The **margin** of a loop is measured on the
+constraint Jacobian ``A`` of :mod:`topo.kinematics.motion`, restricted to the
+loop's closure with what it builds on held fixed:
+
+1. loops are taken in order; the links they close are those not already
+   fixed (the ground at first, then every link of an earlier closure);
+2. the closure's rows are the pairs and actuators among the closed links and
+   the fixed ones; its columns the closed links' ``x``, ``y`` and ``θ``
+   (rotations about the centroid of the closure's sites, times the loop's
+   size, so that every column is a length);
+3. loops whose closed links have fewer rows than unknowns (a 3-RRR's two
+   loops, a Stephenson III driven at its far link) are taken together, as
+   the assembly solves them;
+4. with every column scaled to unit length, the margin is the **normalized
+   smallest singular value** ``σ_min / σ_max`` of that block: 1 when the
+   closure is equally stiff in every direction, 0 exactly at a singular pose,
+   unchanged by the units, a rigid motion or a scaling of the drawing.
+
+For a four-bar driven at its crank, the margin falls to 0 with the sine of
+the transmission angle at the dead points of the coupler and rocker.
+
+Examples
+--------
+>>> from topo.loader import load
+>>> from topo.kinematics.assembly import assembly_plan
+>>> plan = assembly_plan(load("five-bar"))
+>>> m = loop_margins(plan, plan.solve({"A": [75.0, 120.0, 130.0]}))
+>>> m["L1"].round(3).tolist()             # near a dead point, the dyad stiffens less
+[0.999, 0.605, 0.164]
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from topo.kinematics.motion import Constraints, constraints
+from topo.model import JointKind
+
+__all__ = ["loop_margins", "closures", "smallest_margin", "transmission_sine"]
+
+
+def _placements(plan, fixed: set[str]) -> set[str]:
+    """Links placed without closing a loop: a known rotation and a pin (or driven slide) to a fixed link."""
+    m = plan.mechanism
+    turns = [(d.base, d.driven) for d in plan.drives if d.kind is JointKind.R]
+    slides = {d.name for d in plan.drives if d.kind is JointKind.P}
+    turned = set(fixed)
+    placed = set(fixed)
+    changed = True
+    while changed:
+        changed = False
+        for a, b in turns + [tuple(j.links) for j in m.joints if j.kind is JointKind.P]:
+            if (a in turned) != (b in turned):
+                turned.add(b if a in turned else a)
+                changed = True
+        for joint in m.joints:
+            a, b = joint.links
+            if (a in placed) == (b in placed):
+                continue
+            new = b if a in placed else a
+            if new in turned and (joint.kind is JointKind.R or joint.name in slides):
+                placed.add(new)
+                changed = True
+    return placed - fixed
+
+
+def closures(plan) -> list[tuple[tuple[str, ...], tuple[str, ...]]]:
+    """The loops' closures in order: ``(loop ids, links closed)`` per closure.
+
+    Links placed from fixed ones without closing anything (a crank turned by
+    its actuator about a ground pivot) are fixed first and belong to no closure.
+    """
+    ground = plan.mechanism.ground
+    fixed = {ground}
+    fixed |= _placements(plan, fixed)
+    pending = list(plan.loops)
+    pairs = [tuple(j.links) for j in plan.mechanism.joints]
+    acts = [(d.base, d.driven) for d in plan.drives]
+    out = []
+
+    def rows_for(closed: set[str]) -> int:
+        known = fixed | closed
+        count = 0
+        for a, b in pairs:
+            if a in known and b in known and (a in closed or b in closed):
+                count += 2
+        for a, b in acts:
+            if a in known and b in known and (a in closed or b in closed):
+                count += 1
+        return count
+
+    while pending:
+        chosen = None
+        for size in range(1, min(3, len(pending)) + 1):
+            for group in itertools.combinations(pending, size):
+                closed = {link for loop in group for link in loop.links} - fixed
+                if rows_for(closed) >= 3 * len(closed):
+                    chosen = (list(group), closed)
+                    break
+            if chosen:
+                break
+        if chosen is None:  # coupled more widely: take them all together
+            chosen = (list(pending), {link for loop in pending for link in loop.links} - fixed)
+        group, closed = chosen
+        order = [l.name for l in plan.mechanism.links if l.name in closed]
+        out.append((tuple(loop.id for loop in group), tuple(order)))
+        fixed |= closed
+        fixed |= _placements(plan, fixed)
+        pending = [loop for loop in pending if loop not in group]
+    return out
+
+
+def _dyad(cons: Constraints, closed: tuple[str, ...], fixed: set[str]):
+    """The three pins of an RRR dyad closure (end, middle, end), else None."""
+    if len(closed) != 2:
+        return None
+    rows = [row for row in cons.rows
+            if {row.base, row.other} <= (fixed | set(closed)) and ({row.base, row.other} & set(closed))]
+    if len(rows) != 3 or any(row.kind != "pin" for row in rows):
+        return None
+    middle = [row for row in rows if {row.base, row.other} == set(closed)]
+    if len(middle) != 1:
+        return None
+    ends = [row for row in rows if row is not middle[0]]
+    return ends[0], middle[0], ends[1]
+
+
+def transmission_sine(cons: Constraints, dyad) -> np.ndarray:
+    """``|sin μ|``, μ the angle between a dyad's two links at its middle pin, shape (S,)."""
+    end_a, middle, end_b = dyad
+    closed = (middle.base, middle.other)
+
+    def at(row):
+        link = row.base if row.base in closed else row.other
+        return cons.world(link, row.site)
+
+    m = at(middle)
+    u, v = at(end_a) - m, at(end_b) - m
+    cross = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    norm = np.hypot(*u.T) * np.hypot(*v.T)
+    return np.where(norm > 0, cross / np.where(norm > 0, norm, 1.0), 0.0)
+
+
+def _closure_margin(cons: Constraints, closed: tuple[str, ...], fixed: set[str]) -> np.ndarray:
+    if not closed:
+        return np.ones(cons.samples)
+    dyad = _dyad(cons, closed, fixed)
+    if dyad is not None:
+        return transmission_sine(cons, dyad)
+    known = fixed | set(closed)
+    rows, angular, sites = [], [], []
+    for row, r in zip(cons.rows, cons.offsets, strict=True):
+        if row.base in known and row.other in known and (row.base in closed or row.other in closed):
+            width = 2 if row.kind == "pin" else 1
+            rows += [r, r + 1][:width]
+            angular += [row.kind in ("angle", "turn")] * width
+            if row.kind in ("pin", "slot", "slide"):
+                for link in (row.base, row.other):
+                    if link in closed:
+                        sites.append(cons.world(link, row.site))
+    columns = [cons.column[link] + k for link in closed for k in range(3)]
+    block = cons.matrix[:, rows][:, :, columns].copy()
+    # rotations about the closure's centroid, as lengths: θ column += y * cy - x * cx style shift
+    centre = np.mean(sites, axis=0) if sites else np.zeros((cons.samples, 2))
+    spread = np.sqrt(np.mean([np.sum((s - centre) ** 2, axis=1) for s in sites], axis=0)) if sites else 1.0
+    spread = np.where(spread > 0, spread, 1.0)
+    for i, link in enumerate(closed):
+        origin = cons.origins[link]
+        shift = centre - origin           # moving the rotation centre from the origin to the centroid
+        x, y, t = block[:, :, 3 * i], block[:, :, 3 * i + 1], block[:, :, 3 * i + 2]
+        block[:, :, 3 * i + 2] = (t + shift[:, None, 1] * x - shift[:, None, 0] * y) / spread[:, None]
+    # angle and turn rows are dimensionless: weight them by the size as well
+    weight = np.where(np.array(angular)[None, :], spread[:, None], 1.0)
+    block *= weight[:, :, None]
+    norms = np.linalg.norm(block, axis=1)
+    block = block / np.where(norms > 0, norms, 1.0)[:, None, :]
+    sv = np.linalg.svd(block, compute_uv=False)
+    if block.shape[1] < block.shape[2]:
+        return np.zeros(cons.samples)
+    return np.clip(sv[:, -1] / np.maximum(sv[:, 0], 1e-300), 0.0, 1.0)
+
+
+def loop_margins(plan, solution, cons: Constraints | None = None) -> dict[str, np.ndarray]:
+    """Margin of every loop at the poses of ``solution``, shape (S,) each, in [0, 1].
+
+    Poses that are not ``reachable`` get margin 0.
+    """
+    cons = constraints(plan, solution) if cons is None else cons
+    fixed = {plan.mechanism.ground} | _placements(plan, {plan.mechanism.ground})
+    out: dict[str, np.ndarray] = {}
+    reachable = np.asarray(solution.reachable, bool)
+    for loops, closed in closures(plan):
+        margin = np.where(reachable, _closure_margin(cons, closed, fixed), 0.0)
+        for loop in loops:
+            out[loop] = margin
+        fixed |= set(closed)
+        fixed |= _placements(plan, fixed)
+    return {loop.id: out[loop.id] for loop in plan.loops}
+
+
+def smallest_margin(margins: dict[str, np.ndarray]) -> tuple[float, str, int]:
+    """The smallest margin over loops and samples: ``(value, loop, sample)``."""
+    best = (np.inf, "", -1)
+    for loop, values in margins.items():
+        if len(values) == 0:
+            continue
+        i = int(np.argmin(values))
+        if values[i] < best[0]:
+            best = (float(values[i]), loop, i)
+    return best
