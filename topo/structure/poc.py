@@ -425,6 +425,10 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
     from topo.structure.mobility import loop_walk
 
     walks = {loop.id: loop_walk(mechanism, loop) for loop in loops}
+    # the links a loop's pairs touch: through a pin of three or more links a loop
+    # crosses the pin's first link too (u -> w through E of (ground, u, w) is E#2 - E),
+    # so it reaches the built part there although that link is not among its own
+    touches = {lid: {m.start for m in walk} | {m.end for m in walk} for lid, walk in walks.items()}
     in_loops = {move.pair for walk in walks.values() for move in walk}
     built_links: set[str] = set()
     built_pairs: set[str] = set()
@@ -438,10 +442,10 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
 
     remaining = list(loops)
     if remaining:
-        first = next((l for l in remaining if mechanism.ground in l.links), remaining[0])
+        first = next((l for l in remaining if mechanism.ground in touches[l.id]), remaining[0])
         remaining.remove(first)
         walk = walks[first.id]
-        base = mechanism.ground if mechanism.ground in first.links else walk[0].start
+        base = mechanism.ground if mechanism.ground in touches[first.id] else walk[0].start
         i0 = next(i for i, move in enumerate(walk) if move.start == base)
         walk = walk[i0:] + walk[:i0]
         ends = [move.end for move in walk[:-1]]
@@ -479,7 +483,7 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
         return False
 
     while remaining:
-        ready = next((l for l in remaining if built_links.intersection(l.links)), None)
+        ready = next((l for l in remaining if built_links.intersection(touches[l.id])), None)
         if ready is None:
             if not grow_open_chain():  # cannot happen for a connected mechanism
                 raise RuntimeError("loops not connected to the built part")
