@@ -89,3 +89,26 @@ def test_lizard_latex(run_cli):
 
 def test_text_matches_format_function():
     assert format_equations(load("four-bar")).startswith("four-bar: vector-loop equations")
+
+
+def test_latex_escapes_every_name(tmp_path, run_cli):
+    """Pair names with ``#`` (a pin through three links) and names with ``_``
+    stay valid LaTeX everywhere, inside ``\\ell_{...}`` too: each side parses
+    in matplotlib's mathtext, an independent TeX math parser."""
+    from matplotlib.mathtext import MathTextParser
+
+    path = tmp_path / "pins.yaml"
+    path.write_text("name: pins\nlinks: {ground: {}, crank_1: {}, coupler: {}, rocker_2: {}}\njoints:\n"
+                    "  A_0: {links: [ground, crank_1, rocker_2], at: [0, 0]}\n"
+                    "  B_1: {links: [crank_1, coupler], at: [1, 2]}\n"
+                    "  C_2: {links: [coupler, rocker_2], at: [4, 3]}\n"
+                    "actuators: {'A_0#2': {}}\n")
+    status, out, err = run_cli("equations", path, "--latex")
+    assert status == 0, err
+    parser = MathTextParser("path")
+    sides = [side.strip().rstrip("\\").strip() for line in out.splitlines()
+             if "&=" in line for side in line.split("&=")]
+    sides += [item.split(" = ")[0] for item in out.splitlines()[-1].split(": ", 1)[1].split(", ")]
+    assert len(sides) == 9 and any("A\\_0\\#2" in s for s in sides)
+    for side in sides:
+        parser.parse(f"${side}$")  # raises on an unescaped '#' or unbalanced braces

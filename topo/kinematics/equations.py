@@ -47,6 +47,18 @@ class LoopEquations:
     unknowns: tuple[sp.Symbol, ...]
 
 
+def tex_name(name: str) -> str:
+    r"""A name as upright LaTeX, its special characters escaped (the one place names meet LaTeX).
+
+    Names hold letters, digits, ``_``, ``-``, ``.`` and, for the pairs of a pin
+    through several links, ``#``: ``_`` and ``#`` need a backslash.
+
+    >>> print(tex_name("R1#2"), tex_name("upper_l"))
+    \mathrm{R1\#2} \mathrm{upper\_l}
+    """
+    return r"\mathrm{" + name.replace("_", r"\_").replace("#", r"\#") + "}"
+
+
 def _angle(nice_degrees: float) -> sp.Expr:
     """An angle in degrees as a multiple of π when it is a whole or half degree, else a float in radians."""
     twice = round(2 * nice_degrees)
@@ -104,7 +116,7 @@ class _Symbols:
         if symbol not in self.meaning:
             first, second = (self.sites(link) + ["?", "?"])[:2]
             self.meaning[symbol] = f"direction of link {link} (from {first} toward {second})"
-            self.latex[symbol] = r"\theta_{\mathrm{" + link.replace("_", r"\_") + "}}"
+            self.latex[symbol] = r"\theta_{" + tex_name(link) + "}"
         return symbol
 
     def direction(self, link: str, offset_deg: float) -> sp.Expr:
@@ -127,7 +139,7 @@ class _Symbols:
         symbol = sp.Symbol(f"l_{p}_{q}", positive=True)
         self.lengths[symbol] = math.hypot(bx - ax, by - ay)
         self.meaning.setdefault(symbol, f"length of {link} between {p} and {q}")
-        self.latex[symbol] = r"\ell_{" + p.replace("#", r"\#") + r"\," + q.replace("#", r"\#") + "}"
+        self.latex[symbol] = r"\ell_{" + tex_name(p) + r"\," + tex_name(q) + "}"
         drawn = math.degrees(math.atan2(by - ay, bx - ax))
         angle = self.direction(link, drawn - self.main_direction(link))
         return sign * symbol * sp.cos(angle), sign * symbol * sp.sin(angle)
@@ -135,7 +147,7 @@ class _Symbols:
     def slide(self, joint) -> tuple[sp.Expr, sp.Expr, sp.Symbol]:
         symbol = sp.Symbol(f"s_{joint.name}", real=True)
         self.meaning[symbol] = f"slide of {joint.name} along its axis from the reference position"
-        self.latex[symbol] = "s_{" + joint.name + "}"
+        self.latex[symbol] = "s_{" + tex_name(joint.name) + "}"
         slot = joint.links[0]
         drawn = math.degrees(math.atan2(joint.axis[1], joint.axis[0]))
         angle = self.direction(slot, drawn - self.main_direction(slot))
@@ -209,6 +221,7 @@ def format_equations(mechanism: Mechanism, latex: bool = False) -> str:
         for symbol in rel.free_symbols:
             if symbol.name.startswith("theta_"):
                 names.theta(symbol.name[len("theta_"):])
+        names.latex.setdefault(rel.lhs, tex_name(rel.lhs.name))  # the actuator's value
     if latex:
         lines = [f"% {mechanism.name}: vector-loop equations (absolute angles, radians)", r"\begin{align}"]
         for eq in loops:
