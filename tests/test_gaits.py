@@ -59,7 +59,8 @@ def test_generate_refuses_bad_parameters():
     with pytest.raises(UsageError, match=r"R1: 150 ± 20 leaves its range \[45, 160\]"):
         generate(lizard, "g", center={"R1": 150}, amplitude={"R1": 20})
     with pytest.raises(UsageError, match="no feet named"):
-        generate(load("five-bar"), "g")
+        generate(load("five-bar"), "g", contacts="diagonal")
+    assert generate(load("five-bar"), "g", amplitude={"A": 3, "E": 3}).contacts is None  # auto: no feet
 
 
 def test_insert_keeps_every_other_byte():

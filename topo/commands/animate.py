@@ -30,6 +30,9 @@ def configure(parser) -> None:
                         help="draw the mechanism walking the gait on the floor (as topo simulate --walk), "
                              "with the path of its body")
     parser.add_argument("--cycles", type=int, metavar="C", help="cycles to walk with --walk (default 6)")
+    parser.add_argument("--body-length", type=float, metavar="L",
+                        help="body length with --walk (default: extent of the actuator pivots on the ground "
+                             "link along +y), as topo simulate --walk")
 
 
 def run(args) -> Output:
@@ -48,8 +51,9 @@ def run(args) -> Output:
         raise UsageError(f"--dt must be a positive number of seconds, not {args.dt}")
     if args.walk and args.physics:
         raise UsageError("--walk is already a pymunk simulation; drop --physics")
-    if args.cycles is not None and not args.walk:
-        raise UsageError("--cycles goes with --walk")
+    for option, value in (("--cycles", args.cycles), ("--body-length", args.body_length)):
+        if value is not None and not args.walk:
+            raise UsageError(f"{option} goes with --walk")
     mechanism = load(args.file)
     if args.walk:
         return _walk(args, mechanism, out)
@@ -102,7 +106,7 @@ def _walk(args, mechanism, out) -> Output:
     per_frame = max(1, math.ceil(gait.period / args.frames / args.dt))  # steps between frames
     dt = gait.period / args.frames / per_frame
     cycles = 6 if args.cycles is None else args.cycles
-    run = walk(mechanism, gait, cycles=cycles, dt=dt, poses_per_cycle=args.frames)
+    run = walk(mechanism, gait, cycles=cycles, dt=dt, poses_per_cycle=args.frames, body_length=args.body_length)
     rows = np.rint(run.pose_times / run.dt).astype(int)
     captions = [f"t = {t:5.2f} s, cycle {min(int(t // gait.period) + 1, cycles)}\nstance: {', '.join(s) or '-'}"
                 for t, s in zip(run.pose_times, run.stances)]

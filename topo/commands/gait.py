@@ -18,8 +18,9 @@ def configure(parser) -> None:
                              "(default: front half of the actuators 0, rear half 180)")
     parser.add_argument("--center", action="append", default=[], metavar="J=V",
                         help="centre value of an actuator (default: its reference value)")
-    parser.add_argument("--contacts", choices=("diagonal", "none"), default="diagonal",
-                        help="stance schedule (default: diagonal feet pairs in turn)")
+    parser.add_argument("--contacts", choices=("auto", "diagonal", "none"), default="auto",
+                        help="stance schedule: diagonal feet pairs in turn, or none; default auto: diagonal "
+                             "when the mechanism has feet named *_fl, *_fr, *_rl, *_rr, else none")
     parser.add_argument("--rate", type=float, default=50.0,
                         help="poses per second checked between key frames (default 50)")
     parser.add_argument("--json", action="store_true", help="print the gait as JSON")

@@ -118,7 +118,7 @@ def generate(mechanism: Mechanism, name: str, *, period: float = 2.0, frames: in
              center: Mapping[str, float] | None = None,
              amplitude: Mapping[str, float] | None = None,
              phase: Mapping[str, float] | None = None,
-             contacts: str = "diagonal") -> Gait:
+             contacts: str = "auto") -> Gait:
     """Build a periodic gait for the declared actuators of ``mechanism``.
 
     Parameters
@@ -135,9 +135,10 @@ def generate(mechanism: Mechanism, name: str, *, period: float = 2.0, frames: in
     phase : mapping, optional
         Phase offset per actuator in degrees of the cycle (default: 0 for the
         first half of the actuators in file order, 180 for the others).
-    contacts : {"diagonal", "none"}
-        The stance schedule: ``diagonal`` (see :func:`diagonal_contacts`) or
-        no contact schedule.
+    contacts : {"auto", "diagonal", "none"}
+        The stance schedule: ``diagonal`` (see :func:`diagonal_contacts`; an
+        error without such feet), no contact schedule, or ``auto``: diagonal
+        when the mechanism has the feet, else none.
 
     Raises
     ------
@@ -178,13 +179,15 @@ def generate(mechanism: Mechanism, name: str, *, period: float = 2.0, frames: in
         t = np.arange(frames) / frames
         values[name_a] = mid + amp * np.sin(2 * math.pi * t + shift)
     schedule = None
-    if contacts == "diagonal":
+    if contacts == "auto":  # diagonal when there are feet to schedule, else no contacts
+        schedule = diagonal_contacts(mechanism, frames)
+    elif contacts == "diagonal":
         schedule = diagonal_contacts(mechanism, frames)
         if schedule is None:
             raise UsageError(f"{mechanism.name} has no feet named *_fl, *_fr, *_rl, *_rr for a diagonal "
                              "contact schedule; use --contacts none")
     elif contacts != "none":
-        raise UsageError(f"contacts must be 'diagonal' or 'none', found {contacts!r}")
+        raise UsageError(f"contacts must be 'auto', 'diagonal' or 'none', found {contacts!r}")
     key_frames = tuple(
         MappingProxyType({n: round(float(values[n][i]), 6) for n in names}) for i in range(frames)
     )

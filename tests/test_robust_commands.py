@@ -1,0 +1,39 @@
+"""Smaller command-line cases from trying topo on mechanisms no one here wrote."""
+
+from __future__ import annotations
+
+import yaml
+
+SMALL = ("--amplitude", "A=3", "--amplitude", "E=3")  # the five-bar's strokes that assemble
+
+
+def test_gait_without_named_feet_leaves_contacts_out(tmp_path, run_cli):
+    out = tmp_path / "five-bar.yaml"
+    status, text, err = run_cli("gait", "five-bar", "--name", "sway", "--out", out, *SMALL)
+    assert status == 0, err
+    gait = yaml.safe_load(out.read_text())["gaits"]["sway"]
+    assert "contacts" not in gait and len(gait["frames"]) == 8
+    status, text, err = run_cli("gait", "five-bar", "--name", "sway", "--out", tmp_path / "x.yaml", *SMALL,
+                                "--contacts", "diagonal")
+    assert status == 2 and "no feet named *_fl" in err  # asked for explicitly: still an error
+    status, text, err = run_cli("gait", "lizard", "--name", "trot", "--out", tmp_path / "lizard.yaml")
+    assert status == 0, err
+    assert len(yaml.safe_load((tmp_path / "lizard.yaml").read_text())["gaits"]["trot"]["contacts"]) == 8
+
+
+def test_animate_walk_takes_the_body_length_it_asks_for(tmp_path, run_cli):
+    source = tmp_path / "five-bar.yaml"
+    assert run_cli("gait", "five-bar", "--name", "sway", "--out", source, *SMALL)[0] == 0
+    doc = yaml.safe_load(source.read_text())
+    doc["gaits"]["sway"]["contacts"] = [["tip"]] * len(doc["gaits"]["sway"]["frames"])
+    source.write_text(yaml.safe_dump(doc))
+    gif = tmp_path / "walk.gif"
+    args = ("animate", source, "--gait", "sway", "--walk", "--out", gif, "--frames", "2", "--cycles", "2")
+    status, _, err = run_cli(*args)
+    assert status == 2 and "--body-length" in err  # the pivots A, E span nothing along +y
+    assert not gif.exists()
+    status, out, err = run_cli(*args, "--body-length", "4")
+    assert status == 0, err
+    assert gif.stat().st_size > 0 and "walking on the floor" in out
+    status, _, err = run_cli("animate", source, "--gait", "sway", "--out", gif, "--body-length", "4")
+    assert status == 2 and "--body-length goes with --walk" in err
