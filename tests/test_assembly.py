@@ -8,6 +8,7 @@ from conftest import BUNDLED
 
 from topo.errors import UnreachableError, UsageError
 from topo.kinematics.assembly import Solution, assembly_plan, solve_pose
+from topo.kinematics.plan import Close
 from topo.loader import load
 
 
@@ -86,7 +87,7 @@ def test_plan_of_the_lizard_is_four_independent_dyads():
     assert plan.actuators == ("R1", "R5", "R11", "R12") and plan.source == "declared"
     assert plan.solvers == {"L1": "dyad-rrr", "L2": "dyad-rrr", "L3": "dyad-rrr", "L4": "dyad-rrr"}
     assert plan.reference_inputs == pytest.approx({"R1": 110, "R5": 70, "R11": 70, "R12": 110})
-    closes = [s for s in plan.steps if s.kind == "close"]
+    closes = [s for s in plan.steps if isinstance(s, Close)]
     assert {frozenset(s.links) for s in closes} == {
         frozenset(p) for p in (("b", "c"), ("e", "f"), ("h", "i"), ("k", "l"))}
 

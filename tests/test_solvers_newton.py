@@ -11,6 +11,7 @@ from conftest import BUNDLED
 from solvers.base import Status
 from solvers.newton import NewtonSolver, compiled_equations
 from topo.kinematics.assembly import assembly_plan
+from topo.kinematics.plan import Close
 from topo.loader import load, load_text
 
 #: A planar 3-RRR platform (base joints driven): its two loops stay coupled (κ = 1).
@@ -101,7 +102,7 @@ def test_reference_pose_is_recovered_from_perturbed_guesses(name):
     plan = assembly_plan(m, "newton")
     rng = np.random.default_rng(4)
     solver = NewtonSolver()
-    for step in (s for s in plan.steps if s.kind == "close"):
+    for step in (s for s in plan.steps if isinstance(s, Close)):
         problem = step.problem
         n = problem.unknowns
         spread = np.array([0.25] * len(problem.angles) + [0.05 * plan.scale] * len(problem.slides))
@@ -118,7 +119,7 @@ def test_reference_pose_is_recovered_from_perturbed_guesses(name):
 
 def test_a_far_guess_lands_in_the_other_mode_and_says_so():
     plan = assembly_plan(load("five-bar"), "newton")
-    problem = next(s for s in plan.steps if s.kind == "close").problem
+    problem = next(s for s in plan.steps if isinstance(s, Close)).problem
     params = {k: v for k, v in problem.reference.items()}
     # the mirror image of the reference apex: both couplers turned the other way round the span B-D
     (bx, by), (cx, cy), (dx, dy) = (-0.6840402866513373, 1.879385241571817), (2.0, 3.2195075268997657), \
@@ -138,7 +139,7 @@ def test_three_rrr_forward_kinematics():
     m = load_text(THREE_RRR)
     plan = assembly_plan(m)
     assert plan.solvers == {"L1": "newton", "L2": "newton"}
-    closes = [s for s in plan.steps if s.kind == "close"]
+    closes = [s for s in plan.steps if isinstance(s, Close)]
     assert len(closes) == 1 and set(closes[0].links) == {"d1", "d2", "d3", "platform"}
     assert closes[0].problem.unknowns == closes[0].problem.equations == 4
     rng = np.random.default_rng(2)
@@ -184,7 +185,7 @@ def test_stephenson_driven_at_its_far_link():
 def test_jacobian_is_compiled_once_per_problem():
     m = load_text(THREE_RRR)
     plan = assembly_plan(m)
-    problem = next(s for s in plan.steps if s.kind == "close").problem
+    problem = next(s for s in plan.steps if isinstance(s, Close)).problem
     compiled_equations(problem.key())
     before = compiled_equations.cache_info()
     plan.solve({"B1": [-30.0, -20.0]})

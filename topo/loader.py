@@ -115,7 +115,7 @@ def load_text(text: str, file: str = "<string>") -> Mechanism:
     root = parse_text(text, file)
     mechanism = _Checker(file).mechanism(root)
     if any(link.length is not None for link in mechanism.links):
-        from topo.kinematics.assembly import apply_lengths  # length overrides: the reference pose is re-assembled
+        from topo.kinematics.lengths import apply_lengths  # length overrides: the reference pose is re-assembled
 
         mechanism = apply_lengths(mechanism)
     return mechanism

@@ -1,7 +1,10 @@
 """Kinematics: where everything is.
 
-Actuator values (:mod:`~topo.kinematics.actuation`), the assembly plan and
-its solutions (:mod:`~topo.kinematics.assembly`), gaits
+Actuator values (:mod:`~topo.kinematics.actuation`), the assembly plan
+(:mod:`~topo.kinematics.plan`, its typed steps :mod:`~topo.kinematics.steps`),
+solving it (:mod:`~topo.kinematics.assembly`) into a
+:class:`~topo.kinematics.solution.Solution`, link length overrides
+(:mod:`~topo.kinematics.lengths`), gaits
 (:mod:`~topo.kinematics.gaits`), vector-loop equations
 (:mod:`~topo.kinematics.equations`) and workspace sweeps
 (:mod:`~topo.kinematics.workspace`). Nothing here imports

@@ -1,0 +1,130 @@
+"""Solutions: where every joint of a mechanism is, for samples of actuator values.
+
+A :class:`Solution` holds numpy arrays with one row per sample (``S``
+samples): positions of every pin and point, link rotations, and per loop
+whether it closed, how far it is from closing and which solver closed it.
+Rows that do not assemble hold the reference position, never NaN, with
+``reachable`` false. :func:`format_pose` renders one sample for people.
+
+Examples
+--------
+>>> import numpy as np
+>>> sol = Solution(inputs={"A": np.array([90.0])}, joints={"B": np.array([[0.0, 1.0]])}, points={},
+...                angles={"crank": np.array([0.0])}, reachable=np.array([True]),
+...                loop_reachable={}, gap={}, residual=np.array([0.0]), branch=np.array([False]), solvers={})
+>>> sol.samples, sol.pose(0)["joints"]
+(1, {'B': [0.0, 1.0]})
+>>> print("\\n".join(format_pose(sol.pose(0), "mm")))
+  inputs: A = 90
+  joints (mm):
+    B      0.000000     1.000000
+  max residual 0
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Solution", "format_pose"]
+
+
+@dataclass(frozen=True, slots=True)
+class Solution:
+    """Positions of a mechanism for ``S`` samples of actuator values.
+
+    Attributes
+    ----------
+    inputs : dict of str to ndarray (S,)
+        Actuator values (degrees for R, length units for P).
+    joints : dict of str to ndarray (S, 2)
+        Every pin once (a pin through k links under its own name), and every
+        P pair (the slider's point). Rows that are not ``reachable`` hold
+        the reference position: never NaN.
+    points : dict of str to ndarray (S, 2)
+    angles : dict of str to ndarray (S,)
+        Rotation of each link's body frame from the reference pose, radians.
+    reachable : ndarray of bool (S,)
+        Every loop closed, in the reference assembly mode.
+    loop_reachable : dict of str to ndarray of bool (S,)
+        Per loop: it and every loop it builds on closed.
+    gap : dict of str to ndarray (S,)
+        How far each loop is from closing (0 where it closes).
+    residual : ndarray (S,)
+        Largest loop-closure residual (largest joint mismatch over the
+        loops; the gap where a loop does not close).
+    branch : ndarray of bool (S,)
+        A numeric solve landed only in another assembly mode ("other branch").
+    solvers : dict of str to str
+        Solver that closed each loop.
+    loop_residual : dict of str to ndarray (S,)
+    margin : dict of str to ndarray (S,)
+        Distance of each loop from its nearest singularity (0 where open).
+    status : dict of str to ndarray of int8 (S,)
+        :class:`solvers.base.Status` per loop.
+    """
+
+    inputs: dict[str, np.ndarray]
+    joints: dict[str, np.ndarray]
+    points: dict[str, np.ndarray]
+    angles: dict[str, np.ndarray]
+    reachable: np.ndarray
+    loop_reachable: dict[str, np.ndarray]
+    gap: dict[str, np.ndarray]
+    residual: np.ndarray
+    branch: np.ndarray
+    solvers: dict[str, str]
+    loop_residual: dict[str, np.ndarray] = field(default_factory=dict)
+    margin: dict[str, np.ndarray] = field(default_factory=dict)
+    status: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def samples(self) -> int:
+        """Number of samples ``S``."""
+        return int(self.reachable.shape[0])
+
+    def pose(self, i: int = 0) -> dict[str, Any]:
+        """Sample ``i`` as plain floats (JSON-ready).
+
+        Keys: ``inputs``, ``joints``, ``points``, ``max_residual`` (the
+        contract), and ``loops`` (per loop: solver, closed, residual, gap).
+        """
+        return {
+            "inputs": {k: float(v[i]) for k, v in self.inputs.items()},
+            "joints": {k: [float(v[i, 0]), float(v[i, 1])] for k, v in self.joints.items()},
+            "points": {k: [float(v[i, 0]), float(v[i, 1])] for k, v in self.points.items()},
+            "max_residual": float(self.residual[i]),
+            "loops": {
+                k: {"solver": self.solvers[k], "closed": bool(self.loop_reachable[k][i]),
+                    "residual": float(self.loop_residual[k][i]) if k in self.loop_residual else 0.0,
+                    "gap": float(self.gap[k][i])}
+                for k in self.solvers
+            },
+        }
+
+
+def format_pose(pose: Mapping[str, Any], units: str = "", indent: str = "  ",
+                defaulted: tuple[str, ...] = ()) -> list[str]:
+    """Text lines for a pose dictionary (:meth:`Solution.pose`).
+
+    ``defaulted`` names the actuators that kept their reference value.
+    """
+    lines = []
+    if pose.get("inputs"):
+        parts = [f"{k} = {v:.6g}" + (" (reference)" if k in defaulted else "") for k, v in pose["inputs"].items()]
+        lines.append(f"{indent}inputs: " + ", ".join(parts))
+    width = max([len(k) for k in list(pose["joints"]) + list(pose["points"])] or [1])
+    for title, table in (("joints", pose["joints"]), ("points", pose["points"])):
+        if not table:
+            continue
+        lines.append(f"{indent}{title}{f' ({units})' if units else ''}:")
+        for name, (x, y) in table.items():
+            lines.append(f"{indent}  {name:<{width}}  {x:12.6f} {y:12.6f}")
+    for loop, info in pose.get("loops", {}).items():
+        lines.append(f"{indent}loop {loop}: {info['solver']}, residual {info['residual']:.2g}"
+                     + ("" if info.get("closed", True) else f", open by {info['gap']:.6g}"))
+    lines.append(f"{indent}max residual {pose['max_residual']:.2g}")
+    return lines
