@@ -70,11 +70,11 @@ def run_once(path: Path) -> dict[str, float]:
     times["jacobian ranks"] = time.perf_counter()
     poc = analyze_poc(mechanism, loops)
     times["POC"] = time.perf_counter()
-    chosen = choose_driving_pairs(mechanism, mobility=mobility)
+    chosen = choose_driving_pairs(mechanism, mobility)
     times["choose drivers"] = time.perf_counter()
-    check = check_driving_pairs(mechanism, chosen, mobility=mobility, loops=loops)
+    check = check_driving_pairs(mechanism, chosen, mobility)
     times["check drivers"] = time.perf_counter()
-    kappa = coupling_degree(mechanism, chosen, mobility=mobility)
+    kappa = coupling_degree(mechanism, chosen, mobility)
     times["kappa"] = time.perf_counter()
     assert mobility.dof == poc.dof == len(chosen) and check.valid and kappa.kappa == 0, "wrong analysis"
     out, last = {}, start

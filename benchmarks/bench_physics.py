@@ -42,7 +42,7 @@ def main() -> None:
 
     import pymunk
 
-    from topo.kinematics.assembly import assembly_plan
+    from topo.analysis import assembly_plan
     from topo.loader import load
     from topo.physics.check import check, play_gait
     from topo.physics.simulation import Simulation

@@ -25,7 +25,7 @@ def main() -> None:
 
     import pymunk
 
-    from topo.kinematics.assembly import assembly_plan
+    from topo.analysis import assembly_plan
     from topo.loader import load
     from topo.physics.locomotion import Floor, walk
 

@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import MechanismFileError, Problem, UnreachableError, UsageError
 from topo.kinematics.gaits import frame_times, interpolate, sample
 from topo.model import Gait, Mechanism, ServoCalibration
@@ -102,12 +103,6 @@ class Schedule:
         columns = [self.pulses[ch].tolist() for ch in channels]
         return [{"t": round(float(t), 9), "pulses": {str(ch): col[i] for ch, col in zip(channels, columns)}}
                 for i, t in enumerate(self.times.tolist())]
-
-
-def _assembly_plan(mechanism: Mechanism):
-    from topo.kinematics.assembly import assembly_plan
-
-    return assembly_plan(mechanism)
 
 
 def _gait_times(gait: Gait, actuators: list[str], rate: float, cycles: int) -> np.ndarray:
@@ -185,7 +180,7 @@ def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None)
     UnreachableError
         The pose cannot be assembled (status 3).
     """
-    plan = plan if plan is not None else _assembly_plan(mechanism)
+    plan = plan if plan is not None else assembly_plan(mechanism)
     actuators = list(plan.actuators)
     unknown = [name for name in settings if name not in actuators]
     if unknown:
@@ -263,7 +258,7 @@ def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: 
     the assembly plan's own (:meth:`AssemblyPlan.failure`): the first loop at
     fault, unreachable, indeterminate or on another branch.
     """
-    plan = plan if plan is not None else _assembly_plan(mechanism)
+    plan = plan if plan is not None else assembly_plan(mechanism)
     solution = plan.solve(values, path=path)
     bad = np.flatnonzero(~np.asarray(solution.reachable, dtype=bool))
     if not bad.size:

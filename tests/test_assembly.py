@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 from conftest import BUNDLED
 
+from topo.analysis import Analysis, assembly_plan, solve_pose
 from topo.errors import UnreachableError, UsageError
-from topo.kinematics.assembly import Solution, assembly_plan, solve_pose
 from topo.kinematics.plan import Close
+from topo.kinematics.solution import Solution
 from topo.loader import load
 
 
@@ -183,7 +184,7 @@ def test_analytic_work_never_imports_sympy():
     code = ("import sys; from topo.cli import main; import io, contextlib\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n"
             "    assert main(['analyze', 'lizard']) == 0\n"
-            "    from topo.kinematics.assembly import assembly_plan; from topo.loader import load\n"
+            "    from topo.analysis import assembly_plan; from topo.loader import load\n"
             "    assembly_plan(load('five-bar')).solve({'A': [100.0, 120.0]})\n"
             "print('sympy' in sys.modules)")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
@@ -203,12 +204,15 @@ def _without_actuators(name):
 @pytest.mark.parametrize("name", ["five-bar", "lizard", "slider-crank", "3-rrr"])
 def test_without_declared_actuators_topo_chooses_driving_pairs(name):
     from topo.loader import load_text
+    from topo.loops import find_loops
     from topo.structure.driving import choose_driving_pairs
+    from topo.structure.mobility import analyze_mobility
 
     m = load_text(_without_actuators(name))
     assert not m.actuators
     plan = assembly_plan(m)
-    assert plan.source == "auto" and plan.actuators == choose_driving_pairs(m)
+    chosen = choose_driving_pairs(m, analyze_mobility(m, find_loops(m)))
+    assert plan.source == "auto" and plan.actuators == chosen == Analysis.of(m).driving_pairs
     sol = plan.solve({})
     assert sol.reachable[0] and sol.residual[0] < 1e-9
     for joint in m.joints:

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
+from topo.analysis import assembly_plan
 from topo.errors import MechanismFileError
-from topo.kinematics.assembly import assembly_plan
 from topo.loader import load, load_text
 
 FIVE_BAR = open(load("five-bar").source).read()

@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 from mechanisms import bundled_names
+from topo.analysis import Analysis
 from topo.loader import load
 from topo.loops import find_loops
 from topo.model import JointKind
-from topo.structure.dof import grubler, loop_count, mobility_report, numeric_dof, poc_dof
+from topo.structure.dof import grubler, loop_count, numeric_dof, poc_dof
 from topo.structure.mobility import (
     CLOSURE_TOL,
     Kinematics,
@@ -42,7 +43,7 @@ EXPECTED_F = {
 def test_bundled_dof_methods_agree_or_a_warning_says_why(name):
     m = load(name)
     loops = find_loops(m)
-    report = mobility_report(m, loops)
+    report = Analysis(m).mobility_report
     figures = {"grubler": grubler(m), **report["dof"]}
     if name in EXPECTED_F:
         assert figures["numeric"] == EXPECTED_F[name]
@@ -142,7 +143,7 @@ def test_a_singular_reference_pose_does_not_fool_the_numeric_mobility():
     m = load(DATA / "flat-four-bar.yaml")
     mob = analyze_mobility(m)
     assert mob.reference.rank == 2 and mob.rank == 3 and mob.dof == 1 == numeric_dof(m)
-    report = mobility_report(m, find_loops(m))
+    report = Analysis(m).mobility_report
     assert any(w.startswith("the reference pose is singular") for w in report["warnings"])
     assert report["driving"]["valid"] is False  # nothing can drive it from the drawn pose
     assert "singular for the mechanism itself" in report["driving"]["reason"]
@@ -150,14 +151,14 @@ def test_a_singular_reference_pose_does_not_fool_the_numeric_mobility():
 
 def test_special_geometry_is_named_in_the_warnings():
     m = load(DATA / "double-parallelogram.yaml")
-    report = mobility_report(m, find_loops(m))
+    report = Analysis(m).mobility_report
     assert report["dof"] == {"poc": 0, "numeric": 1} and grubler(m) == 0
     (loop_warning,) = [w for w in report["warnings"] if w.startswith("loop L2")]
     assert "ξ = 3" in loop_warning and "2 at every" in loop_warning and "parallelogram" in loop_warning
     (count,) = [w for w in report["warnings"] if w.startswith("Grübler")]
     assert "loop L2 closes with only 2" in count
     wedge = load(DATA / "ppp-wedge.yaml")
-    (count,) = mobility_report(wedge, find_loops(wedge))["warnings"]
+    (count,) = Analysis(wedge).mobility_report["warnings"]
     assert "only prismatic pairs" in count and "Yang's POC rules agree" in count
 
 
@@ -172,7 +173,7 @@ def test_convenience_functions():
     assert numeric_label(np.zeros((0, 3))) == (0, 0, 0)
     # a four-bar coupler is instantaneously t^1 r^1 (seed-math 3.6)
     m = load("four-bar")
-    report = mobility_report(m, find_loops(m))
+    report = Analysis(m).mobility_report
     assert report["poc"]["platform_numeric"] == {"set": "t^1 r^1", "dim": 1}
 
 

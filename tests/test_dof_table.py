@@ -12,11 +12,13 @@ from pathlib import Path
 
 import pytest
 
+from topo.analysis import Analysis
 from topo.loader import load
 from topo.loops import find_loops
 from topo.structure.coupling import coupling_degree
-from topo.structure.dof import grubler, mobility_report
+from topo.structure.dof import grubler
 from topo.structure.driving import check_driving_pairs
+from topo.structure.mobility import analyze_mobility
 
 DATA = Path(__file__).parent / "data"
 
@@ -41,7 +43,7 @@ def row(request):
     source, *expected = TABLE[request.param]
     m = load(source)
     loops = find_loops(m)
-    return request.param, m, loops, mobility_report(m, loops), expected
+    return request.param, m, loops, Analysis(m).mobility_report, expected
 
 
 def test_counts_and_grubler(row):
@@ -74,7 +76,7 @@ def test_yang_rules_agree_except_where_metric_geometry_decides(row):
 
 def test_drivers_give_f_star_zero(row):
     name, m, loops, report, (_, _, _, _, f, drivers, *_) = row
-    check = check_driving_pairs(m, drivers, loops=loops)
+    check = check_driving_pairs(m, drivers, analyze_mobility(m, loops))
     assert check.valid and check.f_star == 0 and check.f_star_poc == 0 and check.dof == f
 
 
@@ -88,7 +90,7 @@ def test_output_poc_at_the_assembled_poses(row):
 
 def test_constraint_degrees_and_coupling(row):
     name, m, loops, report, (*_, drivers, _, _, deltas, kappa) = row
-    result = coupling_degree(m, drivers)
+    result = coupling_degree(m, drivers, analyze_mobility(m))
     assert [list(c.deltas) for c in result.chains] == deltas
     assert result.kappa == kappa
     assert all(sum(c.deltas) == 0 for c in result.chains)  # a BKC has F = 0
@@ -97,17 +99,17 @@ def test_constraint_degrees_and_coupling(row):
 def test_lizard_counter_example_drivers():
     # seed-math 2.4: {R1, R2, R3, R4} give ξ = [1,3,3,3] and F* = 2, invalid
     m = load("lizard")
-    check = check_driving_pairs(m, ["R1", "R2", "R3", "R4"])
+    check = check_driving_pairs(m, ["R1", "R2", "R3", "R4"], analyze_mobility(m))
     assert (check.valid, check.f_star, check.f_star_poc) == (False, 2, 2)
 
 
 def test_slider_crank_output_is_a_slide_along_its_axis():
-    report = mobility_report(m := load(DATA / "slider-crank.yaml"), find_loops(m))
+    report = Analysis(load(DATA / "slider-crank.yaml")).mobility_report
     assert report["poc"]["platform"] == "t^1(∥D) r^0"
 
 
 def test_parallelogram_output_never_turns_and_the_report_says_so():
     m = load(DATA / "parallelogram.yaml")
-    report = mobility_report(m, find_loops(m))
+    report = Analysis(m).mobility_report
     assert report["poc"]["platform"] == "t^2(⊥R) r^1(∥R)"  # Yang's generic rules
     assert any("never turns" in w and "parallelogram" in w for w in report["warnings"])

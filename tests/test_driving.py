@@ -25,6 +25,8 @@ from topo.structure.poc import analyze_poc
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"
+LIZARD = load("lizard")
+LIZARD_MOBILITY = analyze_mobility(LIZARD)
 
 
 def _bench():
@@ -35,12 +37,12 @@ def _bench():
 
 
 def test_lizard_servo_drivers_are_valid():
-    check = check_driving_pairs(load("lizard"), ["R1", "R5", "R11", "R12"])
+    check = check_driving_pairs(LIZARD, ["R1", "R5", "R11", "R12"], LIZARD_MOBILITY)
     assert (check.valid, check.f_star, check.f_star_poc, check.reason) == (True, 0, 0, None)
 
 
 def test_lizard_head_drivers_over_actuate_the_head_and_leave_two_freedoms():
-    check = check_driving_pairs(load("lizard"), ["R1", "R2", "R3", "R4"])
+    check = check_driving_pairs(LIZARD, ["R1", "R2", "R3", "R4"], LIZARD_MOBILITY)
     assert not check.valid and check.f_star == 2
     assert check.over_actuated == ("R1", "R2", "R3", "R4", "R5")  # the head loop is locked
     assert set(check.movable) == {f"R{k}" for k in range(6, 17)}  # body sides and tail still move
@@ -52,17 +54,18 @@ def test_lizard_valid_sets_at_home_and_the_greedy_choice_among_them():
     mob = analyze_mobility(m)
     names = [j.name for j in m.joints]
     valid = [c for c in itertools.combinations(names, 4)
-             if check_driving_pairs(m, c, mobility=mob, yang=False).valid]
+             if check_driving_pairs(m, c, mob, yang=False).valid]
     assert len(valid) == 1213  # seed-math 2.4, of C(16, 4) = 1820
     on_frame = [c for c in valid if all("body" in m.joint(n).links for n in c)]
     assert on_frame == [("R1", "R5", "R11", "R12")]
-    assert choose_driving_pairs(m, mobility=mob) == ("R1", "R5", "R11", "R12")
+    assert choose_driving_pairs(m, mob) == ("R1", "R5", "R11", "R12")
 
 
 def test_a_ground_pair_is_skipped_when_it_would_leave_a_loop_movable():
     m = load(DATA / "two-four-bars.yaml")
-    assert choose_driving_pairs(m) == ("A1", "A2")  # D1, second ground pair in the file, skipped
-    check = check_driving_pairs(m, ["A1", "D1"])
+    mob = analyze_mobility(m)
+    assert choose_driving_pairs(m, mob) == ("A1", "A2")  # D1, second ground pair in the file, skipped
+    check = check_driving_pairs(m, ["A1", "D1"], mob)
     assert not check.valid and check.f_star == 1
     assert set(check.over_actuated) == {"A1", "B1", "C1", "D1"}
     assert set(check.movable) == {"A2", "B2", "C2", "D2"}
@@ -72,49 +75,52 @@ def test_symmetric_3rrr_middle_joints_are_invalid_only_at_that_pose():
     # seed-math 3.8: the three locked legs are concurrent, a type-II singularity
     m = load(DATA / "3rrr-symmetric.yaml")
     mob = analyze_mobility(m)
-    check = check_driving_pairs(m, ["R12", "R22", "R32"], mobility=mob)
+    check = check_driving_pairs(m, ["R12", "R22", "R32"], mob)
     assert not check.valid and check.f_star == 1 and check.f_star_nearby == 0
     assert check.f_star_poc == 0  # Yang's rules: generically fine
     assert "singular at the reference pose" in check.reason
     names = [j.name for j in m.joints]
     invalid = [c for c in itertools.combinations(names, 3)
-               if not check_driving_pairs(m, c, mobility=mob, yang=False).valid]
+               if not check_driving_pairs(m, c, mob, yang=False).valid]
     assert invalid == [("R12", "R22", "R32")]
     general = load(DATA / "3rrr.yaml")
     mob = analyze_mobility(general)
-    assert all(check_driving_pairs(general, c, mobility=mob, yang=False).valid
+    assert all(check_driving_pairs(general, c, mob, yang=False).valid
                for c in itertools.combinations(names, 3))  # all 84 at a general pose
 
 
 def test_inactive_pairs_cannot_drive():
     m = load(DATA / "four-bar-truss.yaml")
-    check = check_driving_pairs(m, ["T1"])
+    mob = analyze_mobility(m)
+    check = check_driving_pairs(m, ["T1"], mob)
     assert not check.valid and check.inactive == ("T1",) and check.reason.startswith("inactive pair T1")
-    assert choose_driving_pairs(m) == ("A",)
+    assert choose_driving_pairs(m, mob) == ("A",)
 
 
 def test_wrong_number_of_pairs_is_explained():
     m = load("lizard")
-    few = check_driving_pairs(m, ["R1", "R5", "R11"])
+    mob = analyze_mobility(m)
+    few = check_driving_pairs(m, ["R1", "R5", "R11"], mob)
     assert not few.valid and few.f_star == 1 and "3 pairs for F = 4" in few.reason
-    many = check_driving_pairs(m, ["R1", "R5", "R11", "R12", "R2"])
+    many = check_driving_pairs(m, ["R1", "R5", "R11", "R12", "R2"], mob)
     assert not many.valid and many.f_star == 0 and "over-actuated" in many.reason
 
 
 def test_bad_names_are_usage_errors():
     m = load("five-bar")
+    mob = analyze_mobility(m)
     with pytest.raises(UsageError, match="no pair named 'Z'"):
-        check_driving_pairs(m, ["A", "Z"])
+        check_driving_pairs(m, ["A", "Z"], mob)
     with pytest.raises(UsageError, match="given twice"):
-        check_driving_pairs(m, ["A", "A"])
+        check_driving_pairs(m, ["A", "A"], mob)
 
 
 @pytest.mark.parametrize("source", [*bundled_names(), *sorted(str(p) for p in DATA.glob("*.yaml"))])
 def test_the_automatic_choice_is_valid_and_prefers_the_ground(source):
     m = load(source)
     mob = analyze_mobility(m)
-    chosen = choose_driving_pairs(m, mobility=mob)
-    check = check_driving_pairs(m, chosen, mobility=mob, yang=False)
+    chosen = choose_driving_pairs(m, mob)
+    check = check_driving_pairs(m, chosen, mob, yang=False)
     singular = mob.reference.rank < mob.rank
     assert check.valid or singular
     assert len(chosen) == mob.dof
@@ -123,16 +129,17 @@ def test_the_automatic_choice_is_valid_and_prefers_the_ground(source):
     on_ground = lambda pairs: sum(m.ground in m.joint(n).links for n in pairs)
     if not singular and len(list(itertools.combinations(names, mob.dof))) <= 2000:
         best = max(on_ground(c) for c in itertools.combinations(names, mob.dof)
-                   if check_driving_pairs(m, c, mobility=mob, yang=False).valid)
+                   if check_driving_pairs(m, c, mob, yang=False).valid)
         assert on_ground(chosen) == best
 
 
 def test_coupling_degree_of_the_lizard_and_the_3rrr():
-    lizard = coupling_degree(load("lizard"), ["R1", "R5", "R11", "R12"])
+    lizard = coupling_degree(LIZARD, ["R1", "R5", "R11", "R12"], LIZARD_MOBILITY)
     assert lizard.kappa == 0
     assert [c.links for c in lizard.chains] == [("b", "c"), ("e", "f"), ("h", "i"), ("k", "l")]
     assert all(c.deltas == (0,) and len(c.socs[0]) == 3 for c in lizard.chains)  # RRR dyads
-    rrr = coupling_degree(load(DATA / "3rrr.yaml"), ["R11", "R21", "R31"])
+    rrr_m = load(DATA / "3rrr.yaml")
+    rrr = coupling_degree(rrr_m, ["R11", "R21", "R31"], analyze_mobility(rrr_m))
     (chain,) = rrr.chains
     assert chain.links == ("link_1", "link_2", "link_3", "platform")
     assert sorted(chain.deltas) == [-1, 1] and chain.kappa == rrr.kappa == 1 and chain.exact
@@ -141,14 +148,16 @@ def test_coupling_degree_of_the_lizard_and_the_3rrr():
 
 def test_coupling_degree_of_other_driver_choices():
     m = load(DATA / "3rrr.yaml")
-    by_elbows = coupling_degree(m, ["R12", "R22", "R32"])
+    mob = analyze_mobility(m)
+    by_elbows = coupling_degree(m, ["R12", "R22", "R32"], mob)
     (chain,) = by_elbows.chains  # the platform on three locked (RR) legs: still one chain
     assert len(chain.links) == 7 and by_elbows.kappa == 1
     # leg 1 locked whole welds the platform to the ground: the other legs are dyads, κ = 0
-    by_leg = coupling_degree(m, ["R11", "R12", "R13"])
+    by_leg = coupling_degree(m, ["R11", "R12", "R13"], mob)
     assert [c.links for c in by_leg.chains] == [("arm_2", "link_2"), ("arm_3", "link_3")]
     assert by_leg.kappa == 0
-    double = coupling_degree(load(DATA / "double-parallelogram.yaml"), ["A"])
+    double_m = load(DATA / "double-parallelogram.yaml")
+    double = coupling_degree(double_m, ["A"], analyze_mobility(double_m))
     assert [c.deltas for c in double.chains] == [(0,), (0,)] and double.kappa == 0
 
 
@@ -163,11 +172,11 @@ def test_a_chain_of_100_five_bars(tmp_path):
     mob = analyze_mobility(m, loops)
     assert mob.dof == 101 and all(p.rank == 300 for p in mob.poses)
     assert analyze_poc(m, loops).dof == 101
-    chosen = choose_driving_pairs(m, mobility=mob)
+    chosen = choose_driving_pairs(m, mob)
     assert chosen == tuple(f"G{k}" for k in range(101))  # every crank pivot on the ground
-    check = check_driving_pairs(m, chosen, mobility=mob, loops=loops)
+    check = check_driving_pairs(m, chosen, mob)
     assert check.valid and check.f_star_poc == 0
-    kappa = coupling_degree(m, chosen, mobility=mob)
+    kappa = coupling_degree(m, chosen, mob)
     assert len(kappa.chains) == 100 and kappa.kappa == 0
 
 

@@ -9,7 +9,7 @@ import pytest
 import sympy as sp
 from conftest import BUNDLED
 
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.kinematics.equations import _build, _Symbols, actuator_equations, format_equations, loop_equations
 from topo.loader import load
 

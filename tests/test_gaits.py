@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mechanisms import bundled_path
+from topo.analysis import assembly_plan
 from topo.errors import MechanismFileError, UnreachableError, UsageError
 from topo.gaitfile import insert_gait, write_gait
 from topo.kinematics.gaits import check_assembles, diagonal_contacts, generate, interpolate, sample, stance_at
@@ -91,11 +92,11 @@ def test_write_is_validated_and_atomic(tmp_path):
 
 def test_check_assembles_counts_poses_and_names_the_loop():
     lizard = load("lizard")
-    assert check_assembles(lizard, lizard.gait("walk"), rate=50) == 100
+    assert check_assembles(assembly_plan(lizard), lizard.gait("walk"), rate=50) == 100
     bad = Gait("bad", 1.0, ({"R1": 110.0, "R5": 70.0, "R11": 70.0, "R12": 110.0},
                             {"R1": 160.0, "R5": 0.0, "R11": 70.0, "R12": 110.0}))
     with pytest.raises(UnreachableError) as info:
-        check_assembles(lizard, bad, rate=50)
+        check_assembles(assembly_plan(lizard), bad, rate=50)
     assert info.value.loop == "L1" and "between frames 1 and 2" in str(info.value)
     assert info.value.gap > 0
 

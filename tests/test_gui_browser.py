@@ -41,9 +41,9 @@ from typing import Any
 import pytest
 
 from hardware import open_backend
+from topo.analysis import assembly_plan, solve_pose
 from topo.gui.control import Controller
 from topo.gui.server import ControlServer
-from topo.kinematics.assembly import assembly_plan, solve_pose
 from topo.loader import load
 
 #: WebDriver key codes used by the tests.

@@ -24,9 +24,9 @@ import pytest
 
 from hardware import open_backend
 from mechanisms import bundled_names, bundled_path
+from topo.analysis import assembly_plan, solve_pose
 from topo.gui.control import Controller
 from topo.gui.server import MAX_BODY, ControlServer
-from topo.kinematics.assembly import assembly_plan, solve_pose
 from topo.loader import load
 
 LIZARD = load("lizard")

@@ -8,8 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from topo.analysis import assembly_plan
 from topo.errors import UnreachableError, UsageError
-from topo.kinematics.assembly import assembly_plan
 from topo.kinematics.gaits import generate, interpolate, stance_at
 from topo.loader import load
 from topo.model import Gait

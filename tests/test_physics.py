@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from mechanisms import bundled_names
+from topo.analysis import assembly_plan
 from topo.errors import UnreachableError, UsageError
-from topo.kinematics.assembly import assembly_plan
 from topo.loader import load, load_text
 from topo.physics.check import check, deviations, play_gait, spread_poses
 from topo.physics.simulation import Simulation, straight_path

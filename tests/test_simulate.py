@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.loader import load
 
 FIVE_BAR_WITH_GAITS = """

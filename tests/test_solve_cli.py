@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import BUNDLED
 
-from topo.kinematics.assembly import assembly_plan, solve_pose
+from topo.analysis import assembly_plan, solve_pose
 from topo.loader import load
 
 

@@ -16,8 +16,8 @@ import pytest
 from solvers import circle_intersection
 from solvers.base import Cycle, LoopProblem, Status, Term
 from solvers.dyad import DyadRPR, DyadRRP, DyadRRR, RigidClosure
+from topo.analysis import assembly_plan, solve_pose
 from topo.errors import UnreachableError
-from topo.kinematics.assembly import assembly_plan, solve_pose
 from topo.loader import load_text
 
 

@@ -10,7 +10,7 @@ from conftest import BUNDLED
 
 from solvers.base import Status
 from solvers.newton import NewtonSolver, compiled_equations
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.kinematics.plan import Close
 from topo.loader import load, load_text
 

@@ -11,8 +11,8 @@ import pytest
 
 import solvers
 from solvers.dyad import DyadRRR
+from topo.analysis import Analysis, assembly_plan
 from topo.errors import UsageError
-from topo.kinematics.assembly import AssemblyPlan, assembly_plan
 from topo.loader import load
 
 
@@ -46,7 +46,7 @@ def test_builtins_and_protocol():
 
 def test_a_solver_registered_at_run_time_is_used_by_name_and_recorded(counting):
     m = load("lizard")
-    plan = AssemblyPlan(m, "counting-rrr")
+    plan = Analysis(m).plan("counting-rrr")
     assert set(plan.solvers.values()) == {"counting-rrr"}
     sol = plan.solve({"R1": [100.0, 120.0]})
     assert counting.calls == 4 and sol.solvers == plan.solvers
@@ -56,7 +56,7 @@ def test_a_solver_registered_at_run_time_is_used_by_name_and_recorded(counting):
 
 
 def test_auto_keeps_analytic_built_ins_first(counting):
-    assert AssemblyPlan(load("five-bar")).solvers == {"L1": "dyad-rrr"}
+    assert Analysis(load("five-bar")).plan().solvers == {"L1": "dyad-rrr"}
 
 
 def test_registration_errors(counting):
@@ -72,9 +72,9 @@ def test_registration_errors(counting):
 
 def test_a_solver_that_cannot_close_a_loop_is_a_usage_error():
     with pytest.raises(UsageError, match="cannot close"):
-        AssemblyPlan(load("slider-crank"), "dyad-rrr")
+        Analysis(load("slider-crank")).plan("dyad-rrr")
     with pytest.raises(UsageError, match="cannot close"):
-        AssemblyPlan(load("3-rrr"), "dyad-rrr")
+        Analysis(load("3-rrr")).plan("dyad-rrr")
 
 
 PLUGIN = '''
@@ -105,10 +105,10 @@ def test_entry_point_plugins(tmp_path):
             warnings.simplefilter("always")
             import solvers
             names = solvers.available()
-        from topo.kinematics.assembly import AssemblyPlan
+        from topo.analysis import Analysis, assembly_plan
         from topo.loader import load
         print(sorted(n for n in names if n.startswith(("plugin", "broken", "missing"))))
-        print(AssemblyPlan(load("four-bar"), "plugin-rrr").solvers)
+        print(assembly_plan(load("four-bar"), "plugin-rrr").solvers)
         print(len([w for w in caught if "entry point" in str(w.message)]))
         """)
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import BUNDLED
 
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.kinematics.workspace import _chunks, grid_values, sweep
 from topo.loader import load
 

@@ -6,6 +6,14 @@ Load a mechanism, find its loops and count its degrees of freedom:
 >>> m = topo.load("lizard")
 >>> len(m.links), len(m.joints), len(topo.find_loops(m)), topo.grubler(m)
 (13, 16, 4, 4)
+
+Analyze it and solve a pose:
+
+>>> topo.Analysis(m).mobility.dof, topo.analyze(m)["driving"]["joints"]
+(4, ['R1', 'R5', 'R11', 'R12'])
+>>> sol = topo.solve_pose(m, {"R1": 120.0})
+>>> sol.reachable.tolist(), sorted(topo.assembly_plan(m).solvers.values())
+([True], ['dyad-rrr', 'dyad-rrr', 'dyad-rrr', 'dyad-rrr'])
 """
 
 from __future__ import annotations
@@ -20,6 +28,9 @@ from topo.errors import (
     UnreachableError,
     UsageError,
 )
+from topo.analysis import Analysis, analyze, assembly_plan, solve_pose
+from topo.kinematics.assembly import AssemblyPlan
+from topo.kinematics.solution import Solution
 from topo.loader import load, load_file, load_text
 from topo.loops import Loop, find_loops
 from topo.model import Actuator, Gait, Joint, JointKind, Link, Mechanism, Point, ServoCalibration
@@ -27,6 +38,7 @@ from topo.structure.dof import grubler
 
 __all__ = [
     "__version__", "load", "load_file", "load_text", "find_loops", "Loop", "grubler",
+    "Analysis", "analyze", "assembly_plan", "solve_pose", "AssemblyPlan", "Solution",
     "Mechanism", "Link", "Joint", "JointKind", "Point", "Actuator", "ServoCalibration", "Gait",
     "TopoError", "MechanismFileError", "UsageError", "UnreachableError", "HardwareError",
     "CheckFailedError",

@@ -1,10 +1,17 @@
-"""The analysis report of ``topo analyze``.
+"""Derived data once: what topo works out about a mechanism, and its report.
 
-:func:`analyze` runs every analysis on a mechanism and returns one JSON-ready
-dictionary (keys: the CLI contract, section 3); :func:`format_report` renders
-it for people. The steps follow Yang's procedure: topology and loops, DOF by
-several methods, POC sets and ξ, inactive pairs, driving pairs, then the
-solved reference pose.
+An :class:`Analysis` holds what is derived from one mechanism, each fact
+computed the first time it is asked for and kept: its loops, the Jacobian
+mobility, Yang's POC sets, the driving pairs (declared, or chosen by topo)
+and their check, the coupling degree, the actuators and the assembly plans.
+The steps follow Yang's procedure: topology and loops, DOF by several
+methods, POC sets and ξ, inactive pairs, driving pairs, then the solved
+reference pose. :func:`analyze` returns its report (keys: the CLI contract,
+section 3; :mod:`topo.report` builds and renders it).
+
+:func:`assembly_plan` and :func:`solve_pose` are the entry points for
+solving: they use the analysis of the mechanism (one per mechanism, cached),
+so a file without actuators is solved with the pairs topo chose.
 
 Examples
 --------
@@ -12,84 +19,234 @@ Examples
 >>> report = analyze(load("five-bar"))
 >>> report["counts"], report["dof"]["grubler"]
 ({'links': 5, 'joints': 5, 'loops': 1}, 2)
+>>> a = Analysis(load("four-bar"))
+>>> a.mobility.dof, a.driving_pairs, a.driving.valid
+(1, ('A',), True)
+>>> a.plan() is a.plan(), a.plan().solvers
+(True, {'L1': 'dyad-rrr'})
 """
 
 from __future__ import annotations
 
-import textwrap
+import copy
+from collections import OrderedDict
+from collections.abc import Mapping
+from functools import cached_property
 from typing import Any
 
-from topo.loops import find_loops
-from topo.model import Mechanism
+from topo.errors import MechanismFileError
+from topo.kinematics.actuation import default_actuator
+from topo.kinematics.assembly import AssemblyPlan
+from topo.kinematics.solution import Solution
+from topo.loops import Loop, find_loops
+from topo.model import Actuator, Mechanism
+from topo.report import format_report, mobility_report
+from topo.structure.coupling import Coupling, coupling_degree
 from topo.structure.dof import grubler
+from topo.structure.driving import DrivingCheck, check_driving_pairs, choose_driving_pairs
+from topo.structure.mobility import Mobility, analyze_mobility
+from topo.structure.poc import PocAnalysis, analyze_poc
 
-__all__ = ["analyze", "format_report"]
+__all__ = ["Analysis", "analyze", "format_report", "assembly_plan", "solve_pose"]
+
+
+class Analysis:
+    """What is derived from ``mechanism``, each computed once (on first use).
+
+    Attributes are read-only; the mechanism is immutable, so every derived
+    fact stays valid.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    """
+
+    def __init__(self, mechanism: Mechanism):
+        object.__setattr__(self, "mechanism", mechanism)
+        object.__setattr__(self, "_plans", {})
+
+    mechanism: Mechanism
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"Analysis is read-only: cannot set {name!r}")
+
+    def __repr__(self) -> str:
+        return f"<Analysis of {self.mechanism.name}>"
+
+    @classmethod
+    def of(cls, mechanism: Mechanism) -> Analysis:
+        """The shared analysis of ``mechanism`` (cached: the same object for the same mechanism)."""
+        key = id(mechanism)
+        hit = _CACHE.get(key)
+        if hit is not None and hit.mechanism is mechanism:
+            _CACHE.move_to_end(key)
+            return hit
+        analysis = cls(mechanism)
+        _CACHE[key] = analysis
+        while len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
+        return analysis
+
+    # -- structure -----------------------------------------------------------
+    @cached_property
+    def loops(self) -> tuple[Loop, ...]:
+        """The independent loops (:func:`topo.loops.find_loops`)."""
+        return find_loops(self.mechanism)
+
+    @cached_property
+    def mobility(self) -> Mobility:
+        """Jacobian mobility at the reference and nearby poses (:func:`~topo.structure.mobility.analyze_mobility`)."""
+        return analyze_mobility(self.mechanism, self.loops)
+
+    @cached_property
+    def poc(self) -> PocAnalysis:
+        """Yang's branches, POC sets, ξ and F (:func:`~topo.structure.poc.analyze_poc`)."""
+        return analyze_poc(self.mechanism, self.loops)
+
+    @property
+    def driving_source(self) -> str:
+        """``"declared"`` when the file declares actuators, else ``"auto"``."""
+        return "declared" if self.mechanism.actuators else "auto"
+
+    @cached_property
+    def driving_pairs(self) -> tuple[str, ...]:
+        """The declared actuators' pairs, else those topo chooses (:func:`~topo.structure.driving.choose_driving_pairs`)."""
+        if self.mechanism.actuators:
+            return tuple(a.joint for a in self.mechanism.actuators)
+        return choose_driving_pairs(self.mechanism, self.mobility)
+
+    @cached_property
+    def driving(self) -> DrivingCheck:
+        """The check of :attr:`driving_pairs`."""
+        return check_driving_pairs(self.mechanism, self.driving_pairs, self.mobility)
+
+    @cached_property
+    def coupling(self) -> Coupling | None:
+        """The coupling degree with the driving pairs fixed (None unless they are valid)."""
+        if not self.driving.valid:
+            return None
+        return coupling_degree(self.mechanism, self.driving.joints, self.mobility)
+
+    # -- kinematics ----------------------------------------------------------
+    @cached_property
+    def actuators(self) -> tuple[Actuator, ...]:
+        """The inputs: the declared actuators, else one per chosen driving pair (no range)."""
+        if self.mechanism.actuators:
+            return self.mechanism.actuators
+        return tuple(default_actuator(self.mechanism, pair) for pair in self.driving_pairs)
+
+    def plan(self, solver: str = "auto") -> AssemblyPlan:
+        """The assembly plan with ``solver`` (built once per solver).
+
+        Raises
+        ------
+        MechanismFileError
+            When the actuators do not determine the mechanism (status 2).
+        UsageError
+            When the named solver cannot close some loop.
+        """
+        plans: dict[str, AssemblyPlan] = self._plans  # type: ignore[attr-defined]
+        if solver not in plans:
+            plans[solver] = AssemblyPlan(self.mechanism, self.actuators, self.loops, solver,
+                                         source=self.driving_source)
+        return plans[solver]
+
+    @cached_property
+    def reference(self) -> tuple[dict[str, Any], tuple[str, ...]]:
+        """The solved reference pose as a report entry (``solution`` of ``topo analyze``), and warnings.
+
+        When the actuators do not determine the mechanism the pose cannot be
+        solved; that is a finding of the analysis: the drawn pose is reported
+        with a warning saying why.
+        """
+        mechanism = self.mechanism
+        try:
+            plan = self.plan()
+        except MechanismFileError as exc:
+            drawn = {
+                "inputs": {},
+                "joints": {pin: list(mechanism.pin_position(pin)) for pin in mechanism.pins},
+                "points": {p.name: list(p.at) for p in mechanism.points},
+                "max_residual": 0.0,
+                "solved": False,
+            }
+            reasons = "; ".join(str(p.message) for p in exc.problems)
+            return drawn, (f"the reference pose is the drawn one, not solved: {reasons}",)
+        pose, warnings = plan.reference_pose()
+        return pose, tuple(warnings)
+
+    # -- the report ------------------------------------------------------------
+    @cached_property
+    def mobility_report(self) -> dict[str, Any]:
+        """The mobility keys of the report (:func:`topo.report.mobility_report`)."""
+        return mobility_report(self)
+
+    @cached_property
+    def report(self) -> dict[str, Any]:
+        """The report of ``topo analyze`` (JSON-ready; a fresh copy from :func:`analyze`)."""
+        mechanism, loops = self.mechanism, self.loops
+        report: dict[str, Any] = {
+            "name": mechanism.name,
+            "description": mechanism.description,
+            "file": mechanism.source,
+            "units": mechanism.units,
+            "counts": {"links": len(mechanism.links), "joints": len(mechanism.joints), "loops": len(loops)},
+            "loops": [
+                {"id": loop.id, "links": list(loop.links), "joints": list(loop.joints), "kind": loop.kind}
+                for loop in loops
+            ],
+            "dof": {"grubler": grubler(mechanism)},
+            "warnings": [],
+        }
+        mobility = self.mobility_report
+        for entry, extra in zip(report["loops"], mobility["loops"], strict=True):
+            entry.update(extra)
+        report["dof"].update(mobility["dof"])
+        for key in ("poc", "driving", "inactive", "kappa"):
+            report[key] = mobility[key]
+        report["warnings"] += mobility["warnings"]
+        report["solution"], pose_warnings = self.reference
+        report["warnings"] += pose_warnings
+        return report
+
+
+_CACHE: OrderedDict[int, Analysis] = OrderedDict()
+_CACHE_SIZE = 32
 
 
 def analyze(mechanism: Mechanism) -> dict[str, Any]:
-    """Analyze ``mechanism`` and return the report dictionary."""
-    loops = find_loops(mechanism)
-    report: dict[str, Any] = {
-        "name": mechanism.name,
-        "description": mechanism.description,
-        "file": mechanism.source,
-        "units": mechanism.units,
-        "counts": {"links": len(mechanism.links), "joints": len(mechanism.joints), "loops": len(loops)},
-        "loops": [
-            {"id": loop.id, "links": list(loop.links), "joints": list(loop.joints), "kind": loop.kind}
-            for loop in loops
-        ],
-        "dof": {"grubler": grubler(mechanism)},
-        "warnings": [],
-    }
-    from topo.structure.dof import mobility_report  # POC sets, ξ, numeric mobility, driving pairs, κ
-
-    mobility = mobility_report(mechanism, loops)
-    for entry, extra in zip(report["loops"], mobility["loops"]):
-        entry.update(extra)
-    report["dof"].update(mobility["dof"])
-    for key in ("poc", "driving", "inactive", "kappa"):
-        report[key] = mobility[key]
-    report["warnings"] += mobility["warnings"]
-    from topo.kinematics.assembly import reference_solution  # the solved reference pose (spec section 3)
-
-    report["solution"], pose_warnings = reference_solution(mechanism)
-    report["warnings"] += pose_warnings
-    return report
+    """Analyze ``mechanism`` and return the report dictionary (see :class:`Analysis`)."""
+    return copy.deepcopy(Analysis.of(mechanism).report)
 
 
-def format_report(report: dict[str, Any]) -> str:
-    """Render an analysis report as text."""
-    counts = report["counts"]
-    lines = [f"{report['name']}", f"  file: {report['file']}"]
-    if report.get("description"):
-        lines += textwrap.wrap(report["description"], 88, initial_indent="  ", subsequent_indent="  ")
-    lines += [
-        "",
-        "Topology",
-        f"  links n = {counts['links']}, joints (pairs) j = {counts['joints']}, "
-        f"independent loops v = j - n + 1 = {counts['loops']}",
-    ]
-    loops = report["loops"]
-    width = {key: max((len(" ".join(loop[key])) for loop in loops), default=0) for key in ("joints", "links")}
-    for loop in loops:
-        xi = f"   ξ = {loop['xi']}" if "xi" in loop else ""
-        lines.append(f"  {loop['id']:<4}{loop['kind']:<11}joints {' '.join(loop['joints']):<{width['joints']}}"
-                     f"   links {' '.join(loop['links']):<{width['links']}}{xi}".rstrip())
-    dof = report["dof"]
-    lines += ["", "Degrees of freedom", f"  Grübler-Kutzbach 3(n - 1) - 2j = {dof['grubler']}"]
-    for key, label in (("poc", "Yang POC  F = Σf - Σξ"), ("numeric", "Jacobian rank  j - rank")):
-        if key in dof:
-            lines.append(f"  {label} = {dof[key]}")
-    from topo.structure.dof import format_procedure
+def assembly_plan(mechanism: Mechanism, solver: str = "auto") -> AssemblyPlan:
+    """The assembly plan of ``mechanism`` (cached per mechanism and solver).
 
-    procedure = format_procedure(report)
-    if procedure:
-        lines += [""] + procedure
-    if "solution" in report:
-        from topo.kinematics.assembly import format_pose
+    Parameters
+    ----------
+    mechanism : Mechanism
+    solver : str
+        ``"auto"`` (analytic before numeric, per loop) or a solver name
+        (``"newton"``, ``"dyad-rrr"``, a plug-in's) used for every closure.
 
-        lines += ["", "Reference pose"] + format_pose(report["solution"], report.get("units", ""))
-    if report["warnings"]:
-        lines += ["", "Warnings"] + [f"  - {w}" for w in report["warnings"]]
-    return "\n".join(lines)
+    Raises
+    ------
+    MechanismFileError
+        When the actuators do not determine the mechanism (status 2).
+    UsageError
+        When the named solver cannot close some loop.
+    """
+    return Analysis.of(mechanism).plan(solver)
+
+
+def solve_pose(mechanism: Mechanism, inputs: Mapping[str, float] | None = None, solver: str = "auto") -> Solution:
+    """Solve one pose (S = 1).
+
+    Raises
+    ------
+    UnreachableError
+        Naming the loop at fault (``loop``) and how far it is from closing (``gap``).
+    UsageError
+        For an unknown actuator or a non-number.
+    """
+    return assembly_plan(mechanism, solver).solve_one(inputs)

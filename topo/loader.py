@@ -28,7 +28,9 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from topo.analysis import Analysis
 from topo.errors import MechanismFileError, Problem, UsageError
+from topo.kinematics.lengths import apply_lengths
 from topo.model import (
     UNIT_SCALE,
     Actuator,
@@ -114,10 +116,9 @@ def load_text(text: str, file: str = "<string>") -> Mechanism:
     """Load and validate a mechanism from YAML text (``file`` names it in messages)."""
     root = parse_text(text, file)
     mechanism = _Checker(file).mechanism(root)
-    if any(link.length is not None for link in mechanism.links):
-        from topo.kinematics.lengths import apply_lengths  # length overrides: the reference pose is re-assembled
-
-        mechanism = apply_lengths(mechanism)
+    if any(link.length is not None for link in mechanism.links):  # the reference pose is re-assembled
+        drawn = Analysis(mechanism)
+        mechanism = apply_lengths(mechanism, drawn.actuators, drawn.loops, source=drawn.driving_source)
     return mechanism
 
 

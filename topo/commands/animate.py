@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+from topo.analysis import assembly_plan
 from topo.commands import Output, add_mechanism_argument
 
 
@@ -53,7 +54,6 @@ def run(args) -> Output:
     mechanism = load(args.file)
     if args.walk:
         return _walk(args, mechanism, out)
-    from topo.kinematics.assembly import assembly_plan
     from topo.kinematics.gaits import interpolate
     from topo.physics.check import gait_named, gait_solution
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import sys
 
+from topo.analysis import assembly_plan
 from topo.commands import Output, add_mechanism_argument, to_json
 
 
@@ -66,7 +67,6 @@ def run(args) -> Output:
 
         output_path(args.plot, ".png", "--plot")
     mechanism = load(args.file)
-    from topo.kinematics.assembly import assembly_plan
     from topo.physics.check import check, gait_named, play_gait
 
     plan = assembly_plan(mechanism)

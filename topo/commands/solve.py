@@ -8,6 +8,7 @@ how far it is from closing.
 
 from __future__ import annotations
 
+from topo.analysis import assembly_plan
 from topo.commands import Output, add_mechanism_argument, to_json
 
 
@@ -24,8 +25,6 @@ def plan_for(mechanism, solver: str):
     """The assembly plan with ``solver``, an unknown solver name being a usage error."""
     import solvers
     from topo.errors import UsageError
-    from topo.kinematics.assembly import assembly_plan
-
     if solver != "auto" and solver not in solvers.available():
         raise UsageError(f"--solver {solver!r}: no such solver; available: auto, {', '.join(solvers.available())}")
     return assembly_plan(mechanism, solver)

@@ -44,9 +44,9 @@ import numpy as np
 
 from hardware.calibration import calibrations_for
 from solvers.base import Status
+from topo.analysis import assembly_plan
 from topo.errors import HardwareError, UnreachableError, UsageError
 from topo.gui.scene import describe, slider_specs
-from topo.kinematics.assembly import assembly_plan
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import Mechanism
 
@@ -320,7 +320,7 @@ class Controller:
                 self._gait.update(name=chosen, phase=0.0)
             try:
                 # The whole cycle, key frames and steps, before anything is sent.
-                check_assembles(self.mechanism, gait, rate=GAIT_CHECK_RATE)
+                check_assembles(self.plan, gait, rate=GAIT_CHECK_RATE)
             except UnreachableError as exc:
                 loops = [exc.loop] if exc.loop else []
                 self._fault = {"loops": loops, "gaps": {exc.loop: exc.gap} if exc.loop else {},

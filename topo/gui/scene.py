@@ -140,7 +140,7 @@ def describe(mechanism: Mechanism, plan, *, backend: str | None = None,
     ----------
     mechanism : Mechanism
     plan : AssemblyPlan
-        From :func:`topo.kinematics.assembly.assembly_plan`; solves the region sample.
+        From :func:`topo.analysis.assembly_plan`; solves the region sample.
     backend : str, optional
         Name of the backend the poses go to (None: drawn, not sent).
     samples, seed : int

@@ -13,7 +13,9 @@ A link ``length:`` override is honoured when the file is loaded
 Examples
 --------
 >>> from topo.loader import load
->>> plan = assembly_plan(load("five-bar"))
+>>> from topo.loops import find_loops
+>>> m = load("five-bar")
+>>> plan = AssemblyPlan(m, m.actuators, find_loops(m))
 >>> plan.actuators, plan.solvers
 (('A', 'E'), {'L1': 'dyad-rrr'})
 >>> sol = plan.solve({"A": [110.0, 150.0, 160.0], "E": [70.0, 84.974928, 0.0]})
@@ -27,24 +29,22 @@ Examples
 
 from __future__ import annotations
 
-from collections import OrderedDict
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
 import solvers as solver_registry
 from solvers.base import Status
-from topo.errors import MechanismFileError, UnreachableError, UsageError
-from topo.kinematics.actuation import check_values, default_actuator, drives
+from topo.errors import UnreachableError, UsageError
+from topo.kinematics.actuation import check_values, drives
 from topo.kinematics.plan import Planner, Sites, body_sites
 from topo.kinematics.solution import Solution, format_pose
 from topo.kinematics.steps import Close, Place, PlacedPoint, Step, Turn, Via
-from topo.loops import Loop, find_loops
-from topo.model import JointKind, Mechanism
+from topo.loops import Loop
+from topo.model import Actuator, JointKind, Mechanism
 
-__all__ = ["AssemblyPlan", "Solution", "Step", "assembly_plan", "solve_pose", "reference_solution", "format_pose",
-           "RESIDUAL_TOLERANCE"]
+__all__ = ["AssemblyPlan", "Solution", "Step", "format_pose", "RESIDUAL_TOLERANCE"]
 
 #: Loops that close (or are placed) only up to the drawing's own rounding count
 #: as closed below this residual, times the mechanism's size.
@@ -80,7 +80,33 @@ class _State:
 
 
 class AssemblyPlan:
-    """Loop order and a solver per loop for one mechanism (see :func:`assembly_plan`).
+    """Loop order and a solver per loop for one mechanism.
+
+    Built once per mechanism, actuators and solver (:func:`topo.analysis.assembly_plan`
+    caches it and chooses the actuators of a file that declares none).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    actuators : iterable of Actuator
+        The inputs, in order.
+    loops : iterable of Loop
+        The mechanism's loops (:func:`topo.loops.find_loops`).
+    solver : str
+        ``"auto"`` (analytic before numeric, per loop) or a solver name
+        (``"newton"``, ``"dyad-rrr"``, a plug-in's) used for every closure.
+    source : str
+        ``"declared"`` (the file's actuators) or ``"auto"`` (chosen by topo).
+    sites : mapping, optional
+        Body-frame coordinates of the sites (default: as drawn; see
+        :mod:`topo.kinematics.lengths`).
+
+    Raises
+    ------
+    MechanismFileError
+        When the actuators do not determine the mechanism (status 2).
+    UsageError
+        When the named solver cannot close some loop.
 
     Attributes
     ----------
@@ -101,20 +127,12 @@ class AssemblyPlan:
     warnings : tuple of str
     """
 
-    def __init__(self, mechanism: Mechanism, solver: str = "auto", *, sites: Sites | None = None,
-                 actuators: tuple | None = None):
+    def __init__(self, mechanism: Mechanism, actuators: Iterable[Actuator], loops: Iterable[Loop],
+                 solver: str = "auto", *, source: str = "declared", sites: Sites | None = None):
         self.mechanism = mechanism
-        self.loops = find_loops(mechanism)
-        if actuators is not None:
-            chosen, self.source = actuators, "declared"
-        elif mechanism.actuators:
-            chosen, self.source = mechanism.actuators, "declared"
-        else:
-            from topo.structure.driving import choose_driving_pairs  # lazily: POC/DOF work is not needed to solve
-
-            chosen = tuple(default_actuator(mechanism, pair) for pair in choose_driving_pairs(mechanism))
-            self.source = "auto"
-        self.drives = drives(mechanism, chosen, declared=self.source == "declared")
+        self.loops = tuple(loops)
+        self.source = source
+        self.drives = drives(mechanism, actuators, declared=source == "declared")
         self.actuators = tuple(d.name for d in self.drives)
         self.reference_inputs = {d.name: d.reference for d in self.drives}
         self.scale = _scale(mechanism)
@@ -181,6 +199,37 @@ class AssemblyPlan:
             raise UsageError("a path of inputs must be one-dimensional")
         state = self._evaluate(values, path=path)
         return self._solution(state, values, shape)
+
+    def solve_one(self, inputs: Mapping[str, float] | None = None) -> Solution:
+        """Solve one pose (S = 1); unset actuators keep their reference values.
+
+        Raises
+        ------
+        UnreachableError
+            Naming the loop at fault (``loop``) and how far it is from closing (``gap``).
+        UsageError
+            For an unknown actuator, a non-number or an array.
+        """
+        values = {k: float(v) if np.ndim(v) == 0 else v for k, v in (inputs or {}).items()}
+        for name, value in values.items():
+            if np.ndim(value) != 0:
+                raise UsageError(f"{name}: solve_pose takes one value per actuator")
+        solution = self.solve(values)
+        error = self.failure(solution, 0)
+        if error is not None:
+            raise error
+        return solution
+
+    def reference_pose(self) -> tuple[dict[str, Any], list[str]]:
+        """The solved reference pose as a report entry (``solution`` of ``topo analyze``), and warnings."""
+        solution = self.solve({})
+        pose = solution.pose(0)
+        pose["solved"] = bool(solution.reachable[0])
+        warnings = list(self.warnings)
+        error = self.failure(solution, 0)
+        if error is not None:
+            warnings.append(f"the reference pose does not assemble: {error}")
+        return pose, warnings
 
     # -- internals -----------------------------------------------------------
     def _values(self, inputs: Mapping[str, Any]):
@@ -394,95 +443,3 @@ class AssemblyPlan:
                        "pose (other branch)")
             return UnreachableError(msg, loop=loop.id, gap=gap)
         return UnreachableError(f"the mechanism cannot be assembled at {settings}")  # pragma: no cover
-
-
-# --------------------------------------------------------------------------
-# public functions
-# --------------------------------------------------------------------------
-
-
-# --------------------------------------------------------------------------
-# public functions
-# --------------------------------------------------------------------------
-_CACHE: OrderedDict[tuple, tuple[Mechanism, AssemblyPlan]] = OrderedDict()
-_CACHE_SIZE = 32
-
-
-def assembly_plan(mechanism: Mechanism, solver: str = "auto") -> AssemblyPlan:
-    """The assembly plan of ``mechanism`` (cached per mechanism object and solver).
-
-    Parameters
-    ----------
-    mechanism : Mechanism
-    solver : str
-        ``"auto"`` (analytic before numeric, per loop) or a solver name
-        (``"newton"``, ``"dyad-rrr"``, a plug-in's) used for every closure.
-
-    Raises
-    ------
-    MechanismFileError
-        When the actuators do not determine the mechanism (status 2).
-    UsageError
-        When the named solver cannot close some loop.
-    """
-    key = (id(mechanism), solver)
-    hit = _CACHE.get(key)
-    if hit is not None and hit[0] is mechanism:
-        _CACHE.move_to_end(key)
-        return hit[1]
-    plan = AssemblyPlan(mechanism, solver)
-    _CACHE[key] = (mechanism, plan)
-    while len(_CACHE) > _CACHE_SIZE:
-        _CACHE.popitem(last=False)
-    return plan
-
-
-def solve_pose(mechanism: Mechanism, inputs: Mapping[str, float] | None = None, solver: str = "auto") -> Solution:
-    """Solve one pose (S = 1).
-
-    Raises
-    ------
-    UnreachableError
-        Naming the loop at fault (``loop``) and how far it is from closing (``gap``).
-    UsageError
-        For an unknown actuator or a non-number.
-    """
-    plan = assembly_plan(mechanism, solver)
-    values = {k: float(v) if np.ndim(v) == 0 else v for k, v in (inputs or {}).items()}
-    for name, value in values.items():
-        if np.ndim(value) != 0:
-            raise UsageError(f"{name}: solve_pose takes one value per actuator")
-    solution = plan.solve(values)
-    error = plan.failure(solution, 0)
-    if error is not None:
-        raise error
-    return solution
-
-
-def reference_solution(mechanism: Mechanism) -> tuple[dict[str, Any], list[str]]:
-    """The solved reference pose as a report entry (``solution`` of ``topo analyze``), and warnings.
-
-    When the actuators do not determine the mechanism the pose cannot be
-    solved; that is a finding of the analysis: the drawn pose is reported
-    with a warning saying why.
-    """
-    try:
-        plan = assembly_plan(mechanism)
-    except MechanismFileError as exc:
-        drawn = {
-            "inputs": {},
-            "joints": {pin: list(mechanism.pin_position(pin)) for pin in mechanism.pins},
-            "points": {p.name: list(p.at) for p in mechanism.points},
-            "max_residual": 0.0,
-            "solved": False,
-        }
-        reasons = "; ".join(str(p.message) for p in exc.problems)
-        return drawn, [f"the reference pose is the drawn one, not solved: {reasons}"]
-    solution = plan.solve({})
-    pose = solution.pose(0)
-    pose["solved"] = bool(solution.reachable[0])
-    warnings = list(plan.warnings)
-    error = plan.failure(solution, 0)
-    if error is not None:
-        warnings.append(f"the reference pose does not assemble: {error}")
-    return pose, warnings

@@ -33,6 +33,8 @@ from types import MappingProxyType
 import numpy as np
 
 from topo.errors import UnreachableError, UsageError
+from topo.kinematics.actuation import reference_value
+from topo.kinematics.assembly import AssemblyPlan
 from topo.model import Gait, JointKind, Mechanism
 
 __all__ = [
@@ -145,8 +147,6 @@ def generate(mechanism: Mechanism, name: str, *, period: float = 2.0, frames: in
         For an unknown actuator name, a value outside its range, a bad
         period or frame count, or a diagonal schedule without four feet.
     """
-    from topo.kinematics.actuation import reference_value
-
     if not mechanism.actuators:
         raise UsageError(f"{mechanism.name}: a gait needs declared actuators")
     if not (period > 0 and math.isfinite(period)):
@@ -191,8 +191,8 @@ def generate(mechanism: Mechanism, name: str, *, period: float = 2.0, frames: in
     return Gait(name, float(period), key_frames, schedule)
 
 
-def check_assembles(mechanism: Mechanism, gait: Gait, rate: float = 50.0) -> int:
-    """Check that every pose of one cycle of ``gait`` assembles.
+def check_assembles(plan: AssemblyPlan, gait: Gait, rate: float = 50.0) -> int:
+    """Check that every pose of one cycle of ``gait`` assembles with ``plan``.
 
     Key frames and the interpolated steps at ``rate`` poses per second are
     solved in one vectorized call. Returns the number of poses checked.
@@ -203,9 +203,7 @@ def check_assembles(mechanism: Mechanism, gait: Gait, rate: float = 50.0) -> int
         Naming the first pose that cannot be assembled (its key frame or the
         frames it lies between) and the loop at fault.
     """
-    from topo.kinematics.assembly import assembly_plan
-
-    plan = assembly_plan(mechanism)
+    mechanism = plan.mechanism
     names = [a.joint for a in mechanism.actuators] or list(plan.actuators)
     t_steps, _ = sample(gait, names, rate)
     t = np.union1d(t_steps[:-1], frame_times(gait))

@@ -8,7 +8,7 @@ becomes the reference (:func:`apply_lengths`).
 Examples
 --------
 >>> import math
->>> from topo.loader import load_text
+>>> from topo.loader import load_text    # the loader applies the overrides
 >>> m = load_text('''
 ... name: lengthened
 ... links: {ground: {}, crank: {length: 1.5}, coupler: {}, rocker: {}}
@@ -26,12 +26,14 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import replace
 
 from topo.errors import MechanismFileError, Problem
 from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.plan import body_sites
-from topo.model import Mechanism
+from topo.loops import Loop
+from topo.model import Actuator, Mechanism
 
 __all__ = ["apply_lengths", "lengthened_sites"]
 
@@ -52,8 +54,12 @@ def lengthened_sites(mechanism: Mechanism) -> dict[tuple[str, str], tuple[float,
     return local
 
 
-def apply_lengths(mechanism: Mechanism) -> Mechanism:
+def apply_lengths(mechanism: Mechanism, actuators: Iterable[Actuator], loops: Iterable[Loop], *,
+                  source: str = "declared") -> Mechanism:
     """Assemble the reference pose of a mechanism with ``length:`` overrides.
+
+    ``actuators`` (from ``source``, as :class:`~topo.kinematics.assembly.AssemblyPlan`)
+    and ``loops`` are the mechanism's, as drawn.
 
     Every actuator keeps the value measured on the drawing, every loop the
     drawing's assembly mode; each joint takes its solved position and each
@@ -67,7 +73,7 @@ def apply_lengths(mechanism: Mechanism) -> Mechanism:
     """
     if all(link.length is None for link in mechanism.links):
         return mechanism
-    plan = AssemblyPlan(mechanism, "auto", sites=lengthened_sites(mechanism))
+    plan = AssemblyPlan(mechanism, actuators, loops, source=source, sites=lengthened_sites(mechanism))
     solution = plan.solve({})
     error = plan.failure(solution, 0)
     if error is not None:

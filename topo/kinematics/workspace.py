@@ -18,7 +18,7 @@ lizard are independent five-bars, each with its own workspace).
 
 Examples
 --------
->>> from topo.kinematics.assembly import assembly_plan
+>>> from topo.analysis import assembly_plan
 >>> from topo.loader import load
 >>> result = sweep(assembly_plan(load("five-bar")), 136)
 >>> result.samples, round(result.reachable / result.samples, 3)

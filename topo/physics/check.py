@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import UnreachableError, UsageError
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import Gait, JointKind, Mechanism
@@ -230,8 +231,6 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
     if not (tolerance > 0 and math.isfinite(tolerance)):
         raise UsageError(f"--tolerance must be a positive number, not {tolerance}")
     if plan is None:
-        from topo.kinematics.assembly import assembly_plan
-
         plan = assembly_plan(mechanism)
     answer = plan.solve if answer is None else answer
     sim = Simulation(mechanism, plan, driver=driver, dt=dt)
@@ -336,7 +335,7 @@ def gait_solution(mechanism: Mechanism, plan: Any, name: str, times: np.ndarray)
     gait = gait_named(mechanism, name)
     times = np.asarray(times, float)
     rate = 1.0 / float(np.min(np.diff(times))) if times.size > 1 else 50.0
-    check_assembles(mechanism, gait, rate=max(rate, 50.0))
+    check_assembles(plan, gait, rate=max(rate, 50.0))
     inputs = interpolate(gait, plan.actuators, times)
     sol = plan.solve(inputs)
     bad = np.flatnonzero(~np.asarray(sol.reachable, bool))
@@ -360,8 +359,6 @@ def play_gait(mechanism: Mechanism, name: str, *, cycles: int = 1, driver: str =
     if cycles < 1:
         raise UsageError(f"--cycles must be at least 1, not {cycles}")
     if plan is None:
-        from topo.kinematics.assembly import assembly_plan
-
         plan = assembly_plan(mechanism)
     sim = Simulation(mechanism, plan, driver=driver, dt=dt) if sim is None else sim
     gait = gait_named(mechanism, name)

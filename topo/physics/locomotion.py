@@ -64,6 +64,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import CheckFailedError, UsageError
 from topo.kinematics.gaits import check_assembles, interpolate, stance_at
 from topo.model import UNIT_SCALE, Gait, Mechanism
@@ -322,7 +323,8 @@ def walk(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 6, dt: float =
     if poses_per_cycle < 0:
         raise UsageError(f"poses per cycle must not be negative, not {poses_per_cycle}")
     frame = body_frame(mechanism, body_length)
-    check_assembles(mechanism, gait, rate=max(50.0, 1.0 / dt))
+    plan = plan if plan is not None else assembly_plan(mechanism)
+    check_assembles(plan, gait, rate=max(50.0, 1.0 / dt))
     sim = Simulation(mechanism, plan, driver="servo", dt=dt, floating=True)
     space, static = sim.space, sim.space.static_body
     body = sim.bodies[frame.link]

@@ -82,6 +82,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import UnreachableError, UsageError
 from topo.model import JointKind, Mechanism
 
@@ -237,7 +238,7 @@ class Simulation:
     plan : AssemblyPlan, optional
         The kinematic plan; used for the actuator list, their reference
         values and to check that a path is reachable before driving along it
-        (built with :func:`topo.kinematics.assembly.assembly_plan` when omitted).
+        (built with :func:`topo.analysis.assembly_plan` when omitted).
     driver : {"kinematic", "servo"}
         How the actuators move their links (see the module docstring).
     dt : float
@@ -286,8 +287,6 @@ class Simulation:
         if not (dt > 0 and math.isfinite(dt)):
             raise UsageError(f"time step must be a positive number, not {dt!r}")
         if plan is None:
-            from topo.kinematics.assembly import assembly_plan
-
             plan = assembly_plan(mechanism)
         self.mechanism, self.plan, self.driver, self.dt = mechanism, plan, driver, float(dt)
         self.floating = bool(floating)

@@ -24,7 +24,9 @@ closed-form five-bar solutions.
 Examples
 --------
 >>> from topo.loader import load
->>> result = coupling_degree(load("lizard"), ["R1", "R5", "R11", "R12"])
+>>> from topo.structure.mobility import analyze_mobility
+>>> m = load("lizard")
+>>> result = coupling_degree(m, ["R1", "R5", "R11", "R12"], analyze_mobility(m))
 >>> result.kappa, [c.kappa for c in result.chains]
 (0, [0, 0, 0, 0])
 >>> result.chains[0].links, result.chains[0].deltas
@@ -40,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from topo.model import Mechanism
-from topo.structure.mobility import Mobility, analyze_mobility, rank_and_null
+from topo.structure.mobility import Mobility, rank_and_null
 from topo.structure.poc import ZERO, PocSet, pair_sets, relative_poc, relative_space, serial, structural_twists, union
 
 __all__ = ["Chain", "Coupling", "coupling_degree", "MAX_CHAIN_LINKS", "MAX_STATES"]
@@ -183,8 +185,7 @@ class _Search:
         return result
 
 
-def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], *,
-                    mobility: Mobility | None = None) -> Coupling:
+def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], mobility: Mobility) -> Coupling:
     """Basic kinematic chains of ``mechanism`` with ``drivers`` fixed, and their κ.
 
     ``drivers`` should be a valid driving set (see
@@ -194,7 +195,7 @@ def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], *,
     """
     drivers = tuple(drivers)
     driven = set(drivers)
-    mob = analyze_mobility(mechanism) if mobility is None else mobility
+    mob = mobility
     pose = mob.reference
     index = {name: i for i, name in enumerate(mob.kinematics.pairs)}
     # links joined by a fixed driver are one body

@@ -27,10 +27,12 @@ F: no search over subsets.
 Examples
 --------
 >>> from topo.loader import load
+>>> from topo.structure.mobility import analyze_mobility
 >>> m = load("lizard")
->>> choose_driving_pairs(m)
+>>> mob = analyze_mobility(m)
+>>> choose_driving_pairs(m, mob)
 ('R1', 'R5', 'R11', 'R12')
->>> check = check_driving_pairs(m, ["R1", "R2", "R3", "R4"])
+>>> check = check_driving_pairs(m, ["R1", "R2", "R3", "R4"], mob)
 >>> check.valid, check.f_star, check.over_actuated
 (False, 2, ('R1', 'R2', 'R3', 'R4', 'R5'))
 """
@@ -44,9 +46,9 @@ from typing import Any
 import numpy as np
 
 from topo.errors import UsageError
-from topo.loops import Loop
 from topo.model import Mechanism
-from topo.structure.mobility import NULL_ATOL, RANK_RTOL, Mobility, analyze_mobility, rank_and_null
+from topo.structure.mobility import NULL_ATOL, RANK_RTOL, Mobility, rank_and_null
+from topo.structure.poc import analyze_poc
 
 __all__ = ["DrivingCheck", "check_driving_pairs", "choose_driving_pairs", "WELL_CONDITIONED"]
 
@@ -142,15 +144,12 @@ def _listing(names: Sequence[str], limit: int = 8) -> str:
     return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
 
 
-def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], *,
-                        mobility: Mobility | None = None,
-                        loops: Sequence[Loop] | None = None,
+def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], mobility: Mobility, *,
                         yang: bool = True) -> DrivingCheck:
     """Check whether ``joints`` can drive ``mechanism``.
 
-    ``mobility`` (from :func:`topo.structure.mobility.analyze_mobility`) is reused when
-    given; ``loops`` feed Yang's symbolic F* (default: the mobility's loops);
-    ``yang=False`` skips it.
+    ``mobility`` is the mechanism's :func:`~topo.structure.mobility.analyze_mobility`;
+    its loops feed Yang's symbolic F* (``yang=False`` skips it).
 
     Raises
     ------
@@ -158,7 +157,7 @@ def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], *,
         For a name that is not a pair of the mechanism, or one given twice.
     """
     idx = _indices(mechanism, joints)
-    mob = analyze_mobility(mechanism, loops) if mobility is None else mobility
+    mob = mobility
     names = tuple(mob.kinematics.pairs[i] for i in idx)
     ref = mob.reference
     null = ref.null
@@ -190,10 +189,7 @@ def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], *,
         movable = _names(mob, _moving_rows(null @ vt[rank_d:].T))
     f_poc = None
     if yang:
-        from topo.structure.poc import analyze_poc
-
-        f_poc = analyze_poc(mechanism, mob.kinematics.loops if loops is None else loops,
-                            rigid=set(names)).dof
+        f_poc = analyze_poc(mechanism, mob.kinematics.loops, rigid=set(names)).dof
     valid = len(idx) == mob.dof and not inactive and f_star == 0
     singular_here = (not valid and not inactive and len(idx) == mob.dof and f_nearby == 0)
     reasons = []
@@ -218,8 +214,7 @@ def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], *,
                         "; ".join(reasons) if not valid else None)
 
 
-def choose_driving_pairs(mechanism: Mechanism, *, mobility: Mobility | None = None,
-                         loops: Sequence[Loop] | None = None) -> tuple[str, ...]:
+def choose_driving_pairs(mechanism: Mechanism, mobility: Mobility) -> tuple[str, ...]:
     """Choose F driving pairs, ground pairs first, greedily on the null space.
 
     Candidates are the ground pairs then the others, each group in file
@@ -229,7 +224,7 @@ def choose_driving_pairs(mechanism: Mechanism, *, mobility: Mobility | None = No
     tolerance. Works at the reference pose, or at a nearby generic pose when
     the reference is singular. Returned in file order.
     """
-    mob = analyze_mobility(mechanism, loops) if mobility is None else mobility
+    mob = mobility
     if mob.dof == 0:
         return ()
     null = mob.generic[0].null

@@ -1,0 +1,96 @@
+"""The Analysis object: every derived fact computed once, and the report built from them."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+import topo.loops
+import topo.structure.mobility
+from topo.analysis import Analysis, analyze, assembly_plan
+from topo.loader import load, load_text
+from topo.structure.driving import choose_driving_pairs
+from topo.structure.mobility import analyze_mobility
+
+FOUR_BAR_WITHOUT_ACTUATORS = """
+name: undriven four-bar
+links: {ground: {}, crank: {}, coupler: {}, rocker: {}}
+joints:
+  A: {links: [ground, crank], at: [0, 0]}
+  B: {links: [crank, coupler], at: [0.75, 1.299038105676658]}
+  C: {links: [coupler, rocker], at: [4.090800943395862, 3.49882197156106]}
+  D: {links: [rocker, ground], at: [4, 0]}
+"""
+
+
+@pytest.fixture
+def calls(monkeypatch):
+    """Count the calls of find_loops, fast_loops and analyze_mobility, wherever they are imported."""
+    counts = {"find_loops": 0, "fast_loops": 0, "analyze_mobility": 0}
+    originals = {"find_loops": topo.loops.find_loops, "fast_loops": topo.structure.mobility.fast_loops,
+                 "analyze_mobility": topo.structure.mobility.analyze_mobility}
+
+    def counting(name):
+        def wrapper(*args, **kwargs):
+            counts[name] += 1
+            return originals[name](*args, **kwargs)
+        return wrapper
+
+    wrappers = {name: counting(name) for name in originals}
+    for module in [m for name, m in sys.modules.items() if name.split(".")[0] in ("topo", "solvers")]:
+        for name, original in originals.items():
+            if getattr(module, name, None) is original:
+                monkeypatch.setattr(module, name, wrappers[name])
+    return counts
+
+
+@pytest.mark.parametrize("text", [None, FOUR_BAR_WITHOUT_ACTUATORS], ids=["lizard", "undriven"])
+def test_analyze_computes_loops_and_mobility_once(calls, text):
+    mechanism = load("lizard") if text is None else load_text(text)
+    calls.update(dict.fromkeys(calls, 0))  # loading is not analysing
+    report = analyze(mechanism)
+    assert calls == {"find_loops": 1, "fast_loops": 0, "analyze_mobility": 1}
+    assert report["driving"]["valid"] and report["solution"]["solved"]
+    assert report["driving"]["source"] == ("declared" if text is None else "auto")
+    # asking again, or planning, computes nothing new
+    analyze(mechanism)
+    assembly_plan(mechanism).solve({})
+    assert calls == {"find_loops": 1, "fast_loops": 0, "analyze_mobility": 1}
+
+
+def test_planning_a_declared_mechanism_needs_no_mobility(calls):
+    mechanism = load("lizard")
+    calls.update(dict.fromkeys(calls, 0))
+    Analysis(mechanism).plan()
+    assert calls == {"find_loops": 1, "fast_loops": 0, "analyze_mobility": 0}
+
+
+def test_the_chosen_actuators_are_the_reported_driving_pairs():
+    mechanism = load_text(FOUR_BAR_WITHOUT_ACTUATORS)
+    analysis = Analysis.of(mechanism)
+    assert analysis.driving_pairs == choose_driving_pairs(mechanism, analyze_mobility(mechanism, analysis.loops))
+    assert assembly_plan(mechanism).actuators == analysis.driving_pairs == tuple(analyze(mechanism)["driving"]["joints"])
+
+
+def test_one_analysis_per_mechanism_and_it_is_read_only():
+    mechanism = load("five-bar")
+    analysis = Analysis.of(mechanism)
+    assert Analysis.of(mechanism) is analysis and Analysis.of(load("five-bar")) is not analysis
+    assert analysis.plan() is assembly_plan(mechanism) and analysis.plan("newton") is not analysis.plan()
+    with pytest.raises(AttributeError, match="read-only"):
+        analysis.loops = ()
+    # the report handed out is a copy: editing it leaves the analysis as it was
+    report = analyze(mechanism)
+    report["warnings"].append("edited")
+    assert "edited" not in analyze(mechanism)["warnings"]
+
+
+def test_the_report_agrees_with_the_derived_objects():
+    analysis = Analysis(load("lizard"))
+    report = analysis.report
+    assert report["counts"]["loops"] == len(analysis.loops)
+    assert report["dof"]["numeric"] == analysis.mobility.dof == 4
+    assert report["dof"]["poc"] == analysis.poc.dof == 4
+    assert report["kappa"]["value"] == analysis.coupling.kappa == 0
+    assert report["driving"]["joints"] == list(analysis.driving.joints) == ["R1", "R5", "R11", "R12"]
