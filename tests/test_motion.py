@@ -16,7 +16,7 @@ import pytest
 
 import topo
 from topo.cli import main
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.kinematics.margins import loop_margins
 from topo.kinematics.motion import differential
 from topo.model import JointKind

@@ -26,7 +26,7 @@ the transmission angle at the dead points of the coupler and rocker.
 Examples
 --------
 >>> from topo.loader import load
->>> from topo.kinematics.assembly import assembly_plan
+>>> from topo.analysis import assembly_plan
 >>> plan = assembly_plan(load("five-bar"))
 >>> m = loop_margins(plan, plan.solve({"A": [75.0, 120.0, 130.0]}))
 >>> m["L1"].round(3).tolist()             # near a dead point, the dyad stiffens less

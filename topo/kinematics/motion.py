@@ -34,7 +34,7 @@ Examples
 --------
 >>> import numpy as np
 >>> from topo.loader import load
->>> from topo.kinematics.assembly import assembly_plan
+>>> from topo.analysis import assembly_plan
 >>> plan = assembly_plan(load("four-bar"))
 >>> sol = plan.solve({"A": [60.0, 90.0]})
 >>> diff = differential(plan, sol)
