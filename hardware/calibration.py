@@ -1,4 +1,4 @@
-"""Servo calibration: actuator values to pulse widths, and what a board can store.
+"""Servo calibration: which servo drives each actuator, and what a board can store.
 
 Each actuator of a mechanism with a ``hardware`` section drives one hobby
 servo through a :class:`topo.model.ServoCalibration`. For an actuator value
@@ -7,9 +7,9 @@ servo through a :class:`topo.model.ServoCalibration`. For an actuator value
     servo_deg = offset + direction * v
     pulse_us  = floor(min_us + (max_us - min_us) * (servo_deg - min_deg) / (max_deg - min_deg) + 0.5)
 
-in float64 on the host. :func:`pulses` evaluates this for arrays of values
-with exactly the operations of :meth:`ServoCalibration.pulse_us`, so a
-vectorised gait and a single pose give the same microseconds.
+in float64 on the host: :meth:`ServoCalibration.pulses` is the one place
+this formula is written (arrays and single values alike), and
+:mod:`hardware.commands` the one path that turns values into commands.
 
 The AVR ``Servo`` library (used by the topo sketch and by StandardFirmata)
 stores the limits given to ``attach(pin, min, max)`` as ``int8_t`` offsets in
@@ -24,7 +24,7 @@ Examples
 --------
 >>> from topo.model import ServoCalibration
 >>> r12 = ServoCalibration("R12", channel=3, pin=9, direction=-1, offset=180)
->>> pulses(r12, [110, 90, 130]).tolist()
+>>> r12.pulses([110, 90, 130]).tolist()
 [1266, 1472, 1060]
 >>> avr_limit_problems(ServoCalibration("R1", 0, 3, min_us=550))
 ['min_us 550 cannot be stored by the AVR Servo library (steps of 4 us from 544, within 36..1056); use 548 or 552']
@@ -32,9 +32,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-
-import numpy as np
+from collections.abc import Sequence
 
 from topo.errors import MechanismFileError, Problem
 from topo.model import Mechanism, ServoCalibration
@@ -42,35 +40,15 @@ from topo.model import Mechanism, ServoCalibration
 __all__ = [
     "AVR_MIN_PULSE_WIDTH",
     "AVR_MAX_PULSE_WIDTH",
-    "pulses",
-    "servo_degrees",
     "degrees_of_pulse",
     "avr_stored_limit",
     "avr_limit_problems",
     "calibrations_for",
-    "value_problems",
 ]
 
 #: The AVR Servo library's reference limits (Servo.h), in microseconds.
 AVR_MIN_PULSE_WIDTH = 544
 AVR_MAX_PULSE_WIDTH = 2400
-
-
-def servo_degrees(calibration: ServoCalibration, values) -> np.ndarray:
-    """Servo angles (degrees) of actuator values, as float64."""
-    return calibration.offset + calibration.direction * np.asarray(values, dtype=np.float64)
-
-
-def pulses(calibration: ServoCalibration, values) -> np.ndarray:
-    """Pulse widths (µs, int64) of actuator values; same rounding as ``pulse_us``.
-
-    >>> from topo.model import ServoCalibration
-    >>> pulses(ServoCalibration("R1", 0, 3), [0, 90, 180]).tolist()
-    [544, 1472, 2400]
-    """
-    c = calibration
-    frac = (servo_degrees(c, values) - c.min_deg) / (c.max_deg - c.min_deg)
-    return np.floor(c.min_us + (c.max_us - c.min_us) * frac + 0.5).astype(np.int64)
 
 
 def degrees_of_pulse(calibration: ServoCalibration, us: float) -> float:
@@ -150,27 +128,3 @@ def calibrations_for(mechanism: Mechanism, actuators: Sequence[str]) -> tuple[Se
     if problems:
         raise MechanismFileError(problems)
     return tuple(found)
-
-
-def value_problems(mechanism: Mechanism, calibration: ServoCalibration,
-                   values: Iterable[float]) -> list[str]:
-    """Why actuator values cannot be sent: outside the actuator range or the servo's angles.
-
-    The same two checks, in the same order, as the loader applies to gait
-    frames (range first, then the servo's ``[min_deg, max_deg]``).
-    """
-    name = calibration.actuator
-    try:
-        span = mechanism.actuator(name).range
-    except KeyError:
-        span = None
-    problems = []
-    for value in values:
-        value = float(value)
-        if span is not None and not span[0] <= value <= span[1]:
-            problems.append(f"{name} = {value:g} is outside its range [{span[0]:g}, {span[1]:g}]")
-        elif not calibration.accepts(value):
-            problems.append(f"{name} = {value:g} gives servo angle {calibration.servo_deg(value):g}, "
-                            f"outside the servo's [{calibration.min_deg:g}, {calibration.max_deg:g}]")
-    return problems
-

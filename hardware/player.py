@@ -6,18 +6,26 @@ values between frames are interpolated linearly in actuator space. Driving
 it is two steps, and nothing is sent unless the first succeeds whole:
 
 1. :func:`plan_gait` (or :func:`plan_pose` for one ``--set`` pose) builds a
-   :class:`Schedule`: a pose every ``1 / rate`` seconds over ``cycles``
-   periods, every key frame included exactly, and the closing return to the
-   first frame at ``cycles * period``. Every pose is solved with the
-   assembly plan (vectorised, one call) and refused as a whole if any pose
+   :class:`Schedule`: a pose every ``1 / rate`` seconds of each period, every
+   key frame included exactly, repeated for ``cycles`` periods, and the
+   closing return to the first frame at ``cycles * period``. Every cycle is
+   the same poses, so one cycle is solved with the assembly plan (vectorised,
+   one call) and the schedule is streamed (:meth:`Schedule.poses`): memory
+   does not grow with ``cycles``. The whole gait is refused if any pose
    cannot be assembled (:class:`~topo.errors.UnreachableError`, status 3,
-   frame and loop named), if an actuator has no servo, or if a servo would
-   have to turn faster than its ``slew_deg_per_s`` (it would lag, and the
-   linkage would pass through poses nobody solved; status 2, located at the
-   frame).
+   frame and loop named), if an actuator has no servo, or if a command fails
+   a check of :mod:`hardware.commands` (the one send path: values within
+   range and servo, slew; status 2, located at the frame).
 2. :func:`play` attaches the servos and sends the poses at their times on a
    :class:`~hardware.clock.Clock`. Stopping on exit, errors and Ctrl-C is
-   the backend's context manager's job (``with backend: play(...)``).
+   the backend's context manager's job (``with backend: play(...)``). A
+   device that answers late delays every pose after it: lateness is
+   reported, and a schedule that slips more than :data:`MAX_LATE_S` behind
+   is stopped (:class:`~topo.errors.HardwareError`, status 4).
+
+One cycle holds at most :data:`MAX_CYCLE_POSES` poses and the rate is at
+most :data:`MAX_RATE_HZ` (a hobby servo takes one pulse every 20 ms);
+beyond either the gait is refused (status 2) before anything is solved.
 
 Before the first pose the servos' positions are unknown: they go to the
 first frame at their own speed.
@@ -33,7 +41,7 @@ Examples
 (101, 2.0, {0: 1441, 1: 864, 2: 1276, 3: 781})
 >>> clock = ManualClock()
 >>> with FakeBackend(clock=clock) as board:
-...     play(walk, board, clock)
+...     play(walk, board, clock).sent
 101
 >>> clock.now()
 2.0
@@ -41,30 +49,39 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from topo.errors import MechanismFileError, Problem, UnreachableError, UsageError
-from topo.kinematics.gaits import frame_times, interpolate, sample
+from topo.errors import HardwareError, UnreachableError, UsageError
+from topo.kinematics.gaits import frame_times, interpolate
 from topo.model import Gait, Mechanism, ServoCalibration
 
 from .base import Backend
-from .calibration import calibrations_for, pulses, servo_degrees, value_problems
+from .calibration import calibrations_for
 from .clock import Clock, SystemClock
+from .commands import Motion, servo_commands
 
-__all__ = ["Schedule", "plan_gait", "plan_pose", "play", "DEFAULT_RATE_HZ"]
+__all__ = ["Schedule", "Played", "plan_gait", "plan_pose", "play", "gait_motion",
+           "DEFAULT_RATE_HZ", "MAX_RATE_HZ", "MAX_CYCLE_POSES", "MAX_LATE_S"]
 
 DEFAULT_RATE_HZ = 50.0
+#: Highest pose rate (Hz): a hobby servo takes one pulse every 20 ms, a serial link a few hundred commands/s.
+MAX_RATE_HZ = 1000.0
+#: Most poses in one cycle of a schedule (they are solved and held at once).
+MAX_CYCLE_POSES = 100_000
+#: A schedule that falls further behind than this (seconds) is stopped, status 4.
+MAX_LATE_S = 0.5
 #: Times closer than this are one pose (a key frame on the rate grid).
 _SAME_TIME_S = 1e-9
 
 
 @dataclass(frozen=True, slots=True)
 class Schedule:
-    """Every pose of one drive, solved and checked.
+    """Every pose of one drive, solved and checked; one cycle held, the rest streamed.
 
     Attributes
     ----------
@@ -74,34 +91,82 @@ class Schedule:
         The gait played, None for a single pose.
     calibrations : tuple of ServoCalibration
         One per actuator, in the order of ``values``.
-    times : ndarray (S,)
-        When each pose is sent, seconds from the first.
-    values : dict[str, ndarray (S,)]
-        Actuator values of each pose.
-    pulses : dict[int, ndarray (S,)]
-        Pulse widths (µs, int64) by channel.
+    cycle_times : ndarray (S,)
+        When each pose of one cycle is sent, seconds from the cycle's start.
+    cycle_values : dict[str, ndarray (S,)]
+        Actuator values of each pose of one cycle.
+    cycle_pulses : dict[int, ndarray (S,)]
+        Pulse widths (µs, int64) by channel, of one cycle.
+    cycles : int
+        Cycles played (1 for a pose).
+    period : float
+        Seconds per cycle (0 for a pose). After the last cycle, the first
+        pose is sent once more at ``cycles * period`` (the gait closes).
     """
 
     mechanism: str
     gait: str | None
     calibrations: tuple[ServoCalibration, ...]
-    times: np.ndarray
-    values: Mapping[str, np.ndarray]
-    pulses: Mapping[int, np.ndarray]
+    cycle_times: np.ndarray
+    cycle_values: Mapping[str, np.ndarray]
+    cycle_pulses: Mapping[int, np.ndarray]
+    cycles: int = 1
+    period: float = 0.0
 
     def __len__(self) -> int:
-        return len(self.times)
+        if self.gait is None:
+            return len(self.cycle_times)
+        return self.cycles * len(self.cycle_times) + 1
+
+    @property
+    def duration(self) -> float:
+        """Seconds from the first pose to the last."""
+        return self.cycles * self.period
+
+    def _split(self, index: int) -> tuple[int, int]:
+        if not 0 <= index < len(self):
+            raise IndexError(f"pose {index} of a schedule of {len(self)}")
+        return divmod(index, len(self.cycle_times))
+
+    def time(self, index: int) -> float:
+        """When pose ``index`` is sent (seconds from the first)."""
+        cycle, j = self._split(index)
+        return cycle * self.period + float(self.cycle_times[j])
 
     def command(self, index: int) -> dict[int, int]:
         """The pose ``index`` as ``{channel: us}`` (channels in increasing order)."""
-        return {ch: int(self.pulses[ch][index]) for ch in sorted(self.pulses)}
+        j = self._split(index)[1]
+        return {ch: int(self.cycle_pulses[ch][j]) for ch in sorted(self.cycle_pulses)}
+
+    def poses(self) -> Iterator[tuple[float, dict[int, int]]]:
+        """Every ``(time, {channel: us})`` in order, generated (nothing is built up)."""
+        channels = sorted(self.cycle_pulses)
+        columns = [self.cycle_pulses[ch].tolist() for ch in channels]
+        offsets = self.cycle_times.tolist()
+        for cycle in range(self.cycles):
+            base = cycle * self.period
+            for j, dt in enumerate(offsets):
+                yield base + dt, {ch: col[j] for ch, col in zip(channels, columns, strict=True)}
+        if self.gait is not None:
+            yield self.duration, {ch: col[0] for ch, col in zip(channels, columns, strict=True)}
+
+    @property
+    def times(self) -> np.ndarray:
+        """Every send time (built in full: for short schedules)."""
+        return np.array([t for t, _ in self.poses()])
 
     def transcript(self) -> list[dict[str, Any]]:
         """Backend-neutral list of ``{"t": s, "pulses": {"CHANNEL": us}}`` (the ``drive --json`` key)."""
-        channels = sorted(self.pulses)
-        columns = [self.pulses[ch].tolist() for ch in channels]
-        return [{"t": round(float(t), 9), "pulses": {str(ch): col[i] for ch, col in zip(channels, columns)}}
-                for i, t in enumerate(self.times.tolist())]
+        return [{"t": round(t, 9), "pulses": {str(ch): us for ch, us in pulses.items()}}
+                for t, pulses in self.poses()]
+
+
+@dataclass(frozen=True, slots=True)
+class Played:
+    """What :func:`play` sent: the pose count and the worst lateness (seconds behind its time)."""
+
+    sent: int
+    late_s: float
 
 
 def _assembly_plan(mechanism: Mechanism):
@@ -110,11 +175,14 @@ def _assembly_plan(mechanism: Mechanism):
     return assembly_plan(mechanism)
 
 
-def _gait_times(gait: Gait, actuators: list[str], rate: float, cycles: int) -> np.ndarray:
-    """The rate grid of :func:`topo.kinematics.gaits.sample`, every key frame and the end, sorted, once each."""
-    grid, _ = sample(gait, actuators, rate, cycles)
-    keys = (frame_times(gait)[None, :] + gait.period * np.arange(cycles)[:, None]).ravel()
-    times = np.sort(np.concatenate([grid, keys, [cycles * gait.period]]))
+def _cycle_times(gait: Gait, rate: float) -> np.ndarray:
+    """The rate grid of one cycle and every key frame, sorted, once each, in [0, period)."""
+    count = math.ceil(gait.period * rate - 1e-9)
+    if count + len(gait.frames) > MAX_CYCLE_POSES:
+        raise UsageError(f"gait {gait.name!r} at {rate:g} poses/s is {count} poses per cycle, over the limit "
+                         f"of {MAX_CYCLE_POSES}; lower --rate")
+    grid = np.arange(count) / rate
+    times = np.sort(np.concatenate([grid[grid < gait.period - _SAME_TIME_S], frame_times(gait)]))
     keep = np.concatenate([[True], np.diff(times) > _SAME_TIME_S])
     return times[keep]
 
@@ -127,6 +195,27 @@ def _frame_of(gait: Gait, t: float) -> tuple[int, bool]:
     return index, abs(phase - round(phase)) < 1e-9
 
 
+def gait_motion(mechanism: Mechanism, gait: Gait, speed: float = 1.0) -> Motion:
+    """The key frames of ``gait`` played ``speed`` times faster, as a cyclic motion to check.
+
+    Linear interpolation turns each servo at a constant speed between two
+    key frames, so checking the key frames checks every pose between them.
+    """
+    n = len(gait.frames)
+    period = gait.period / speed
+    names = list(gait.frames[0])
+    if speed == 1.0:
+        remedy = lambda k: f"a period of {gait.period * k:.3g} s or more would do"  # noqa: E731
+    else:
+        remedy = lambda k: f"a speed of {speed / k:.3g} or less would do"  # noqa: E731
+    return Motion(
+        {a: np.array([f[a] for f in gait.frames], dtype=np.float64) for a in names},
+        times=frame_times(gait) / speed, period=period,
+        segment=lambda i, j: f"from frame {i + 1} to frame {j + 1} of gait {gait.name!r}",
+        locate=lambda i: mechanism.location(f"gaits.{gait.name}.frames.{i}"),
+        remedy=remedy) if n > 1 else Motion({a: np.array([gait.frames[0][a]]) for a in names})
+
+
 def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ, cycles: int = 1,
               plan=None) -> Schedule:
     """Plan and check every pose of a gait (nothing is sent).
@@ -137,7 +226,7 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
     gait : str
         Name of a gait of the mechanism.
     rate : float
-        Poses per second between key frames (default 50).
+        Poses per second between key frames (default 50, at most :data:`MAX_RATE_HZ`).
     cycles : int
         Periods to play (default 1).
     plan : AssemblyPlan, optional
@@ -146,14 +235,16 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
     Raises
     ------
     UsageError
-        Unknown gait, rate or cycles not positive (status 2).
+        Unknown gait, rate or cycles not positive or too large (status 2).
     MechanismFileError
         An actuator without a servo, or a servo too slow for the gait (status 2).
     UnreachableError
         A pose, key frame or interpolated, cannot be assembled (status 3).
     """
-    if int(cycles) != cycles or cycles < 1:
+    if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 1:
         raise UsageError(f"--cycles must be a whole number of at least 1, got {cycles!r}")
+    if not (math.isfinite(rate) and 0 < rate <= MAX_RATE_HZ):
+        raise UsageError(f"--rate must be a number of poses per second in (0, {MAX_RATE_HZ:g}], got {rate:g}")
     try:
         chosen = mechanism.gait(gait)
     except KeyError:
@@ -161,16 +252,16 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
         raise UsageError(f"{mechanism.name} has no gait {gait!r} (gaits: {names})") from None
     actuators = list(chosen.frames[0])
     calibrations = calibrations_for(mechanism, actuators)
-    _check_slew(mechanism, chosen, calibrations)
+    servo_commands(mechanism, calibrations, gait_motion(mechanism, chosen))      # slew, before solving
 
-    times = _gait_times(chosen, actuators, rate, int(cycles))
+    times = _cycle_times(chosen, rate)
     values = interpolate(chosen, actuators, times)
     _check_assembly(mechanism, plan, values,
                     lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, times[i])}",
                     lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}"),
                     f"gait {chosen.name!r}", path=True)
-    return Schedule(mechanism.name, chosen.name, calibrations, times, values,
-                    {c.channel: pulses(c, values[c.actuator]) for c in calibrations})
+    pulses = servo_commands(mechanism, calibrations, Motion(values))
+    return Schedule(mechanism.name, chosen.name, calibrations, times, values, pulses, int(cycles), chosen.period)
 
 
 def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None) -> Schedule:
@@ -193,30 +284,41 @@ def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None)
                          f"an actuator; the actuators are {', '.join(actuators)}")
     calibrations = calibrations_for(mechanism, actuators)
     values = {a: np.array([float(settings.get(a, plan.reference_inputs[a]))]) for a in actuators}
-    problems = [text for c in calibrations for text in value_problems(mechanism, c, values[c.actuator])]
-    if problems:
-        raise UsageError("; ".join(problems))
+    pulses = servo_commands(mechanism, calibrations, Motion(values))
     _check_assembly(mechanism, plan, values, lambda i: "", lambda i: None, "the pose")
-    return Schedule(mechanism.name, None, calibrations, np.zeros(1), values,
-                    {c.channel: pulses(c, values[c.actuator]) for c in calibrations})
+    return Schedule(mechanism.name, None, calibrations, np.zeros(1), values, pulses)
 
 
-def play(schedule: Schedule, backend: Backend, clock: Clock | None = None) -> int:
-    """Attach the servos and send every pose at its time; return the poses sent.
+def play(schedule: Schedule, backend: Backend, clock: Clock | None = None, *,
+         max_late: float = MAX_LATE_S) -> Played:
+    """Attach the servos and send every pose at its time; return what was sent.
 
     The backend must be open; use it as a context manager so that it stops
     on errors and Ctrl-C. When the host falls behind (a slow link), poses
-    are sent late rather than dropped.
+    are sent late rather than dropped, up to ``max_late`` seconds.
+
+    Raises
+    ------
+    HardwareError
+        The schedule slipped more than ``max_late`` seconds behind (a device
+        answering late): nothing more is sent (status 4).
     """
     clock = clock if clock is not None else SystemClock()
     backend.attach(schedule.calibrations)
     start = clock.now()
-    sent = 0
-    for index, t in enumerate(schedule.times.tolist()):
-        clock.sleep(start + t - clock.now())
-        backend.move(schedule.command(index))
+    sent, late = 0, 0.0
+    total = len(schedule)
+    for t, command in schedule.poses():
+        behind = clock.now() - (start + t)
+        if behind > max_late:
+            raise HardwareError(f"the schedule slipped {behind:.3g} s behind at pose {sent + 1} of {total} "
+                                f"(t = {t:.6g} s), more than {max_late:g} s: the device answers too slowly "
+                                f"for this rate; stopped after {sent} poses")
+        late = max(late, behind)
+        clock.sleep(-behind)
+        backend.move(command)
         sent += 1
-    return sent
+    return Played(sent, late)
 
 
 # -- checks ----------------------------------------------------------------
@@ -226,32 +328,6 @@ def _where(gait: Gait, t: float) -> str:
     if exact:
         return f"frame {index + 1}"
     return f"between frames {index + 1} and {(index + 1) % n + 1}"
-
-
-def _check_slew(mechanism: Mechanism, gait: Gait, calibrations: tuple[ServoCalibration, ...]) -> None:
-    """Refuse segments that ask a servo to turn faster than it can."""
-    n = len(gait.frames)
-    step_s = gait.period / n
-    problems = []
-    for calib in calibrations:
-        degrees = servo_degrees(calib, [f[calib.actuator] for f in gait.frames])
-        speed = np.abs(np.roll(degrees, -1) - degrees) / step_s
-        too_fast = np.flatnonzero(speed > calib.slew_deg_per_s)
-        if not too_fast.size:
-            continue
-        i = int(too_fast[np.argmax(speed[too_fast])])      # the worst segment speaks for all
-        line, col = mechanism.location(f"gaits.{gait.name}.frames.{i}")
-        need = gait.period * speed[i] / calib.slew_deg_per_s
-        more = f"; {too_fast.size - 1} more segment{'s' if too_fast.size > 2 else ''} too" \
-            if too_fast.size > 1 else ""
-        problems.append(Problem(
-            mechanism.source, line, col,
-            f"{calib.actuator} turns its servo {abs(degrees[(i + 1) % n] - degrees[i]):g} deg from frame "
-            f"{i + 1} to frame {(i + 1) % n + 1} of gait {gait.name!r} in {step_s:g} s "
-            f"({speed[i]:.4g} deg/s), faster than its slew_deg_per_s {calib.slew_deg_per_s:g}{more}: "
-            f"the linkage would lag through unsolved poses (a period of {need:.3g} s or more would do)"))
-    if problems:
-        raise MechanismFileError(problems)
 
 
 def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: str,

@@ -10,10 +10,11 @@ import time
 
 import pytest
 
+from hardware import register_backend
 from hardware.clock import ManualClock
 from hardware.emulators.firmata import FirmataEmulator
 from hardware.emulators.topo_servo import TopoServoEmulator
-from topo.commands import drive
+from hardware.fake import FakeBackend
 from topo.loader import resolve
 
 needs_pty = pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs pseudo-terminals")
@@ -21,11 +22,18 @@ FAST = ("--timeout", "0.1", "--connect-timeout", "0.6")
 
 
 @pytest.fixture
-def manual_clock(monkeypatch):
-    """Pace gaits on a manual clock: a two-second gait runs at once."""
+def manual_clock():
+    """The fake backend on a manual clock: it paces the gait, so a two-second gait runs at once."""
     clock = ManualClock()
-    monkeypatch.setattr(drive, "CLOCK", clock)
-    return clock
+
+    class ManualFake(FakeBackend):
+        def __init__(self, port=None, **options):
+            options.setdefault("clock", clock)
+            super().__init__(port, **options)
+
+    register_backend("fake", ManualFake)
+    yield clock
+    register_backend("fake", "hardware.fake:FakeBackend")
 
 
 @pytest.fixture
@@ -165,20 +173,23 @@ def test_firmata_refuses_limits_it_cannot_send_before_opening(run_cli, emulators
 
 
 @needs_pty
-def test_ctrl_c_stops_the_servos(run_cli, emulators, monkeypatch):
+def test_ctrl_c_stops_the_servos(run_cli, emulators):
+    """Ctrl-C arriving while a pose is sent (KeyboardInterrupt there): STOP, exit 130."""
+    from hardware.arduino import ArduinoBackend
+
     board = emulators(TopoServoEmulator)
 
-    class Interrupted(ManualClock):
-        def sleep(self, seconds):
-            super().sleep(seconds)
-            if self.now() > 0.3:
+    class CtrlC(ArduinoBackend):
+        def _move(self, pulses):
+            super()._move(pulses)
+            if len(board.moves) >= 15:
                 raise KeyboardInterrupt
 
-    monkeypatch.setattr(drive, "CLOCK", Interrupted())
-    status, out, err = run_cli("drive", "lizard", "--backend", "arduino", "--port", board.port, *FAST)
+    register_backend("arduino_ctrl_c", CtrlC)
+    status, out, err = run_cli("drive", "lizard", "--backend", "arduino_ctrl_c", "--port", board.port, *FAST)
     assert (status, out, err) == (130, "", "topo: error: interrupted\n")
     assert board.frames[-1][1] == "STOP" and board.attached == {}
-    assert 0 < len(board.moves) < 101
+    assert len(board.moves) == 15
 
 
 @pytest.mark.parametrize("args, message", [

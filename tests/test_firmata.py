@@ -105,7 +105,7 @@ def test_full_gait_on_standard_firmata(uno):
         host.attach(walk.calibrations)
         time.sleep(0.05)
         assert emu.configs == [] and emu.attached == set()   # nothing pulses before the first pose
-        assert play(walk, host, ManualClock()) == 101
+        assert play(walk, host, ManualClock()).sent == 101
         time.sleep(0.05)
         assert emu.attached == {3, 5, 6, 9}
         assert emu.limits == {3: (544, 2400), 5: (544, 2400), 6: (544, 2400), 9: (544, 2400)}

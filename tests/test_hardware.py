@@ -44,7 +44,7 @@ def test_vectorised_pulses_equal_the_scalar_formula():
         values = rng.uniform(-50, 230, 2000)
         values[:5] = [0, 45, 90, 22.5, 67.5]     # some exact halves
         expected = [spec_pulse(c, v) for v in values]
-        assert calibration.pulses(c, values).tolist() == expected == [c.pulse_us(v) for v in values]
+        assert c.pulses(values).tolist() == expected == [c.pulse_us(v) for v in values]
 
 
 def test_degrees_of_pulse_inverts_the_calibration():
@@ -195,12 +195,14 @@ def test_walk_schedule_of_the_lizard():
     assert np.allclose(np.diff(walk.times), 0.02)
     assert walk.times[0] == 0 and walk.times[-1] == pytest.approx(2.0)
     # Key frames land exactly, and the gait closes on its first frame.
-    for i, frame in enumerate(list(gait.frames) + [gait.frames[0]]):
-        k = int(np.argmin(abs(walk.times - 0.5 * i)))
-        assert {a: float(walk.values[a][k]) for a in frame} == pytest.approx(dict(frame), abs=1e-12)
+    # One cycle is held (100 poses); the closing pose is the first again.
+    assert len(walk.cycle_times) == 100 and walk.command(100) == walk.command(0)
+    for i, frame in enumerate(gait.frames):
+        k = int(np.argmin(abs(walk.cycle_times - 0.5 * i)))
+        assert {a: float(walk.cycle_values[a][k]) for a in frame} == pytest.approx(dict(frame), abs=1e-12)
     # Every pulse is the file's formula applied to the interpolated value.
     for c in walk.calibrations:
-        assert walk.pulses[c.channel].tolist() == [spec_pulse(c, v) for v in walk.values[c.actuator]]
+        assert walk.cycle_pulses[c.channel].tolist() == [spec_pulse(c, v) for v in walk.cycle_values[c.actuator]]
     assert walk.command(0) == {0: 1441, 1: 864, 2: 1276, 3: 781}
     assert walk.command(25) == {0: spec_pulse(walk.calibrations[0], 130), 1: 1307, 2: 1152, 3: 905}
 
@@ -224,7 +226,7 @@ def test_play_sends_each_pose_on_time():
     clock = ManualClock()
     walk = plan_gait(LIZARD, "walk", rate=10)
     with FakeBackend(clock=clock) as board:
-        assert play(walk, board, clock) == len(walk) == 21
+        assert play(walk, board, clock).sent == len(walk) == 21
         log = board.log
     assert [t for t, _ in log] == pytest.approx(walk.times.tolist())
     assert [p for _, p in log] == [walk.command(i) for i in range(len(walk))]

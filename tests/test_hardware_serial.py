@@ -56,7 +56,7 @@ def test_full_gait_exact_pulses_and_frame_order(board):
     emu = board()
     walk = plan_gait(LIZARD, "walk")
     with hardware.open_backend("arduino", emu.port, **FAST) as host:
-        assert play(walk, host, ManualClock()) == 101
+        assert play(walk, host, ManualClock()).sent == 101
     expected = [walk.command(i) for i in range(len(walk))]
     assert emu.moves == expected
     assert words(emu) == ["HELLO"] + ["ATTACH"] * 4 + ["WATCHDOG"] + ["MOVE"] * 101 + ["STOP"]

@@ -2,7 +2,8 @@
 
 ``main(argv)`` parses the arguments, runs one command and returns its exit
 status (the contract: 0 success, 2 invalid file or argument, 3 cannot be
-assembled, 4 hardware failure, 5 a check failed, 1 a bug). A command builds
+assembled, 4 hardware failure, 5 a check failed, 1 a bug; 130 after Ctrl-C,
+143 after SIGTERM, 129 after SIGHUP). A command builds
 all of its standard output before anything is printed, so on an error stdout
 stays empty and stderr carries one ``topo: error: ...`` line per problem.
 Tracebacks are shown only with ``--debug``.
@@ -21,6 +22,7 @@ import traceback
 from collections.abc import Sequence
 
 from topo import __version__
+from topo.commands.signals import Stopped
 from topo.errors import TopoError, UsageError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
@@ -79,6 +81,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         for line in exc.messages():
             print(f"topo: error: {line}", file=sys.stderr)
         return exc.exit_status
+    except Stopped as stopped:
+        note = f"; {stopped.note}" if stopped.note else ""
+        print(f"topo: error: stopped by {stopped.signal_name}{note}", file=sys.stderr)
+        return stopped.exit_status
     except KeyboardInterrupt:
         print("topo: error: interrupted", file=sys.stderr)
         return 130

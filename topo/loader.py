@@ -40,6 +40,7 @@ from topo.model import (
     Mechanism,
     Point,
     ServoCalibration,
+    command_problems,
 )
 from topo.yamlsource import Node, is_number, parse_text
 
@@ -685,16 +686,10 @@ class _Checker:
                     ok = False
                     continue
                 act = declared.get(key)
-                if act is not None and act.range is not None and not act.range[0] <= number <= act.range[1]:
-                    self.error(value, f"{key} = {_fmt(number)} in {where} is outside its range "
-                                      f"[{_fmt(act.range[0])}, {_fmt(act.range[1])}]")
-                    ok = False
-                    continue
-                servo = calib.get(key)
-                if servo is not None and not servo.accepts(number):
-                    self.error(value, f"{key} = {_fmt(number)} in {where} gives servo angle "
-                                      f"{_fmt(servo.servo_deg(number))}, outside the servo's "
-                                      f"[{_fmt(servo.min_deg)}, {_fmt(servo.max_deg)}]")
+                problem = command_problems(key, number, act.range if act is not None else None,
+                                           calib.get(key), f" in {where}")
+                if problem:
+                    self.error(value, problem[0][1])
                     ok = False
                     continue
                 frame[key] = number

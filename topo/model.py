@@ -37,7 +37,6 @@ Examples
 from __future__ import annotations
 
 import enum
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -49,6 +48,7 @@ __all__ = [
     "Point",
     "Actuator",
     "ServoCalibration",
+    "command_problems",
     "Gait",
     "Mechanism",
     "UNIT_SCALE",
@@ -176,20 +176,68 @@ class ServoCalibration:
         """
         return float(self.offset + self.direction * value)
 
+    def pulses(self, values):
+        """Pulse widths (µs, int64 array) of actuator values: the one pulse formula.
+
+        ``floor(min_us + (max_us - min_us) * (servo_deg - min_deg) / (max_deg - min_deg) + 0.5)``
+        in float64 (round half up); :meth:`pulse_us` is this for one value.
+
+        >>> ServoCalibration("R1", 0, 3).pulses([0, 90, 180]).tolist()
+        [544, 1472, 2400]
+        """
+        import numpy as np
+
+        deg = self.offset + self.direction * np.asarray(values, dtype=np.float64)
+        frac = (deg - self.min_deg) / (self.max_deg - self.min_deg)
+        return np.floor(self.min_us + (self.max_us - self.min_us) * frac + 0.5).astype(np.int64)
+
     def pulse_us(self, value: float) -> int:
         """Pulse width in microseconds for an actuator value (round half up).
 
         >>> ServoCalibration("R1", 0, 3).pulse_us(90)
         1472
         """
-        deg = self.servo_deg(value)
-        frac = (deg - self.min_deg) / (self.max_deg - self.min_deg)
-        return int(math.floor(self.min_us + (self.max_us - self.min_us) * frac + 0.5))
+        return int(self.pulses(value))
 
     def accepts(self, value: float) -> bool:
         """True when the servo angle of ``value`` lies within the servo's limits."""
         deg = self.servo_deg(value)
         return self.min_deg <= deg <= self.max_deg
+
+
+def command_problems(name: str, values, span: tuple[float, float] | None,
+                     calibration: ServoCalibration | None, where: str = "",
+                     limit: int = 1) -> list[tuple[int, str]]:
+    """Why values cannot be commanded to actuator ``name``: the one value check.
+
+    A value must lie in the actuator's ``span`` (its declared range, if any)
+    and give a servo angle within the calibration's ``[min_deg, max_deg]``
+    (if it has a servo). Returns ``(index, message)`` for the first
+    ``limit`` offending values (the loader checks gait frames with it, the
+    command path every pose it sends); ``where`` goes after the value in
+    the message (``" in frame 2 of gait 'walk'"``).
+
+    >>> servo = ServoCalibration("R12", 3, 9, direction=-1, offset=180)
+    >>> command_problems("R12", [100, 90, 200], (60, 150), servo, limit=2)
+    [(2, 'R12 = 200 is outside its range [60, 150]')]
+    >>> command_problems("R12", [-5], None, servo)
+    [(0, "R12 = -5 gives servo angle 185, outside the servo's [0, 180]")]
+    """
+    import numpy as np
+
+    v = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    outside = np.zeros(v.shape, dtype=bool) if span is None else ~((span[0] <= v) & (v <= span[1]))
+    deg = None if calibration is None else calibration.offset + calibration.direction * v
+    beyond = np.zeros(v.shape, dtype=bool) if deg is None else \
+        ~outside & ~((calibration.min_deg <= deg) & (deg <= calibration.max_deg))
+    problems = []
+    for i in np.flatnonzero(outside | beyond)[:limit].tolist():
+        if outside[i]:
+            problems.append((i, f"{name} = {v[i]:g}{where} is outside its range [{span[0]:g}, {span[1]:g}]"))
+        else:
+            problems.append((i, f"{name} = {v[i]:g}{where} gives servo angle {deg[i]:g}, outside the servo's "
+                                f"[{calibration.min_deg:g}, {calibration.max_deg:g}]"))
+    return problems
 
 
 @dataclass(frozen=True, slots=True)

@@ -3,16 +3,18 @@
 ``--backend`` is ``fake`` (no hardware), ``arduino`` (the topo sketch) or
 ``firmata`` (stock StandardFirmata), or a URL such as
 ``arduino:///dev/ttyACM0``. Every pose is solved and checked before the port
-is opened; a gait that cannot be driven whole sends nothing. On exit, errors
-and Ctrl-C the servos are stopped.
+is opened; a gait that cannot be driven whole sends nothing. On exit, errors,
+Ctrl-C, SIGTERM and SIGHUP the servos are stopped.
 """
 
 from __future__ import annotations
 
 from topo.commands import Output, add_mechanism_argument, to_json
 
-#: The clock that paces gaits (tests replace it with a ManualClock).
-CLOCK = None
+#: Lateness (seconds) worth telling the user about.
+LATE_REPORT_S = 0.02
+#: Most commands ``--json`` lists (its transcript is built in full before it is printed).
+MAX_JSON_COMMANDS = 100_000
 
 
 def configure(parser) -> None:
@@ -35,9 +37,10 @@ def configure(parser) -> None:
 
 
 def run(args) -> Output:
-    from hardware import backend_class, open_backend, split_url
+    from hardware import open_backend
     from hardware.clock import SystemClock
     from hardware.player import DEFAULT_RATE_HZ, plan_gait, plan_pose, play
+    from topo.commands.signals import Stopped, stop_signals
     from topo.errors import MechanismFileError, Problem, UsageError
     from topo.kinematics.actuation import parse_settings
     from topo.loader import load
@@ -59,13 +62,14 @@ def run(args) -> Output:
         schedule = plan_gait(mechanism, gait, rate=DEFAULT_RATE_HZ if args.rate is None else args.rate,
                              cycles=1 if args.cycles is None else args.cycles)
 
-    clock = CLOCK if CLOCK is not None else SystemClock()
+    if args.json and len(schedule) > MAX_JSON_COMMANDS:
+        raise UsageError(f"--json lists every command: {len(schedule)} is over its limit of "
+                         f"{MAX_JSON_COMMANDS}; drive without --json or with fewer --cycles or a lower --rate")
     options = {key: value for key, value in (("timeout", args.timeout),
                                              ("connect_timeout", args.connect_timeout)) if value is not None}
-    cls = backend_class(split_url(args.backend)[0])
-    if "clock" in cls.option_names:
-        options["clock"] = clock
     backend = open_backend(args.backend, args.port, do_not_open=True, **options)
+    # A backend that models time (the fake) paces the gait on its own clock.
+    clock = getattr(backend, "clock", None) or SystemClock()
     problems = backend.check(schedule.calibrations)
     if problems:
         raise MechanismFileError(
@@ -73,21 +77,28 @@ def run(args) -> Output:
                     f"hardware of {calib.actuator!r}: {text} (backend {backend.name})")
             for calib, text in problems)
 
-    with backend:
-        sent = play(schedule, backend, clock)
-        device = backend.state["device"]
+    try:
+        with stop_signals(), backend:
+            played = play(schedule, backend, clock)
+            device = backend.state["device"]
+    except Stopped as stopped:     # the backend's exit sent STOP (an error sending it would be raised instead)
+        stopped.note = "STOP sent"
+        raise
 
     if args.json:
         return Output(to_json({"backend": backend.name, "mechanism": mechanism.name, "gait": schedule.gait,
-                               "frames_sent": sent, "commands": schedule.transcript()}))
+                               "frames_sent": played.sent, "late_s": round(played.late_s, 6),
+                               "commands": schedule.transcript()}))
     if schedule.gait:
         head = f"gait {schedule.gait!r} on {device}"
-        done = f"{sent} pose commands over {float(schedule.times[-1]):g} s, then STOP"
+        done = f"{played.sent} pose commands over {schedule.duration:g} s, then STOP"
+        if played.late_s >= LATE_REPORT_S:
+            done += f" (up to {played.late_s * 1000:.0f} ms late: the device answers slowly)"
     else:
         head, done = f"one pose on {device}", "1 pose command, then STOP"
     lines = [f"{mechanism.name}: {head}", f"  {done}"]
     for calib in schedule.calibrations:
-        us = schedule.pulses[calib.channel]
+        us = schedule.cycle_pulses[calib.channel]
         span = f"{int(us.min())}..{int(us.max())}" if us.min() != us.max() else f"{int(us[0])}"
         lines.append(f"  channel {calib.channel} (pin {calib.pin}) {calib.actuator}: {span} us")
     return Output("\n".join(lines))

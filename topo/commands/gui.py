@@ -5,16 +5,15 @@ with its random token (every request must carry it) and opens it in the
 web browser. The server solves each pose, refuses those that cannot be
 assembled, and sends the others to the backend (``fake`` by default). A
 mechanism without a ``hardware`` section is shown as a preview: poses are
-drawn, never sent. Ctrl-C stops the server and sends STOP.
+drawn, never sent. Ctrl-C, SIGTERM and SIGHUP stop the server and send STOP.
 """
 
 from __future__ import annotations
 
-import signal
 import sys
-import threading
 
 from topo.commands import Output, add_mechanism_argument
+from topo.commands.signals import Stopped, stop_signals
 from topo.errors import UsageError
 
 
@@ -27,10 +26,6 @@ def configure(parser) -> None:
     parser.add_argument("--http-port", type=int, default=0, metavar="N",
                         help="TCP port of the page on 127.0.0.1 (default: any free port)")
     parser.add_argument("--no-browser", action="store_true", help="print the address, do not open a browser")
-
-
-def _terminate(signum, frame):  # SIGTERM ends the server like Ctrl-C: STOP is sent
-    raise KeyboardInterrupt
 
 
 def run(args) -> Output:
@@ -65,22 +60,21 @@ def _serve(args, controller, backend) -> Output:
     what = "preview, nothing is sent" if backend is None else f"backend {controller.backend_name}"
     print(f"topo gui: {controller.mechanism.name} ({what}) at\n    {server.url}\n"
           "Press Ctrl-C to stop (sends STOP).", flush=True)
-    previous = None
-    if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
-        if not args.no_browser:
-            import webbrowser
+    how = "stopped"
+    with stop_signals():
+        try:
+            if not args.no_browser:
+                import webbrowser
 
-            webbrowser.open(server.url)
-        server.serve_forever()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        server.close()
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+                webbrowser.open(server.url)
+            server.serve_forever()
+        except Stopped as stopped:
+            how = f"stopped by {stopped.signal_name}"
+        except KeyboardInterrupt:
+            pass
+        finally:
+            server.close()
     error = controller.state()["backend"]["last_error"]
     sys.stdout.flush()
-    return Output("topo gui: stopped, STOP sent" if backend is not None else "topo gui: stopped",
+    return Output(f"topo gui: {how}, STOP sent" if backend is not None else f"topo gui: {how}",
                   errors=(f"last backend error: {error}",) if error else ())

@@ -17,8 +17,18 @@ State machine of the session::
                                  └──stop / estop / manual pose / fault──▶ stopped or paused
 
 Before a gait plays, the whole cycle (key frames and interpolated steps) is
-solved; if any step cannot be assembled nothing is sent. A manual pose
-pauses a playing gait: the user takes over.
+solved, and the key frames at the chosen speed pass the command checks of
+:mod:`hardware.commands` (a servo asked to turn faster than its
+``slew_deg_per_s`` refuses the speed); if anything fails nothing is sent. A
+speed change of a playing gait is checked the same way: a refused speed is
+a fault and pauses the gait. Every pose, slider or gait step, is turned into
+pulses by :func:`hardware.commands.servo_commands`, the path ``topo drive``
+uses. A manual pose pauses a playing gait: the user takes over.
+
+The emergency stop sends STOP before anything else, and never waits for the
+gait thread: a separate lock serialises the backend's commands (one frame
+in flight), and every pose command checks the e-stop under that lock, so no
+pose can follow the STOP.
 
 Examples
 --------
@@ -43,19 +53,34 @@ from typing import Any
 import numpy as np
 
 from hardware.calibration import calibrations_for
+from hardware.commands import Motion, servo_commands
+from hardware.player import gait_motion
 from solvers.base import Status
-from topo.errors import HardwareError, UnreachableError, UsageError
+from topo.errors import HardwareError, MechanismFileError, TopoError, UnreachableError, UsageError
 from topo.gui.scene import describe, slider_specs
 from topo.kinematics.assembly import assembly_plan
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import Mechanism
 
-__all__ = ["Controller", "GAIT_TICK", "GAIT_CHECK_RATE"]
+__all__ = ["Controller", "GAIT_TICK", "GAIT_CHECK_RATE", "SPEED_RANGE"]
 
 #: Seconds between two pose commands of a playing gait (25 Hz).
 GAIT_TICK = 0.04
 #: Poses per second of a gait cycle solved before it plays (each played step is solved again).
 GAIT_CHECK_RATE = 200.0
+#: Speeds a gait may be played at (times its period's pace).
+SPEED_RANGE = (0.05, 10.0)
+
+
+class _Player:
+    """One playing gait: its thread and its own halt flag (a new play never reuses them)."""
+
+    __slots__ = ("gait", "halt", "thread")
+
+    def __init__(self, gait):
+        self.gait = gait
+        self.halt = threading.Event()
+        self.thread: threading.Thread | None = None
 
 
 class Controller:
@@ -82,7 +107,8 @@ class Controller:
         self.backend_name = backend_name if backend is not None else None
         self.plan = plan if plan is not None else assembly_plan(mechanism)
         self.tick = float(tick)
-        self._lock = threading.RLock()
+        self._lock = threading.RLock()     # the session's state
+        self._io = threading.Lock()        # the backend: one command at a time (taken after _lock, never before)
         self._estop = threading.Event()
         self._scene: dict[str, Any] | None = None
         self._seq = 0
@@ -91,18 +117,20 @@ class Controller:
         names = self.plan.actuators
         self._requested = {n: float(v) for n, v in self.plan.reference_inputs.items() if n in names}
         self._specs = {s["name"]: s for s in slider_specs(mechanism, names, self._requested)}
-        self._calibrations = ()
+        self._calibrations: tuple = ()
         if backend is not None:
             # Every actuator needs a servo: a file error (status 2) before anything is sent.
             self._calibrations = calibrations_for(mechanism, names)
+        # The servos the commands are computed for (in a preview, the file's, to show their limits).
+        self._servos = self._calibrations or tuple(h for h in mechanism.hardware if h.actuator in names)
         self._pose = self._solve(self._requested)[0]
         self._fault: dict[str, Any] | None = None
         self._sent: dict[int, int] | None = None
         self._message = "reference pose; move a slider to drive" + ("" if backend else " (preview: nothing is sent)")
         self._gait = {"name": mechanism.gaits[0].name if mechanism.gaits else None,
                       "state": "stopped", "speed": 1.0, "phase": 0.0}
-        self._player: threading.Thread | None = None
-        self._halt = threading.Event()
+        self._player: _Player | None = None
+        self._assembles: set[str] = set()  # gaits whose whole cycle was solved (the model is immutable)
 
     # -- scene and state -------------------------------------------------
     def scene(self) -> dict[str, Any]:
@@ -158,11 +186,11 @@ class Controller:
         for name, value in values.items():
             if name not in specs:
                 raise UsageError(f"unknown actuator {name!r} (actuators: {', '.join(specs)})")
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise UsageError(f"{name}: value must be a finite number, not {value!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise UsageError(f"{name}: value must be a finite number, not {_short(value)}")
             lo, hi = specs[name]["min"], specs[name]["max"]
-            if not lo <= value <= hi:
-                raise UsageError(f"{name}={value:g} is outside its range [{lo:g}, {hi:g}]")
+            if not (math.isfinite(value) and lo <= value <= hi):   # a huge int is compared exactly
+                raise UsageError(f"{name}={_short(value)} is outside its range [{lo:g}, {hi:g}]")
             merged[name] = float(value)
         return merged
 
@@ -180,23 +208,20 @@ class Controller:
         return pose, {"loops": loops, "gaps": gaps, "reason": str(error)}
 
     def _pulses(self, values: Mapping[str, float]) -> tuple[dict[int, int], str | None]:
-        """Channel -> pulse width for the calibrated actuators, or why not."""
-        pulses = {}
-        for calibration in self._calibrations or self.mechanism.hardware:
-            if calibration.actuator not in values:
-                continue
-            value = values[calibration.actuator]
-            if not calibration.accepts(value):
-                deg = calibration.servo_deg(value)
-                return {}, (f"{calibration.actuator}={value:g} needs servo angle {deg:g}, outside "
-                            f"[{calibration.min_deg:g}, {calibration.max_deg:g}]")
-            pulses[calibration.channel] = calibration.pulse_us(value)
-        return pulses, None
+        """Channel -> pulse width through the one command path, or why not."""
+        servos = [c for c in self._servos if c.actuator in values]
+        try:
+            pulses = servo_commands(self.mechanism, servos,
+                                    Motion({c.actuator: np.array([values[c.actuator]]) for c in servos}))
+        except (UsageError, MechanismFileError) as exc:
+            return {}, "; ".join(exc.messages())
+        return {ch: int(us[0]) for ch, us in pulses.items()}, None
 
-    def _apply(self, values: dict[str, float], origin: str) -> bool:
+    def _apply(self, values: dict[str, float], origin: str, player: _Player | None = None) -> bool:
         """Solve ``values`` and send them if they may be sent; True when sent.
 
-        Called with the lock held.
+        Called with the lock held. ``player``: the gait sending this step
+        (nothing is sent once it is halted).
         """
         self._requested = values
         described = ", ".join(f"{n}={v:.1f}" for n, v in values.items())
@@ -215,12 +240,17 @@ class Controller:
         if self.backend is None:
             self._changed(f"{origin} {described}: drawn (preview, nothing is sent)")
             return False
-        try:
-            self.backend.move(pulses)
-        except (HardwareError, UsageError) as exc:  # refused on the host or by the device
-            self._error = str(exc)
-            self._changed(f"{origin} {described}: backend error: {exc}")
-            return False
+        with self._io:
+            # Under the backend's lock: an e-stop that got here first has sent STOP, and wins.
+            if self._estop.is_set() or (player is not None and player.halt.is_set()):
+                self._changed(f"{origin} {described}: stopped; not sent")
+                return False
+            try:
+                self.backend.move(pulses)
+            except (HardwareError, UsageError) as exc:  # refused on the host or by the device
+                self._error = str(exc)
+                self._changed(f"{origin} {described}: backend error: {exc}")
+                return False
         self._sent = pulses
         self._changed(f"{origin} {described}: sent")
         return True
@@ -230,19 +260,24 @@ class Controller:
 
         Actuators not named keep their last value. A playing gait pauses.
         """
-        if self._gait["state"] == "playing":
-            self._stop_player("paused")
         with self._lock:
-            self._apply(self._checked(values), "pose")
+            checked = self._checked(values)
+            if self._gait["state"] == "playing":
+                self._halt_player("paused")
+            self._apply(checked, "pose")
         return self.state()
 
     # -- hardware lifecycle ------------------------------------------------
     def attach(self) -> dict[str, Any]:
         """Attach the servos (at start, and to resume after an emergency stop)."""
         with self._lock:
+            if self._closed:
+                self._changed("server closed; nothing is sent")
+                return self.state()
             if self.backend is not None:
                 try:
-                    self.backend.attach(self._calibrations)
+                    with self._io:
+                        self.backend.attach(self._calibrations)
                 except HardwareError as exc:
                     self._error = str(exc)
                     self._changed(f"cannot attach the servos: {exc}")
@@ -254,34 +289,43 @@ class Controller:
 
     resume = attach
 
+    def _send_stop(self) -> str | None:
+        """STOP now, under the backend's lock only; the failure, if any, as text."""
+        if self.backend is None:
+            return None
+        with self._io:
+            try:
+                self.backend.stop()
+            except (TopoError, OSError, ValueError) as exc:   # reported, never raised: the e-stop must answer
+                self._error = str(exc)
+                return str(exc)
+        return None
+
     def emergency_stop(self) -> dict[str, Any]:
-        """Stop any gait and send STOP at once; nothing is sent until :meth:`resume`."""
-        self._estop.set()  # before the lock: a gait step waiting for it will not send
-        self._stop_player("stopped")
+        """Send STOP at once and stop any gait; nothing is sent until :meth:`resume`.
+
+        STOP goes first, before anything that could fail or wait: no pose
+        command can follow it (each checks the e-stop under the backend's
+        lock), and the gait thread is told to halt, never waited for.
+        """
+        self._estop.set()
+        failure = self._send_stop()
         with self._lock:
-            text = "EMERGENCY STOP: servos detached; nothing is sent until re-attached"
-            if self.backend is not None:
-                try:
-                    self.backend.stop()
-                except HardwareError as exc:
-                    self._error = str(exc)
-                    text = f"EMERGENCY STOP: the backend failed to stop: {exc}"
-            self._changed(text)
+            self._halt_player("stopped")
+            self._changed("EMERGENCY STOP: servos detached; nothing is sent until re-attached" if failure is None
+                          else f"EMERGENCY STOP: the backend failed to stop: {failure}")
         return self.state()
 
     def close(self) -> None:
         """End the session: stop any gait and send STOP (idempotent)."""
         self._estop.set()
-        self._stop_player("stopped")
         with self._lock:
             if self._closed:
                 return
             self._closed = True
-            if self.backend is not None:
-                try:
-                    self.backend.stop()
-                except HardwareError as exc:
-                    self._error = str(exc)
+        self._send_stop()
+        with self._lock:
+            self._halt_player("stopped")
             self._changed("server closed: STOP sent")
 
     # -- gaits ---------------------------------------------------------------
@@ -290,37 +334,71 @@ class Controller:
             return self.mechanism.gait(name)
         except KeyError:
             known = ", ".join(g.name for g in self.mechanism.gaits) or "none"
-            raise UsageError(f"unknown gait {name!r} (gaits: {known})") from None
+            raise UsageError(f"unknown gait {_short(name)} (gaits: {known})") from None
+
+    def _slew_refusal(self, gait, speed: float) -> str | None:
+        """Why ``gait`` cannot be played at ``speed`` by its servos (the command checks), or None."""
+        servos = [c for c in self._servos if c.actuator in gait.frames[0]]
+        try:
+            servo_commands(self.mechanism, servos, gait_motion(self.mechanism, gait, speed))
+        except (UsageError, MechanismFileError) as exc:
+            return "; ".join(exc.messages())
+        return None
+
+    def _refuse(self, text: str) -> dict[str, Any]:
+        self._fault = {"loops": [], "gaps": {}, "reason": text}
+        self._changed(f"{text}; nothing sent")
+        return self.state()
 
     def gait(self, action: str, name: str | None = None, speed: float | None = None) -> dict[str, Any]:
         """``play``, ``pause``, ``stop`` or set the ``speed`` of a gait; returns :meth:`state`."""
+        if not isinstance(action, str):
+            raise UsageError(f"the gait action must be text, not {_short(action)}")
+        if name is not None and not isinstance(name, str):
+            raise UsageError(f"the gait name must be text, not {_short(name)}")
         if speed is not None:
-            if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not 0.05 <= speed <= 10:
-                raise UsageError(f"speed must be a number in [0.05, 10], not {speed!r}")
-            with self._lock:
-                self._gait["speed"] = float(speed)
-        if action == "speed":
-            return self.state()
-        if action in ("pause", "stop"):
-            self._stop_player("paused" if action == "pause" and self._gait["state"] != "stopped" else "stopped")
-            with self._lock:
+            lo, hi = SPEED_RANGE
+            if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not lo <= speed <= hi:
+                raise UsageError(f"speed must be a number in [{lo:g}, {hi:g}], not {_short(speed)}")
+            speed = float(speed)
+        with self._lock:
+            if action == "speed":
+                if speed is not None and speed != self._gait["speed"]:
+                    playing = self._gait["state"] == "playing"
+                    gait = self._known_gait(self._gait["name"]) if self._gait["name"] else None
+                    refusal = gait and self._slew_refusal(gait, speed)
+                    if refusal:
+                        if playing:
+                            self._halt_player("paused")
+                        return self._refuse(f"gait {gait.name} at speed {speed:g}: {refusal}")
+                    self._gait["speed"] = speed
+                    self._changed(f"gait {self._gait['name']} speed {speed:g}")
+                return self.state()
+            if action in ("pause", "stop"):
+                if speed is not None:
+                    self._gait["speed"] = speed
+                self._halt_player("paused" if action == "pause" and self._gait["state"] != "stopped" else "stopped")
                 if action == "stop":
                     self._gait["phase"] = 0.0
                 self._changed(f"gait {self._gait['name']} {self._gait['state']}")
-            return self.state()
-        if action != "play":
-            raise UsageError(f"unknown gait action {action!r} (play, pause, stop, speed)")
-        chosen = name or self._gait["name"]
-        if chosen is None:
-            raise UsageError(f"{self.mechanism.name} has no gaits")
-        gait = self._known_gait(chosen)
-        self._stop_player(self._gait["state"] if self._gait["state"] != "playing" else "paused")
-        with self._lock:
-            if chosen != self._gait["name"]:
-                self._gait.update(name=chosen, phase=0.0)
+                return self.state()
+            if action != "play":
+                raise UsageError(f"unknown gait action {_short(action)} (play, pause, stop, speed)")
+            chosen = name or self._gait["name"]
+            if chosen is None:
+                raise UsageError(f"{self.mechanism.name} has no gaits")
+            gait = self._known_gait(chosen)
+            speed = self._gait["speed"] if speed is None else speed
+            if self._gait["state"] == "playing":
+                self._halt_player("paused")
+            refusal = self._slew_refusal(gait, speed)
+            if refusal:
+                return self._refuse(f"gait {chosen} at speed {speed:g}: {refusal}")
             try:
-                # The whole cycle, key frames and steps, before anything is sent.
-                check_assembles(self.mechanism, gait, rate=GAIT_CHECK_RATE)
+                if chosen not in self._assembles:
+                    # The whole cycle, key frames and steps, before anything is sent.
+                    check_assembles(self.mechanism, gait, rate=GAIT_CHECK_RATE)
+                    self._assembles.add(chosen)
             except UnreachableError as exc:
                 loops = [exc.loop] if exc.loop else []
                 self._fault = {"loops": loops, "gaps": {exc.loop: exc.gap} if exc.loop else {},
@@ -330,20 +408,26 @@ class Controller:
             if self._estop.is_set():
                 self._changed(f"gait {chosen}: emergency stop engaged; re-attach to play")
                 return self.state()
-            self._gait["state"] = "playing"
-            self._halt.clear()
-            self._player = threading.Thread(target=self._play, args=(gait,), name="topo-gui-gait", daemon=True)
+            if self._closed:
+                return self._refuse("server closed")
+            if chosen != self._gait["name"]:
+                self._gait.update(name=chosen, phase=0.0)
+            self._gait.update(state="playing", speed=speed)
+            self._fault = None
+            player = self._player = _Player(gait)
+            player.thread = threading.Thread(target=self._play, args=(player,), name="topo-gui-gait", daemon=True)
             self._changed(f"gait {chosen} playing")
-            self._player.start()
+            player.thread.start()
         return self.state()
 
-    def _play(self, gait) -> None:
+    def _play(self, player: _Player) -> None:
         """Player thread: one interpolated pose per tick until halted or a fault."""
+        gait = player.gait
         names = list(self._requested)
         last = time.monotonic()
-        while not self._halt.is_set():
+        while True:
             with self._lock:
-                if self._halt.is_set() or self._estop.is_set():
+                if player.halt.is_set() or self._estop.is_set() or self._player is not player:
                     return
                 now = time.monotonic()
                 phase = (self._gait["phase"] + (now - last) * self._gait["speed"] / gait.period) % 1.0
@@ -351,20 +435,26 @@ class Controller:
                 self._gait["phase"] = phase
                 values = interpolate(gait, names, phase * gait.period)
                 # Each step is solved again before it is sent: a fault pauses the gait.
-                if not self._apply({n: float(values[n]) for n in names}, f"gait {gait.name}"):
-                    self._gait["state"] = "paused"
-                    self._seq += 1
+                if not self._apply({n: float(values[n]) for n in names}, f"gait {gait.name}", player):
+                    if self._player is player:
+                        self._halt_player("paused")
                     return
-            self._halt.wait(self.tick)
+            if player.halt.wait(self.tick):
+                return
 
-    def _stop_player(self, new_state: str) -> None:
-        """Halt the player thread (never called with the lock held) and set the gait state."""
-        self._halt.set()
-        player = self._player
-        if player is not None and player is not threading.current_thread():
-            player.join()
-        with self._lock:
-            self._player = None
-            if self._gait["state"] != new_state:
-                self._gait["state"] = new_state
-                self._seq += 1
+    def _halt_player(self, new_state: str) -> None:
+        """Halt the playing gait, if any, and set the gait state (lock held; never waits for the thread)."""
+        player, self._player = self._player, None
+        if player is not None:
+            player.halt.set()
+        if self._gait["state"] != new_state:
+            self._gait["state"] = new_state
+            self._seq += 1
+
+
+def _short(value: Any, limit: int = 40) -> str:
+    """``repr`` of a request value, cut short (a 5000-digit number is not echoed whole)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 30:
+        return f"an integer of {len(str(abs(value)))} digits"
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."

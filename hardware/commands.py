@@ -1,0 +1,186 @@
+"""Servo commands: the one path from actuator values to checked pulse widths.
+
+Every command that reaches a servo (a ``topo drive --set`` pose, each pose
+of a gait played by ``topo drive`` or by the GUI, a GUI slider pose) is
+computed by :func:`servo_commands`, which runs every check of
+:data:`CHECKS` on the :class:`Motion` first and returns the pulse widths
+only if none objects:
+
+* :func:`value_check`: each value within its actuator's range and its
+  servo's angles (:func:`topo.model.command_problems`, the check the loader
+  applies to gait frames);
+* :func:`slew_check`: no servo asked to turn faster than its
+  ``slew_deg_per_s`` between two consecutive poses of a timed motion (it
+  would lag, and the linkage would pass through poses nobody solved).
+
+The pulse widths come from :meth:`topo.model.ServoCalibration.pulses`, the
+one pulse formula. A further check (a torque limit, say) is one more
+function ``check(mechanism, calibrations, motion) -> list[Refusal]`` added
+to the ``checks`` given to :func:`servo_commands`.
+
+Examples
+--------
+>>> import numpy as np
+>>> from topo import load
+>>> lizard = load("lizard")
+>>> calibrations = tuple(lizard.hardware)
+>>> pose = Motion({"R1": np.array([120.0]), "R5": np.array([60.0]),
+...                "R11": np.array([70.0]), "R12": np.array([110.0])})
+>>> {ch: us.tolist() for ch, us in servo_commands(lizard, calibrations, pose).items()}
+{0: [1781], 1: [1163], 2: [1266], 3: [1266]}
+>>> fast = Motion({"R1": np.array([90.0, 130.0])}, times=np.array([0.0, 0.1]))
+>>> try:
+...     servo_commands(lizard, calibrations[:1], fast)
+... except UsageError as refused:
+...     print(refused)
+R1 turns its servo 40 deg from pose 1 to pose 2 in 0.1 s (400 deg/s), faster than its slew_deg_per_s 300: \
+the linkage would lag through unsolved poses
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from topo.errors import MechanismFileError, Problem, UsageError
+from topo.model import Mechanism, ServoCalibration, command_problems
+
+__all__ = ["Motion", "Refusal", "Check", "CHECKS", "servo_commands", "value_check", "slew_check"]
+
+
+def _pose_segment(i: int, j: int) -> str:
+    return f"from pose {i + 1} to pose {j + 1}"
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Actuator values to send, and when.
+
+    Attributes
+    ----------
+    values : dict[str, ndarray (S,)]
+        Actuator values of each pose.
+    times : ndarray (S,), optional
+        When each pose is reached (seconds, increasing); None for poses
+        sent on their own (no slew between them).
+    period : float, optional
+        A cyclic motion: after the last pose comes the first again, at
+        ``period`` (the closing segment is checked too).
+    segment : callable
+        ``segment(i, j)`` names the move from pose i to pose j in messages
+        (``"from frame 1 to frame 2 of gait 'walk'"``).
+    locate : callable
+        ``locate(i)`` is the (line, column) of pose i in the mechanism file,
+        or None.
+    remedy : callable, optional
+        ``remedy(k)`` says what would do when the motion must be k times
+        slower (``"a period of 5.7 s or more would do"``).
+    """
+
+    values: Mapping[str, np.ndarray]
+    times: np.ndarray | None = None
+    period: float | None = None
+    segment: Callable[[int, int], str] = field(default=_pose_segment)
+    locate: Callable[[int], tuple[int, int] | None] = field(default=lambda i: None)
+    remedy: Callable[[float], str] | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Refusal:
+    """Why a motion is not sent: the message and where in the file (or None)."""
+
+    message: str
+    location: tuple[int, int] | None = None
+
+
+#: A check: ``(mechanism, calibrations, motion) -> refusals`` (empty: nothing to object).
+Check = Callable[[Mechanism, Sequence[ServoCalibration], Motion], list[Refusal]]
+
+
+def value_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion) -> list[Refusal]:
+    """Every value within its actuator's range and its servo's angles."""
+    refusals = []
+    for calib in calibrations:
+        try:
+            span = mechanism.actuator(calib.actuator).range
+        except KeyError:
+            span = None
+        for index, text in command_problems(calib.actuator, motion.values[calib.actuator], span, calib):
+            refusals.append(Refusal(text, motion.locate(index)))
+    return refusals
+
+
+def slew_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion) -> list[Refusal]:
+    """No servo turns faster than its ``slew_deg_per_s`` between consecutive poses.
+
+    The worst segment of each servo is named, with the count of the others.
+    """
+    if motion.times is None:
+        return []
+    times = np.asarray(motion.times, dtype=np.float64)
+    n = len(times)
+    if motion.period is not None:
+        ends = np.r_[times[1:], times[0] + motion.period]
+        following = np.r_[np.arange(1, n), 0]
+    else:
+        ends, following = times[1:], np.arange(1, n)
+    starts = times[: len(ends)]
+    refusals = []
+    for calib in calibrations:
+        deg = calib.offset + calib.direction * np.asarray(motion.values[calib.actuator], dtype=np.float64)
+        turn = np.abs(deg[following] - deg[: len(following)])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            speed = np.where(turn > 0, turn / (ends - starts), 0.0)
+        too_fast = np.flatnonzero(speed > calib.slew_deg_per_s)
+        if not too_fast.size:
+            continue
+        i = int(too_fast[np.argmax(speed[too_fast])])      # the worst segment speaks for all
+        more = f"; {too_fast.size - 1} more segment{'s' if too_fast.size > 2 else ''} too" \
+            if too_fast.size > 1 else ""
+        ratio = float(speed[i] / calib.slew_deg_per_s)
+        remedy = f" ({motion.remedy(ratio)})" if motion.remedy is not None else ""
+        refusals.append(Refusal(
+            f"{calib.actuator} turns its servo {turn[i]:g} deg {motion.segment(i, int(following[i]))} in "
+            f"{ends[i] - starts[i]:g} s ({speed[i]:.4g} deg/s), faster than its slew_deg_per_s "
+            f"{calib.slew_deg_per_s:g}{more}: the linkage would lag through unsolved poses{remedy}",
+            motion.locate(i)))
+    return refusals
+
+
+#: The checks every command passes, in order.
+CHECKS: tuple[Check, ...] = (value_check, slew_check)
+
+
+def servo_commands(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion,
+                   checks: Sequence[Check] = CHECKS) -> dict[int, np.ndarray]:
+    """Check ``motion`` with every check and return its pulse widths by channel.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    calibrations : sequence of ServoCalibration
+        The servos to command (their actuators must be in ``motion.values``).
+    motion : Motion
+    checks : sequence of Check
+        Default :data:`CHECKS`.
+
+    Returns
+    -------
+    dict[int, ndarray (S,) of int64]
+        Pulse widths (µs) by channel.
+
+    Raises
+    ------
+    MechanismFileError
+        When every refusal is located in the file (gait frames), status 2.
+    UsageError
+        Otherwise (values given on the command line or by the GUI), status 2.
+    """
+    refusals = [r for check in checks for r in check(mechanism, calibrations, motion)]
+    if refusals:
+        if all(r.location is not None for r in refusals):
+            raise MechanismFileError([Problem(mechanism.source, *r.location, r.message) for r in refusals])
+        raise UsageError("; ".join(r.message for r in refusals))
+    return {c.channel: c.pulses(motion.values[c.actuator]) for c in calibrations}
