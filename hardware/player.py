@@ -50,7 +50,7 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -290,12 +290,13 @@ def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None)
 
 
 def play(schedule: Schedule, backend: Backend, clock: Clock | None = None, *,
-         max_late: float = MAX_LATE_S) -> Played:
+         max_late: float = MAX_LATE_S, progress: Callable[[int], None] | None = None) -> Played:
     """Attach the servos and send every pose at its time; return what was sent.
 
     The backend must be open; use it as a context manager so that it stops
     on errors and Ctrl-C. When the host falls behind (a slow link), poses
     are sent late rather than dropped, up to ``max_late`` seconds.
+    ``progress(1)`` is called after each pose sent.
 
     Raises
     ------
@@ -318,6 +319,8 @@ def play(schedule: Schedule, backend: Backend, clock: Clock | None = None, *,
         clock.sleep(-behind)
         backend.move(command)
         sent += 1
+        if progress is not None:
+            progress(1)
     return Played(sent, late)
 
 

@@ -9,6 +9,7 @@ import sys
 import time
 
 import pytest
+from children import default_signals
 
 from hardware import register_backend
 from hardware.clock import ManualClock
@@ -259,7 +260,7 @@ def test_emulator_command_serves_a_port_for_topo_drive():
     import signal
 
     served = subprocess.Popen([sys.executable, "-m", "hardware.emulators", "topo-servo"],
-                              stdout=subprocess.PIPE, text=True)
+                              stdout=subprocess.PIPE, text=True, preexec_fn=default_signals)
     try:
         banner = served.stdout.readline().split()
         assert banner[:3] == ["topo-servo", "emulator", "on"]
@@ -269,4 +270,47 @@ def test_emulator_command_serves_a_port_for_topo_drive():
         assert served.stdout.readline().strip() == "{0: 1833, 1: 1266, 2: 1266, 3: 1266}"
     finally:
         served.send_signal(signal.SIGINT)
-        assert served.wait(timeout=10) == 0
+        try:
+            assert served.wait(timeout=10) == 0
+        finally:
+            if served.poll() is None:
+                served.kill()
+                served.wait()
+
+
+# -- a device that answers late -------------------------------------------------------
+
+def slow_fake(clock: ManualClock, seconds: float):
+    """A fake board whose every pose takes ``seconds`` to be answered (on the manual clock)."""
+
+    class Slow(FakeBackend):
+        def __init__(self, port=None, **options):
+            options.setdefault("clock", clock)
+            super().__init__(port, **options)
+
+        def _move(self, pulses):
+            super()._move(pulses)
+            clock.sleep(seconds)
+
+    return Slow
+
+
+def test_a_device_answering_late_is_stopped_once_the_schedule_slips_too_far(run_cli):
+    clock = ManualClock()
+    register_backend("fake_slow", slow_fake(clock, 0.1))        # 0.1 s per pose, one due every 0.02 s
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake_slow")
+    assert (status, out) == (4, "")
+    # Late by 0.08 s more at each pose: the seventh is 0.48 s late and sent, the eighth would be 0.56 s.
+    assert "the schedule slipped 0.56 s behind at pose 8 of 101" in err and "stopped after 7 poses" in err
+    assert clock.now() == pytest.approx(0.7)
+
+
+def test_lateness_within_the_bound_is_reported(run_cli):
+    clock = ManualClock()
+    register_backend("fake_late", slow_fake(clock, 0.12))       # 0.12 s per pose at --rate 10: 0.02 s more each
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake_late", "--rate", "10", "--json")
+    assert status == 0 and err == ""
+    report = json.loads(out)
+    assert report["frames_sent"] == 21 and report["late_s"] == pytest.approx(0.4)
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake_late", "--rate", "10")
+    assert status == 0 and "21 pose commands over 2 s, then STOP (up to 400 ms late" in out

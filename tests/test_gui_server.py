@@ -21,6 +21,7 @@ import urllib.request
 
 import numpy as np
 import pytest
+from children import default_signals
 
 from hardware import open_backend
 from mechanisms import bundled_names, bundled_path
@@ -411,7 +412,7 @@ def test_every_bundled_mechanism_gets_a_scene_and_solved_poses(name):
 def _start_cli(*args: str) -> tuple[subprocess.Popen, str]:
     process = subprocess.Popen([sys.executable, "-m", "topo", "gui", *args, "--no-browser"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               env=dict(os.environ, PYTHONUNBUFFERED="1"))
+                               env=dict(os.environ, PYTHONUNBUFFERED="1"), preexec_fn=default_signals)
     lines = []
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
@@ -441,7 +442,12 @@ def test_cli_prints_a_token_url_serves_and_stops_on_ctrl_c(mechanism):
         assert scene["backend"] == ("fake" if mechanism == "lizard" else None)
     finally:
         process.send_signal(signal.SIGINT)
-        out, err = process.communicate(timeout=30)
+        try:
+            out, err = process.communicate(timeout=30)
+        finally:
+            if process.poll() is None:
+                process.kill()
+                process.communicate()
     assert process.returncode == 0, err
     assert ("STOP sent" in out) == (mechanism == "lizard")
     assert "topo gui: stopped" in out and err == ""

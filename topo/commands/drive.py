@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from topo.commands import Output, add_mechanism_argument, to_json
 
+#: Gaits at least this long (seconds) report their progress on stderr.
+LONG_DRIVE_S = 10.0
 #: Lateness (seconds) worth telling the user about.
 LATE_REPORT_S = 0.02
 #: Most commands ``--json`` lists (its transcript is built in full before it is printed).
@@ -40,6 +42,7 @@ def run(args) -> Output:
     from hardware import open_backend
     from hardware.clock import SystemClock
     from hardware.player import DEFAULT_RATE_HZ, plan_gait, plan_pose, play
+    from topo.commands.progress import Progress
     from topo.commands.signals import Stopped, stop_signals
     from topo.errors import MechanismFileError, Problem, UsageError
     from topo.kinematics.actuation import parse_settings
@@ -77,13 +80,19 @@ def run(args) -> Output:
                     f"hardware of {calib.actuator!r}: {text} (backend {backend.name})")
             for calib, text in problems)
 
+    progress = None
     try:
         with stop_signals(), backend:
-            played = play(schedule, backend, clock)
+            if schedule.duration >= LONG_DRIVE_S:   # a long drive says how far it is, on stderr
+                progress = Progress(len(schedule), f"drive {schedule.gait}", "pose", announce=True)
+            played = play(schedule, backend, clock, progress=progress and progress.update)
             device = backend.state["device"]
     except Stopped as stopped:     # the backend's exit sent STOP (an error sending it would be raised instead)
         stopped.note = "STOP sent"
         raise
+    finally:
+        if progress is not None:
+            progress.close()
 
     if args.json:
         return Output(to_json({"backend": backend.name, "mechanism": mechanism.name, "gait": schedule.gait,
