@@ -314,3 +314,42 @@ def test_lateness_within_the_bound_is_reported(run_cli):
     assert report["frames_sent"] == 21 and report["late_s"] == pytest.approx(0.4)
     status, out, err = run_cli("drive", "lizard", "--backend", "fake_late", "--rate", "10")
     assert status == 0 and "21 pose commands over 2 s, then STOP (up to 400 ms late" in out
+
+
+def test_many_cycles_are_streamed_not_built(run_cli):
+    """100 000 cycles of the walk: one cycle is held, the poses are generated as they are sent."""
+    import itertools
+    import tracemalloc
+
+    from hardware.player import plan_gait
+
+    tracemalloc.start()
+    try:
+        walk = plan_gait(resolve_lizard(), "walk", cycles=100_000)
+        poses = list(itertools.islice(walk.poses(), 250))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(walk) == 10_000_001 and walk.duration == 200_000.0
+    assert len(walk.cycle_times) == 100 and peak < 20_000_000        # the whole would take gigabytes
+    assert [t for t, _ in poses[99:102]] == pytest.approx([1.98, 2.0, 2.02])
+    assert poses[100][1] == poses[0][1] == walk.command(10_000_000)
+    # --json would list them all: refused before anything is sent.
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake", "--cycles", "100000", "--json")
+    assert (status, out) == (2, "") and "10000001 is over its limit of 100000" in err
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--rate", "1e9"), "--rate must be a number of poses per second in (0, 1000]"),
+    (("--rate", "nan"), "--rate must be"),
+    (("--cycles", "-3"), "--cycles must be a whole number of at least 1"),
+])
+def test_absurd_rates_and_cycles_exit_2(run_cli, args, message):
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake", *args)
+    assert (status, out) == (2, "") and message in err
+
+
+def resolve_lizard():
+    from topo.loader import load
+
+    return load("lizard")

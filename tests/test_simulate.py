@@ -143,3 +143,22 @@ def test_bad_arguments(run_cli):
 def test_same_numbers_on_every_run(run_cli):
     runs = [json.loads(run_cli("simulate", "lizard", "--json", "--poses", "4")[1]) for _ in range(2)]
     assert runs[0] == runs[1]
+
+
+@pytest.mark.parametrize("args, message", [
+    (("simulate", "lizard", "--gait", "walk", "--cycles", "100000000"),
+     "100000000 cycles of gait 'walk' (2 s) at --dt 0.00416667 are 4.8e+10 simulation steps, over the limit"),
+    (("simulate", "lizard", "--poses", "1000000"), "--poses must be in 1..1000"),
+    (("simulate", "lizard", "--gait", "walk", "--walk", "--cycles", "10000000"), "4.8e+09 simulation steps"),
+    (("animate", "lizard", "--gait", "walk", "--walk", "--cycles", "1000", "--out", "x.gif"),
+     "24,000 frames, over the limit of 2,400"),
+    (("animate", "lizard", "--gait", "walk", "--physics", "--dt", "1e-9", "--out", "x.gif"),
+     "2e+09 simulation steps"),
+    (("animate", "lizard", "--gait", "walk", "--frames", "100000", "--out", "x.gif"), "--frames must be between"),
+])
+def test_absurd_simulations_are_refused_at_once(run_cli, tmp_path, monkeypatch, args, message):
+    monkeypatch.chdir(tmp_path)
+    status, out, err = run_cli(*args)
+    assert (status, out) == (2, "") and message in err
+    assert ("h at 1,500 steps/s" in err) == ("simulation steps" in message)   # the estimate of the time
+    assert list(tmp_path.iterdir()) == []

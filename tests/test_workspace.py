@@ -185,3 +185,33 @@ def test_progress_bar_on_a_terminal_only():
     assert json.loads(proc.stdout)["samples"] == 360_000
     terminal = b"".join(chunks).decode(errors="replace")
     assert "workspace" in terminal and "pose" in terminal and "%" in terminal
+
+
+def test_a_huge_sweep_is_refused_at_once_with_its_size_and_time(run_cli):
+    status, out, err = run_cli("workspace", "lizard", "--grid", "100000")
+    assert (status, out) == (2, "")
+    assert "--grid 100000 over 4 actuators is 1e+20 samples, over the limit of 100,000,000 (about " in err
+    assert "years here" in err and "--max-samples 100000000000000000000" in err
+
+
+def test_the_sample_limit_can_be_raised(run_cli):
+    status, out, err = run_cli("workspace", "five-bar", "--grid", "30", "--max-samples", "899", "--json")
+    assert status == 2 and "900 samples, over the limit of 899" in err
+    status, out, err = run_cli("workspace", "five-bar", "--grid", "30", "--max-samples", "900", "--json")
+    assert status == 0 and json.loads(out)["samples"] == 900
+
+
+def test_progress_off_a_terminal_is_a_line_now_and_then():
+    import io
+
+    from topo.commands.progress import Progress
+
+    log = io.StringIO()
+    progress = Progress(400, "workspace", "pose", stream=log, interval=0.0)   # a line at every update
+    for _ in range(4):
+        progress.update(100)
+    progress.close()
+    lines = log.getvalue().splitlines()
+    assert [line.split(",")[0] for line in lines] == [f"workspace: {n} of 400 poses ({n // 4} %)"
+                                                      for n in (100, 200, 300, 400)]
+    assert all("left" in line for line in lines)

@@ -14,6 +14,11 @@ from __future__ import annotations
 import math
 
 from topo.commands import Output, add_mechanism_argument
+from topo.commands.simulate import check_steps
+from topo.errors import UsageError
+
+#: Most frames of one GIF (--walk: cycles x frames per cycle).
+MAX_GIF_FRAMES = 2400
 
 
 def configure(parser) -> None:
@@ -61,6 +66,7 @@ def run(args) -> Output:
     gait = gait_named(mechanism, args.gait)
     per_frame = max(1, math.ceil(gait.period / args.frames / args.dt))  # steps between frames
     dt = gait.period / args.frames / per_frame
+    check_steps(gait, 1, dt)
     times = np.arange(1, args.frames * per_frame + 1) * dt
     _, inputs, sol = gait_solution(mechanism, plan, gait.name, times)  # refuses an unreachable gait
     names = list(mechanism.pins) + [p.name for p in mechanism.points]
@@ -102,6 +108,10 @@ def _walk(args, mechanism, out) -> Output:
     per_frame = max(1, math.ceil(gait.period / args.frames / args.dt))  # steps between frames
     dt = gait.period / args.frames / per_frame
     cycles = 6 if args.cycles is None else args.cycles
+    if cycles * args.frames > MAX_GIF_FRAMES:
+        raise UsageError(f"{cycles} cycles of {args.frames} frames are {cycles * args.frames:,} frames, over the "
+                         f"limit of {MAX_GIF_FRAMES:,} for one GIF; fewer --cycles or --frames")
+    check_steps(gait, cycles, dt)
     run = walk(mechanism, gait, cycles=cycles, dt=dt, poses_per_cycle=args.frames)
     rows = np.rint(run.pose_times / run.dt).astype(int)
     captions = [f"t = {t:5.2f} s, cycle {min(int(t // gait.period) + 1, cycles)}\nstance: {', '.join(s) or '-'}"

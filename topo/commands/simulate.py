@@ -17,6 +17,25 @@ import sys
 
 from topo.commands import Output, add_mechanism_argument, to_json
 
+#: Most pymunk steps of one gait run (--cycles x period / --dt); more is refused, status 2.
+MAX_STEPS = 1_000_000
+#: Steps per second pymunk manages for the lizard on a slow machine: the basis of the estimate.
+STEPS_PER_S = 1500.0
+#: Most poses of the pose check.
+MAX_POSES = 1000
+
+
+def check_steps(gait, cycles: int, dt: float) -> None:
+    """Refuse (status 2) a gait run of more than :data:`MAX_STEPS` simulation steps, naming its size."""
+    from topo.errors import UsageError
+
+    steps = cycles * gait.period / dt
+    if steps > MAX_STEPS:
+        hours = steps / STEPS_PER_S / 3600
+        raise UsageError(f"{cycles} cycles of gait {gait.name!r} ({gait.period:g} s) at --dt {dt:g} are "
+                         f"{steps:.3g} simulation steps, over the limit of {MAX_STEPS:,} (about {hours:.3g} h "
+                         f"at {STEPS_PER_S:,.0f} steps/s); fewer --cycles or a larger --dt")
+
 
 def configure(parser) -> None:
     add_mechanism_argument(parser)
@@ -61,6 +80,8 @@ def run(args) -> Output:
         raise UsageError(f"{given[0]} goes with --walk")
     args.driver = args.driver or "kinematic"
     args.cycles = 1 if args.cycles is None else args.cycles
+    if not 1 <= args.poses <= MAX_POSES:
+        raise UsageError(f"--poses must be in 1..{MAX_POSES}, not {args.poses}")
     if args.plot:
         from topo.plot.animation import output_path
 
@@ -71,8 +92,8 @@ def run(args) -> Output:
 
     plan = assembly_plan(mechanism)
     gait = None
-    if args.gait is not None:  # fail fast on an unknown gait, before the pose check
-        gait_named(mechanism, args.gait)
+    if args.gait is not None:  # fail fast on an unknown gait or a run too long, before the pose check
+        check_steps(gait_named(mechanism, args.gait), args.cycles, args.dt)
     bar = _progress(args.poses, "poses")
     try:
         report = check(mechanism, poses=args.poses, tolerance=args.tolerance, driver=args.driver, plan=plan,
@@ -129,7 +150,10 @@ def _walk(args) -> Output:
     if args.min_distance is not None and not math.isfinite(args.min_distance):
         raise UsageError(f"--min-distance must be a number, not {args.min_distance}")
     mechanism = load(args.file)
-    run = walk(mechanism, args.gait, cycles=6 if args.cycles is None else args.cycles, dt=args.dt, floor=floor,
+    cycles = 6 if args.cycles is None else args.cycles
+    if args.gait in {g.name for g in mechanism.gaits}:
+        check_steps(mechanism.gait(args.gait), cycles, args.dt)
+    run = walk(mechanism, args.gait, cycles=cycles, dt=args.dt, floor=floor,
                body_length=args.body_length, poses_per_cycle=1 if args.plot else 0)
     if args.plot:
         from topo.plot.locomotion import plot_walk

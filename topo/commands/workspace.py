@@ -3,7 +3,9 @@
 ``topo workspace FILE --grid N`` gives every actuator N values over its range
 (``numpy.linspace(lo, hi, N)``; an R actuator without a range sweeps
 [-180, 180)), so S = N**k samples, solved in chunks in bounded memory (with a
-progress bar on a terminal). It prints the reachable fraction overall and
+progress bar on a terminal, a line every 10 s elsewhere). A sweep of more
+than ``--max-samples`` (default 10**8) is refused at once, with its size
+and the time it would take here. It prints the reachable fraction overall and
 per loop, and the bounding box of every joint and point over the reachable
 samples; ``--plot OUT.png`` draws the reachable region of every moving joint
 and point, one panel per loop, with the links at the reference pose.
@@ -14,6 +16,10 @@ from __future__ import annotations
 from topo.commands import Output, add_mechanism_argument, to_json
 
 DEFAULT_GRID = 60
+#: Most samples (grid ** actuators) swept unless --max-samples raises it.
+MAX_SAMPLES = 100_000_000
+#: Samples of the trial sweep that measures the speed for the estimate.
+_TRIAL_SAMPLES = 20_000
 
 
 def configure(parser) -> None:
@@ -22,25 +28,41 @@ def configure(parser) -> None:
                         help=f"values per actuator (default {DEFAULT_GRID})")
     parser.add_argument("--plot", metavar="OUT.png", help="draw the reachable regions into this PNG file")
     parser.add_argument("--solver", default="auto", help="'auto' or a solver name, e.g. 'newton'")
+    parser.add_argument("--max-samples", type=int, default=MAX_SAMPLES, metavar="S",
+                        help=f"refuse sweeps of more than S samples (default {MAX_SAMPLES:.0e}); raise it "
+                             "to sweep more")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
-def _progress(total: int):
-    """A tqdm bar on stderr when it is a terminal, else None."""
-    import sys
+def _estimate(plan, samples: int) -> float:
+    """Seconds a sweep of ``samples`` would take here, from a small trial sweep."""
+    import time
 
-    if not sys.stderr.isatty():
-        return None, None
-    from tqdm import tqdm
+    from topo.kinematics.workspace import sweep
 
-    bar = tqdm(total=total, unit="pose", unit_scale=True, file=sys.stderr, leave=False, desc="workspace")
-    return bar, bar.update
+    k = len(plan.drives)
+    grid = max(2, round(_TRIAL_SAMPLES ** (1 / k)))
+    start = time.perf_counter()
+    sweep(plan, grid)
+    return (time.perf_counter() - start) / grid ** k * samples
+
+
+def _count(samples: int) -> str:
+    return f"{samples:,}" if samples < 10 ** 15 else f"{samples:.3g}"
+
+
+def _duration(seconds: float) -> str:
+    for size, unit in ((86400 * 365, "years"), (86400, "days"), (3600, "hours"), (60, "minutes")):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.2g} s"
 
 
 def run(args) -> Output:
     import time
     from pathlib import Path
 
+    from topo.commands.progress import Progress
     from topo.commands.solve import plan_for
     from topo.errors import UsageError
     from topo.kinematics.workspace import KEEP, sweep
@@ -58,13 +80,18 @@ def run(args) -> Output:
     for drive in plan.drives:
         drive.sweep()  # a P actuator without range is an error before any work
     total = args.grid ** len(plan.drives)
-    bar, update = _progress(total)
+    if args.max_samples < 1:
+        raise UsageError(f"--max-samples must be at least 1, found {args.max_samples}")
+    if total > args.max_samples:
+        raise UsageError(f"--grid {args.grid} over {len(plan.drives)} actuators is {_count(total)} samples, "
+                         f"over the limit of {_count(args.max_samples)} (about {_duration(_estimate(plan, total))} "
+                         f"here); lower --grid, or raise the limit with --max-samples {total}")
+    progress = Progress(total, "workspace", "pose")
     start = time.perf_counter()
     try:
-        result = sweep(plan, args.grid, keep=KEEP if args.plot else 0, progress=update)
+        result = sweep(plan, args.grid, keep=KEEP if args.plot else 0, progress=progress.update)
     finally:
-        if bar is not None:
-            bar.close()
+        progress.close()
     seconds = time.perf_counter() - start
     if args.plot:
         try:
