@@ -13,8 +13,6 @@ exits 5 when it misses the walking criteria.
 
 from __future__ import annotations
 
-import sys
-
 from topo.commands import Output, add_mechanism_argument, to_json
 
 #: Most pymunk steps of one gait run (--cycles x period / --dt); more is refused, status 2.
@@ -94,13 +92,14 @@ def run(args) -> Output:
     gait = None
     if args.gait is not None:  # fail fast on an unknown gait or a run too long, before the pose check
         check_steps(gait_named(mechanism, args.gait), args.cycles, args.dt)
-    bar = _progress(args.poses, "poses")
+    from topo.commands.progress import Progress
+
+    bar = Progress(args.poses, "simulating", "pose")
     try:
         report = check(mechanism, poses=args.poses, tolerance=args.tolerance, driver=args.driver, plan=plan,
-                       dt=args.dt, progress=None if bar is None else bar.update)
+                       dt=args.dt, progress=bar.update)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     if args.gait is not None:
         gait = play_gait(mechanism, args.gait, cycles=args.cycles, driver=args.driver, plan=plan, dt=args.dt)
     if args.plot:
@@ -171,15 +170,6 @@ def _walk(args) -> Output:
 
 def _worst(report):
     return max(report.poses, key=lambda p: p.max_deviation)
-
-
-def _progress(total: int, unit: str):
-    """A tqdm bar on a terminal, else None."""
-    if not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit=unit, desc="simulating", leave=False, file=sys.stderr)
 
 
 def format_report(report, gait, units: str) -> str:
