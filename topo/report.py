@@ -199,9 +199,14 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
         warnings.append(f"the reference pose is singular: the loop-closure Jacobian has rank "
                         f"{mob.reference.rank} there and {mob.rank} at nearby assembled poses{detail}; "
                         "mobility and driving pairs use the generic rank")
-    if mob.reference.null.shape[1] and len(mob.poses) == 1 and kin.walk_pair.size:
-        warnings.append("no nearby assembled pose could be reached: numeric mobility from the "
-                        "reference pose alone")
+    if not mob.decided:
+        lines = _collinear_triples(mechanism, loops)
+        detail = f" (pins in line: {'; '.join(lines)})" if lines else ""
+        warnings.append(f"the numeric DOF could not be decided at this pose: the loop-closure Jacobian has rank "
+                        f"{mob.reference.rank} at the drawn pose (instantaneous mobility {mob.dof}), but no "
+                        f"distinct assembled pose was found near it along those motions{detail}; a fully "
+                        "stretched or folded linkage is rigid there although its Jacobian loses rank; "
+                        "driving pairs are judged on the instantaneous mobility")
     ears = {lid: sum(1 for b in poc.branches if b.loop == lid) for lid in order_ids}
     segment: list[str] = []
     for lid in order_ids:
@@ -222,7 +227,9 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
             geometry = _special_geometry(mechanism, loops, [b.loop] if b.loop else []) or "special geometry"
             warnings.append(f"branch {' '.join(b.joints)}: POC dimension {s.dim} by the rules, {n} from its "
                             f"twists ({geometry})")
-    if g != mob.dof:
+    if not mob.decided:
+        pass  # no mobility to compare with: the warning above says why
+    elif g != mob.dof:
         short = [lid for lid in order_ids if xi_numeric[lid] < 3]
         reasons = []
         joints = {j.name: j for j in mechanism.joints}
@@ -299,7 +306,7 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
         poc_entry["output"] = out
         poc_entry["reference_point"] = reference_point
     return {
-        "dof": {"poc": poc.dof, "numeric": mob.dof},
+        "dof": {"poc": poc.dof, "numeric": mob.dof if mob.decided else None},
         "loops": [{"xi": poc.loop_xi[loop.id], "xi_numeric": xi_numeric[loop.id]} for loop in loops],
         "poc": poc_entry,
         "driving": driving,
@@ -334,8 +341,10 @@ def format_procedure(report: dict[str, Any]) -> list[str]:
     loops = report.get("loops", [])
     xis = ", ".join(f"{l['id']} = {l['xi']}" for l in loops if "xi" in l)
     lines.append(f"  4. xi per loop: {xis or 'no loops'}")
+    numeric = report["dof"].get("numeric")
     lines.append(f"  5. F = Σf - Σξ = {poc['sum_f']} - {poc['sum_xi']} = {report['dof']['poc']}"
-                 f"   (Jacobian rank: {report['dof']['numeric']}, Grübler: {report['dof']['grubler']})"
+                 f"   (Jacobian rank: {'undecided' if numeric is None else numeric}, "
+                 f"Grübler: {report['dof']['grubler']})"
                  if "grubler" in report["dof"] else
                  f"  5. F = Σf - Σξ = {poc['sum_f']} - {poc['sum_xi']} = {report['dof']['poc']}")
     inactive = report.get("inactive", [])
@@ -390,7 +399,8 @@ def format_report(report: dict[str, Any]) -> str:
     lines += ["", "Degrees of freedom", f"  Grübler-Kutzbach 3(n - 1) - 2j = {dof['grubler']}"]
     for key, label in (("poc", "Yang POC  F = Σf - Σξ"), ("numeric", "Jacobian rank  j - rank")):
         if key in dof:
-            lines.append(f"  {label} = {dof[key]}")
+            value = "undecided at this pose (see the warnings)" if dof[key] is None else dof[key]
+            lines.append(f"  {label} = {value}")
     procedure = format_procedure(report)
     if procedure:
         lines += [""] + procedure

@@ -73,11 +73,15 @@ def poc_dof(mechanism: Mechanism) -> int:
     return analyze_poc(mechanism, find_loops(mechanism)).dof
 
 
-def numeric_dof(mechanism: Mechanism) -> int:
-    """``j`` minus the largest loop-closure Jacobian rank over a few assembled poses.
+def numeric_dof(mechanism: Mechanism) -> int | None:
+    """``j`` minus the largest loop-closure Jacobian rank over a few assembled poses,
+    None when no distinct assembled pose near the drawn one could be found
+    although the drawn pose can move instantaneously (undecided; see
+    :attr:`topo.structure.mobility.Mobility.decided`).
 
     >>> from topo.loader import load
     >>> numeric_dof(load("lizard"))
     4
     """
-    return analyze_mobility(mechanism).dof
+    mob = analyze_mobility(mechanism)
+    return mob.dof if mob.decided else None
