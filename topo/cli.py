@@ -37,6 +37,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "drive": ("drive", "drive the actuators: a gait or one pose, on fake, arduino or firmata"),
     "ports": ("ports", "list the serial ports present"),
     "gait": ("gait", "generate a periodic gait and write it into a mechanism file"),
+    "statics": ("statics", "static equilibrium: actuator efforts and pair forces for loads"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
 }
 

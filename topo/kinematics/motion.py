@@ -98,6 +98,10 @@ class Constraints:
         World position of every link's body-frame origin.
     scale : float
         The mechanism's size, to make rows and columns commensurable.
+    length : float
+        Factor from the file's units to the units of ``origins`` (the body
+        coordinates of the sites are multiplied by it): 1, or the unit's
+        length in metres for statics in SI units.
 
     Attributes
     ----------
@@ -112,8 +116,9 @@ class Constraints:
     """
 
     def __init__(self, mechanism: Mechanism, drives, angles: Mapping[str, np.ndarray],
-                 origins: Mapping[str, np.ndarray], scale: float):
+                 origins: Mapping[str, np.ndarray], scale: float, length: float = 1.0):
         self.mechanism = mechanism
+        self.length = float(length)
         self.drives = tuple(drives)
         self.scale = float(scale)
         self.links = tuple(link.name for link in mechanism.links if link.name != mechanism.ground)
@@ -157,7 +162,8 @@ class Constraints:
     def offset(self, link: str, site) -> np.ndarray:
         """ρ = R(θ) p, shape (S, 2)."""
         c, s = self.rotation(link)
-        return np.stack([c * site[0] - s * site[1], s * site[0] + c * site[1]], axis=-1)
+        x, y = site[0] * self.length, site[1] * self.length
+        return np.stack([c * x - s * y, s * x + c * y], axis=-1)
 
     def world(self, link: str, site) -> np.ndarray:
         """World position of a body point, shape (S, 2)."""
@@ -167,7 +173,9 @@ class Constraints:
         return self.origins[link] + rho
 
     def direction(self, link: str, vector) -> np.ndarray:
-        return self.offset(link, vector)
+        """A unit vector fixed to ``link`` in world coordinates, shape (S, 2)."""
+        c, s = self.rotation(link)
+        return np.stack([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]], axis=-1)
 
     # -- the Jacobian ----------------------------------------------------------
     def _add_site(self, A: np.ndarray, r: int, link: str, rho: np.ndarray, sign: float,
@@ -301,10 +309,15 @@ def link_origins(mechanism: Mechanism, solution) -> dict[str, np.ndarray]:
     return out
 
 
-def constraints(plan, solution) -> Constraints:
-    """The :class:`Constraints` of a plan at the poses of one of its solutions."""
+def constraints(plan, solution, length: float = 1.0) -> Constraints:
+    """The :class:`Constraints` of a plan at the poses of one of its solutions.
+
+    ``length`` converts the file's units (1: keep them; the unit's length in
+    metres: SI).
+    """
     mechanism = plan.mechanism
-    return Constraints(mechanism, plan.drives, solution.angles, link_origins(mechanism, solution), plan.scale)
+    origins = {k: v * length for k, v in link_origins(mechanism, solution).items()}
+    return Constraints(mechanism, plan.drives, solution.angles, origins, plan.scale * length, length)
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,98 @@
+"""Static equilibrium: the effort of each actuator and the force in every pair.
+
+``topo statics FILE [--set J=V ...] --load NAME=FX,FY ... [--moment LINK=M ...]``
+holds forces (N) at joints or points and moments (N*m) on links at one pose
+(no gravity, no friction; lengths in metres) and prints what each actuator
+must apply (N*m for R, N for P) and the force each pair transmits from its
+``links[0]`` to its ``links[1]`` (:mod:`topo.kinematics.statics`). A
+singular pose, where the efforts are unbounded, exits with status 3.
+"""
+
+from __future__ import annotations
+
+from topo.commands import Output, add_mechanism_argument, to_json
+
+
+def configure(parser) -> None:
+    add_mechanism_argument(parser)
+    parser.add_argument("--set", dest="settings", action="append", default=[], metavar="J=VALUE",
+                        help="an actuator value (degrees for R, length units for P); repeatable")
+    parser.add_argument("--load", dest="loads", action="append", default=[], metavar="NAME=FX,FY",
+                        help="a force in newtons at a joint or point; repeatable")
+    parser.add_argument("--moment", dest="moments", action="append", default=[], metavar="LINK=M",
+                        help="a moment in N*m on a link, counter-clockwise; repeatable")
+    parser.add_argument("--solver", default="auto", help="'auto' or a solver name, as for solve")
+    parser.add_argument("--json", action="store_true", help="print inputs, efforts, units, reactions as JSON")
+
+
+def parse_loads(texts, mechanism) -> dict[str, tuple[float, float]]:
+    """``--load`` options as a mapping, each name checked and given once."""
+    from topo.errors import UsageError
+    from topo.kinematics.statics import load_site, parse_load
+
+    loads: dict[str, tuple[float, float]] = {}
+    for text in texts:
+        name, force = parse_load(text)
+        load_site(mechanism, name)
+        if name in loads:
+            raise UsageError(f"--load {name} is given twice")
+        loads[name] = force
+    return loads
+
+
+def parse_moments(texts, mechanism) -> dict[str, float]:
+    """``--moment`` options as a mapping, each link checked and given once."""
+    from topo.errors import UsageError
+    from topo.kinematics.statics import parse_moment
+
+    names = {link.name for link in mechanism.links}
+    moments: dict[str, float] = {}
+    for text in texts:
+        link, value = parse_moment(text)
+        if link not in names:
+            raise UsageError(f"--moment {link}: not a link of {mechanism.name}; "
+                             f"the links are {', '.join(sorted(names))}")
+        if link in moments:
+            raise UsageError(f"--moment {link} is given twice")
+        moments[link] = value
+    return moments
+
+
+def run(args) -> Output:
+    from topo.commands.solve import plan_for
+    from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.margins import loop_margins
+    from topo.kinematics.motion import differential
+    from topo.kinematics.statics import statics
+    from topo.loader import load
+
+    mechanism = load(args.file)
+    values = parse_settings(args.settings)
+    loads = parse_loads(args.loads, mechanism)
+    moments = parse_moments(args.moments, mechanism)
+    plan = plan_for(mechanism, args.solver)
+    plan.check(values)
+    solution = plan.solve(values)
+    error = plan.failure(solution, 0)
+    if error is not None:
+        raise error
+    diff = differential(plan, solution)
+    held = statics(plan, solution, loads, moments, diff)
+    report = {"inputs": {k: float(v[0]) for k, v in solution.inputs.items()}, **held.report(0),
+              "margins": {k: float(v[0]) for k, v in loop_margins(plan, solution, diff.constraints).items()}}
+    if args.json:
+        return Output(to_json(report))
+    lines = [f"{mechanism.name}: statics at " + ", ".join(f"{k} = {v:g}" for k, v in report["inputs"].items()),
+             "  loads: " + (", ".join(f"{k} ({fx:g}, {fy:g}) N" for k, (fx, fy) in loads.items()) or "none")
+             + ("; moments: " + ", ".join(f"{k} {m:g} N*m" for k, m in moments.items()) if moments else ""),
+             "  actuator efforts (on the driven link; R counter-clockwise):"]
+    for name, value in report["efforts"].items():
+        lines.append(f"    {name:<8} {value:12.6g} {report['units'][name]}")
+    lines.append("  pair forces from links[0] to links[1] (N):")
+    width = max([len(k) for k in report["reactions"]] or [1])
+    for name, (fx, fy) in report["reactions"].items():
+        joint = mechanism.joint(name)
+        extra = f"   moment {report['moments'][name]:.6g} N*m" if name in report["moments"] else ""
+        lines.append(f"    {name:<{width}}  {fx:12.6g} {fy:12.6g}   ({joint.links[0]} -> {joint.links[1]}){extra}")
+    lines.append("  margins to singularity: " + ", ".join(f"{k} {v:.3g}" for k, v in report["margins"].items()))
+    return Output("\n".join(lines))
