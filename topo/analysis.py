@@ -52,7 +52,9 @@ def analyze(mechanism: Mechanism) -> dict[str, Any]:
         report[key] = mobility[key]
     report["warnings"] += mobility["warnings"]
     from topo.kinematics.assembly import reference_solution  # the solved reference pose (spec section 3)
+    from topo.kinematics.fourbar import four_bars  # Grashof class and transmission angle per four-bar loop
 
+    report["four_bars"] = four_bars(mechanism, loops)
     report["solution"], pose_warnings = reference_solution(mechanism)
     report["warnings"] += pose_warnings
     return report
@@ -86,6 +88,10 @@ def format_report(report: dict[str, Any]) -> str:
     procedure = format_procedure(report)
     if procedure:
         lines += [""] + procedure
+    if report.get("four_bars"):
+        from topo.kinematics.fourbar import format_four_bars
+
+        lines += ["", "Four-bar loops (Grashof, Norton)"] + format_four_bars(report["four_bars"])
     if "solution" in report:
         from topo.kinematics.assembly import format_pose
 
