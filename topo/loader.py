@@ -52,7 +52,7 @@ JOINT_KEYS = ("type", "links", "at", "axis")
 POINT_KEYS = ("link", "at")
 ACTUATOR_KEYS = ("range", "toward", "from")
 HARDWARE_KEYS = ("channel", "pin", "min_us", "max_us", "min_deg", "max_deg", "offset",
-                 "direction", "slew_deg_per_s")
+                 "direction", "slew_deg_per_s", "torque_nm")
 GAIT_KEYS = ("period", "frames", "contacts")
 
 #: A pulse width outside this band is not a hobby servo's; refuse it as a typo.
@@ -597,7 +597,7 @@ class _Checker:
                         self.error(fields[field_name], f"{field_name} of {name!r} must be within "
                                                        f"{PULSE_BAND_US[0]}..{PULSE_BAND_US[1]} us, found {us}")
                         values[field_name] = None
-            for field_name in ("min_deg", "max_deg", "offset", "slew_deg_per_s"):
+            for field_name in ("min_deg", "max_deg", "offset", "slew_deg_per_s", "torque_nm"):
                 if field_name in fields:
                     values[field_name] = self.number(fields[field_name], f"{field_name} of {name!r}")
             if "direction" in fields:
@@ -619,6 +619,10 @@ class _Checker:
                 continue
             if calib.slew_deg_per_s <= 0:
                 self.error(fields["slew_deg_per_s"], f"slew_deg_per_s of {name!r} must be positive")
+                continue
+            if calib.torque_nm is not None and not calib.torque_nm > 0:
+                self.error(fields["torque_nm"], f"torque_nm of {name!r} must be positive (the servo's rated "
+                                                "torque in N*m)")
                 continue
             if calib.channel in channels:
                 self.error(fields["channel"], f"channel {calib.channel} of {name!r} is already used by "

@@ -154,7 +154,8 @@ class ServoCalibration:
 
     ``servo_deg = offset + direction * value`` and the pulse width is linear
     in the servo angle between (``min_deg``, ``min_us``) and
-    (``max_deg``, ``max_us``).
+    (``max_deg``, ``max_us``). ``torque_nm`` is the servo's rated torque
+    (N*m for an R actuator, N for a P one), None when not given.
     """
 
     actuator: str
@@ -167,6 +168,7 @@ class ServoCalibration:
     offset: float = 0.0
     direction: int = 1
     slew_deg_per_s: float = 300.0
+    torque_nm: float | None = None
 
     def servo_deg(self, value: float) -> float:
         """Servo angle for an actuator value.

@@ -40,9 +40,11 @@ def run(args) -> Output:
     from hardware.player import DEFAULT_RATE_HZ, plan_gait, plan_pose, play
     from topo.errors import MechanismFileError, Problem, UsageError
     from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.margins import gait_margin
     from topo.loader import load
 
     mechanism = load(args.file)
+    low = None
     if args.settings:
         if args.gait or args.cycles is not None or args.rate is not None:
             raise UsageError("--set sends one pose: it does not go with --gait, --cycles or --rate")
@@ -58,6 +60,7 @@ def run(args) -> Output:
             gait = mechanism.gaits[0].name
         schedule = plan_gait(mechanism, gait, rate=DEFAULT_RATE_HZ if args.rate is None else args.rate,
                              cycles=1 if args.cycles is None else args.cycles)
+        low = gait_margin(mechanism, mechanism.gait(gait), DEFAULT_RATE_HZ if args.rate is None else args.rate)
 
     clock = CLOCK if CLOCK is not None else SystemClock()
     options = {key: value for key, value in (("timeout", args.timeout),
@@ -79,13 +82,16 @@ def run(args) -> Output:
 
     if args.json:
         return Output(to_json({"backend": backend.name, "mechanism": mechanism.name, "gait": schedule.gait,
-                               "frames_sent": sent, "commands": schedule.transcript()}))
+                               "frames_sent": sent, "commands": schedule.transcript(),
+                               **({"margin": low} if low is not None else {})}))
     if schedule.gait:
         head = f"gait {schedule.gait!r} on {device}"
         done = f"{sent} pose commands over {float(schedule.times[-1]):g} s, then STOP"
     else:
         head, done = f"one pose on {device}", "1 pose command, then STOP"
     lines = [f"{mechanism.name}: {head}", f"  {done}"]
+    if low is not None:
+        lines.append(f"  smallest margin to singularity: {low['margin']:.3g} (loop {low['loop']}) at {low['where']}")
     for calib in schedule.calibrations:
         us = schedule.pulses[calib.channel]
         span = f"{int(us.min())}..{int(us.max())}" if us.min() != us.max() else f"{int(us[0])}"

@@ -214,3 +214,29 @@ def smallest_margin(margins: dict[str, np.ndarray]) -> tuple[float, str, int]:
         if values[i] < best[0]:
             best = (float(values[i]), loop, i)
     return best
+
+
+def gait_margin(mechanism, gait, rate: float = 50.0, plan=None) -> dict:
+    """The smallest margin over one cycle of ``gait`` (key frames and steps at ``rate``).
+
+    Returns ``{"margin", "loop", "t", "where"}`` (``where`` names the key
+    frame or the frames the pose lies between), the poses solved as a path.
+    Poses that do not assemble are left to the callers' own checks (margin 0).
+
+    >>> from topo.loader import load
+    >>> lizard = load("lizard")
+    >>> low = gait_margin(lizard, lizard.gait("walk"))
+    >>> low["loop"], 0 < low["margin"] < 1
+    ('L1', True)
+    """
+    from topo.kinematics.assembly import assembly_plan
+    from topo.kinematics.gaitloads import frame_label
+    from topo.kinematics.gaits import frame_times, interpolate, sample
+
+    plan = assembly_plan(mechanism) if plan is None else plan
+    names = list(plan.actuators)
+    t_steps, _ = sample(gait, names, rate)
+    t = np.union1d(t_steps[:-1], frame_times(gait))
+    solution = plan.solve(interpolate(gait, names, t), path=True)
+    value, loop, i = smallest_margin(loop_margins(plan, solution))
+    return {"margin": value, "loop": loop, "t": float(t[i]), "where": frame_label(gait, float(t[i]))}
