@@ -49,3 +49,21 @@ def test_stance_friction_opposes_each_foot_and_the_worst_direction_bounds_it():
     for a in plan.actuators:
         assert opposing.efforts[a][i] == pytest.approx(held.efforts[a][0], abs=1e-12)
     assert frame_label(walk, 0.5) == "frame 2" and frame_label(walk, 0.75).startswith("between frames 2 and 3")
+
+
+def test_readme_servo_torque_figures():
+    """The README's table of the walk's peak servo torques (4 significant digits)."""
+    import re
+    from pathlib import Path
+
+    text = (Path(topo.__file__).resolve().parent.parent / "README.md").read_text()
+    rows = dict((m.group(1), (float(m.group(2)), float(m.group(3))))
+                for m in re.finditer(r"^\| (R\d+) \| ([\d.]+) N\*m \| ([\d.]+) N\*m \|$", text, re.M))
+    assert set(rows) == {"R1", "R5", "R11", "R12"}
+    lizard = topo.load("lizard")
+    force = 0.5 * 0.25 * 9.81
+    opposing = gait_efforts(lizard, lizard.gait("walk"), friction=force).peaks()
+    worst = gait_efforts(lizard, lizard.gait("walk"), friction=force, direction="worst").peaks()
+    for name, (against, anyway) in rows.items():
+        assert against == pytest.approx(opposing[name], abs=5e-5)
+        assert anyway == pytest.approx(worst[name], abs=5e-5)
