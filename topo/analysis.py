@@ -37,6 +37,7 @@ from typing import Any
 from topo.errors import MechanismFileError
 from topo.kinematics.actuation import default_actuator
 from topo.kinematics.assembly import AssemblyPlan
+from topo.kinematics.fourbar import four_bars
 from topo.kinematics.solution import Solution
 from topo.loops import Loop, find_loops
 from topo.model import Actuator, Mechanism
@@ -205,6 +206,7 @@ class Analysis:
         for key in ("poc", "driving", "inactive", "kappa"):
             report[key] = mobility[key]
         report["warnings"] += mobility["warnings"]
+        report["four_bars"] = four_bars(mechanism, loops)
         report["solution"], pose_warnings = self.reference
         report["warnings"] += pose_warnings
         return report

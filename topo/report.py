@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from topo.kinematics.fourbar import format_four_bars
 from topo.kinematics.solution import format_pose
 from topo.loops import Loop
 from topo.model import JointKind, Mechanism
@@ -404,6 +405,8 @@ def format_report(report: dict[str, Any]) -> str:
     procedure = format_procedure(report)
     if procedure:
         lines += [""] + procedure
+    if report.get("four_bars"):
+        lines += ["", "Four-bar loops (Grashof, Norton)"] + format_four_bars(report["four_bars"])
     if "solution" in report:
         lines += ["", "Reference pose"] + format_pose(report["solution"], report.get("units", ""))
     if report["warnings"]:

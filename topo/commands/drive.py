@@ -46,9 +46,11 @@ def run(args) -> Output:
     from topo.commands.signals import Stopped, stop_signals
     from topo.errors import MechanismFileError, Problem, UsageError
     from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.margins import gait_margin
     from topo.loader import load
 
     mechanism = load(args.file)
+    low = None
     if args.settings:
         if args.gait or args.cycles is not None or args.rate is not None:
             raise UsageError("--set sends one pose: it does not go with --gait, --cycles or --rate")
@@ -64,6 +66,7 @@ def run(args) -> Output:
             gait = mechanism.gaits[0].name
         schedule = plan_gait(mechanism, gait, rate=DEFAULT_RATE_HZ if args.rate is None else args.rate,
                              cycles=1 if args.cycles is None else args.cycles)
+        low = gait_margin(mechanism, mechanism.gait(gait), DEFAULT_RATE_HZ if args.rate is None else args.rate)
 
     if args.json and len(schedule) > MAX_JSON_COMMANDS:
         raise UsageError(f"--json lists every command: {len(schedule)} is over its limit of "
@@ -97,7 +100,8 @@ def run(args) -> Output:
     if args.json:
         return Output(to_json({"backend": backend.name, "mechanism": mechanism.name, "gait": schedule.gait,
                                "frames_sent": played.sent, "late_s": round(played.late_s, 6),
-                               "commands": schedule.transcript()}))
+                               "commands": schedule.transcript(),
+                               **({"margin": low} if low is not None else {})}))
     if schedule.gait:
         head = f"gait {schedule.gait!r} on {device}"
         done = f"{played.sent} pose commands over {schedule.duration:g} s, then STOP"
@@ -106,6 +110,8 @@ def run(args) -> Output:
     else:
         head, done = f"one pose on {device}", "1 pose command, then STOP"
     lines = [f"{mechanism.name}: {head}", f"  {done}"]
+    if low is not None:
+        lines.append(f"  smallest margin to singularity: {low['margin']:.3g} (loop {low['loop']}) at {low['where']}")
     for calib in schedule.calibrations:
         us = schedule.cycle_pulses[calib.channel]
         span = f"{int(us.min())}..{int(us.max())}" if us.min() != us.max() else f"{int(us[0])}"
