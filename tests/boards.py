@@ -84,9 +84,9 @@ class FirmwareBoard:
         self.avr.unplug()
 
     def close(self) -> None:
-        status = self.avr.close()
+        status, messages = self.avr.close(), self.avr.stderr()
         self.avr.remove_trace()
-        assert status == 0, f"the simulated firmware ended with status {status}: {self.avr.stderr()}"
+        assert status == 0, f"the simulated firmware ended with status {status}: {messages}"
 
 
 def frames(data: bytes) -> list[Frame]:

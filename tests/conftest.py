@@ -6,8 +6,8 @@ import shutil
 import subprocess
 
 import pytest
-
 from boards import EmulatorBoard, FirmwareBoard
+
 from mechanisms import bundled_names
 from topo.cli import main
 

@@ -9,6 +9,7 @@ import sys
 import time
 
 import pytest
+from boards import frames
 
 from hardware.clock import ManualClock
 from hardware.emulators.firmata import FirmataEmulator
@@ -89,14 +90,36 @@ def test_transcript_is_the_same_for_every_backend_and_is_what_the_boards_decoded
     assert firmata_board.writes == [(pins[ch], us) for c in commands for ch, us in c["pulses"].items()]
 
 
+def fast(b) -> tuple[str, ...]:
+    return ("--timeout", str(b.fast["timeout"]), "--connect-timeout", str(b.fast["connect_timeout"]))
+
+
 @needs_pty
-def test_text_report(run_cli, manual_clock, emulators):
-    board = emulators(TopoServoEmulator)
-    status, out, err = run_cli("drive", "lizard", "--backend", f"arduino://{board.port}", *FAST)
+def test_text_report(run_cli, manual_clock, board):
+    b = board()
+    status, out, err = run_cli("drive", "lizard", "--backend", f"arduino://{b.port}", *fast(b))
     assert status == 0, err
-    assert out.splitlines()[0] == f"lizard: gait 'walk' on topo-servo 1 (12 channels) on {board.port}"
+    assert out.splitlines()[0] == f"lizard: gait 'walk' on topo-servo 1 (12 channels) on {b.port}"
     assert "101 pose commands over 2 s, then STOP" in out
     assert "channel 3 (pin 9) R12: 781..1276 us" in out
+
+
+@needs_pty
+def test_the_transcript_is_what_the_firmware_received_and_pulsed(run_cli, manual_clock, board):
+    b = board()
+    status, out, err = run_cli("drive", "lizard", "--backend", "arduino", "--port", b.port, "--json", *fast(b))
+    assert status == 0, err
+    commands = json.loads(out)["commands"]
+    _, fake, _ = run_cli("drive", "lizard", "--backend", "fake", "--json")
+    assert commands == json.loads(fake)["commands"]
+    received = [f.args for f in frames(b.received()) if f.word == "MOVE"]
+    assert received == [tuple(f"{ch}:{us}" for ch, us in c["pulses"].items()) for c in commands]
+    if b.kind == "avr":                          # the simulated pins carried those widths
+        trace = b.trace()
+        for ch, pin in {"0": 3, "1": 5, "2": 6, "3": 9}.items():
+            widths = {c["pulses"][ch] for c in commands}
+            measured = [w for _, w in trace.pulses(pin)]
+            assert measured and all(min(abs(w - us) for us in widths) <= 1.5 for w in measured)
 
 
 def test_one_pose_with_set(run_cli):
@@ -108,31 +131,37 @@ def test_one_pose_with_set(run_cli):
 
 
 @needs_pty
-def test_board_that_never_answers_exits_4(run_cli, emulators):
-    board = emulators(TopoServoEmulator, silent=True)
-    status, out, err = run_cli("drive", "lizard", "--backend", "arduino", "--port", board.port,
+def test_board_that_never_answers_exits_4(run_cli, board):
+    b = board(silent=True)
+    status, out, err = run_cli("drive", "lizard", "--backend", "arduino", "--port", b.port,
                                "--timeout", "0.05", "--connect-timeout", "0.2")
     assert (status, out) == (4, "")
-    assert err == (f"topo: error: {board.port}: no topo-servo board answered within 0.2 s (is the topo_servo "
+    assert err == (f"topo: error: {b.port}: no topo-servo board answered within 0.2 s (is the topo_servo "
                    "sketch flashed, at 115200 baud? StandardFirmata needs --backend firmata)\n")
 
 
 @needs_pty
-@pytest.mark.parametrize("kind, backend", [(TopoServoEmulator, "arduino"), (FirmataEmulator, "firmata")])
-def test_board_that_stops_mid_gait_exits_4(run_cli, emulators, kind, backend, tmp_path):
-    board = emulators(kind, hang_after=30)
+def test_board_that_stops_mid_gait_exits_4(run_cli, board, tmp_path):
+    b = board(hang_after=30)
+    path = variant(tmp_path, "period: 2.0", "period: 0.8")
+    status, out, err = run_cli("drive", path, "--backend", "arduino", "--port", b.port, *fast(b))
+    assert (status, out) == (4, "")
+    assert "stopped answering" in err
+    time.sleep(0.05)
+    assert b.received().endswith(b"!")
+
+
+@needs_pty
+def test_firmata_board_that_stops_mid_gait_exits_4(run_cli, emulators, tmp_path):
+    board = emulators(FirmataEmulator, hang_after=30)
     # A short real-time gait: Firmata's liveness check runs on real time.
     path = variant(tmp_path, "period: 2.0", "period: 0.8")
-    status, out, err = run_cli("drive", path, "--backend", backend, "--port", board.port,
+    status, out, err = run_cli("drive", path, "--backend", "firmata", "--port", board.port,
                                "--timeout", "0.05", "--connect-timeout", "0.6")
     assert (status, out) == (4, "")
     assert "stopped answering" in err
     time.sleep(0.05)
-    received = bytes(board.received)
-    if backend == "arduino":
-        assert received.endswith(b"!")
-    else:
-        assert received.endswith(b"\xf4\x03\x01\xf4\x05\x01\xf4\x06\x01\xf4\x09\x01")
+    assert bytes(board.received).endswith(b"\xf4\x03\x01\xf4\x05\x01\xf4\x06\x01\xf4\x09\x01")
 
 
 def test_port_that_cannot_open_exits_4(run_cli):

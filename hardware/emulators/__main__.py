@@ -61,25 +61,31 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run_avr(elf: Path | None, vcd: Path | None) -> int:
-    """Exec the simavr harness (it prints the port and handles SIGTERM itself)."""
-    if not up_to_date(DEFAULT_OUT):
-        try:
-            made = build(DEFAULT_OUT)
-        except BuildError as exc:
-            print(f"hardware.emulators: error: {exc}", file=sys.stderr)
-            return 2
-        if made.harness is None:
-            print("hardware.emulators: error: the simavr harness needs libsimavr (Debian: apt install simavr "
-                  "libsimavr-dev)", file=sys.stderr)
-            return 2
+    """Exec the simavr harness (it prints the port and handles SIGTERM itself).
+
+    The harness next to ``elf`` (a build directory) runs it; without ``elf``,
+    the default build, made or remade first when older than its sources.
+    """
+    beside = elf.parent / "topo_servo_sim" if elf else None
+    if beside is None or not beside.is_file():
+        if not up_to_date(DEFAULT_OUT):
+            try:
+                made = build(DEFAULT_OUT)
+            except BuildError as exc:
+                print(f"hardware.emulators: error: {exc}", file=sys.stderr)
+                return 2
+            if made.harness is None:
+                print("hardware.emulators: error: the simavr harness needs libsimavr (Debian: apt install "
+                      "simavr libsimavr-dev)", file=sys.stderr)
+                return 2
+        beside = DEFAULT_OUT / "topo_servo_sim"
     firmware = elf or DEFAULT_OUT / "topo_servo.elf"
     if not firmware.is_file():
         print(f"hardware.emulators: error: {firmware}: no such firmware", file=sys.stderr)
         return 2
-    harness = DEFAULT_OUT / "topo_servo_sim"
-    command = [str(harness), "--firmware", str(firmware)] + (["--vcd", str(vcd)] if vcd else [])
+    command = [str(beside), "--firmware", str(firmware)] + (["--vcd", str(vcd)] if vcd else [])
     sys.stdout.flush()
-    os.execv(harness, command)
+    os.execv(beside, command)
     return 1   # not reached: execv replaces this process
 
 

@@ -945,7 +945,7 @@ class AssemblyPlan:
             if st is None:
                 closed = res <= RESIDUAL_TOLERANCE * self.scale
                 st = np.where(closed, Status.CLOSED, Status.UNREACHABLE).astype(np.int8)
-                g = np.where(closed, 0.0, res)
+                g = np.where(closed, 0.0, res).reshape(shape)   # flat() below takes the solve's shape
             status[loop.id] = st
             loop_ok[loop.id] = st == Status.CLOSED
             gap[loop.id] = flat(g)

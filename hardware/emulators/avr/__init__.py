@@ -192,9 +192,9 @@ class AvrBoard:
         self.port = ""
         self.returncode: int | None = None
         self._process: subprocess.Popen | None = None
-        self._stderr = tempfile.TemporaryFile()
+        self._stderr = tempfile.TemporaryFile()  # noqa: SIM115 - the harness writes it while it runs
 
-    def start(self, timeout: float = 10.0) -> "AvrBoard":
+    def start(self, timeout: float = 10.0) -> AvrBoard:
         """Start the harness and wait for its port (the firmware's banner)."""
         self._process = subprocess.Popen(self.command, stdout=subprocess.PIPE, stderr=self._stderr)
         stdout = self._process.stdout
@@ -232,11 +232,15 @@ class AvrBoard:
         return self.returncode
 
     def remove_trace(self) -> None:
-        """Delete a temporary trace (after :meth:`close`)."""
+        """Delete a temporary trace and the harness's messages (after :meth:`close`)."""
         if self._own_vcd and self.vcd.exists():
             self.vcd.unlink()
+        self._stderr.close()
 
     def stderr(self) -> str:
+        """What the harness and libsimavr reported on stderr."""
+        if self._stderr.closed:
+            return ""
         self._stderr.seek(0)
         return self._stderr.read().decode(errors="replace")
 
@@ -246,7 +250,7 @@ class AvrBoard:
             time.sleep(settle)
         return read_trace(self.vcd)
 
-    def __enter__(self) -> "AvrBoard":
+    def __enter__(self) -> AvrBoard:
         return self.start()
 
     def __exit__(self, *exc) -> None:
