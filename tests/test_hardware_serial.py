@@ -182,7 +182,7 @@ def test_replay_memory_answers_a_repeat_without_executing_it(board):
     assert link.readline() == encode(0, "ESTOP")
     assert exchange(link, 2, "ATTACH", 0, 3, 544, 2400) == first       # answered again, from memory
     refused = parse(exchange(link, 3, "MOVE", "0:1500"))
-    assert (refused.seq, refused.word, refused.args[0]) == (3, "ERR", "CHANNEL")
+    assert (refused.seq, refused.word, refused.args[:1]) == (3, "ERR", ("CHANNEL",))
     link.close()
     if b.kind == "python":
         assert b.emulator.replays == 1 and b.emulator.pulses == {}

@@ -32,6 +32,9 @@
 //   each a multiple of 4 away (else ERR,RANGE), so the host checks one rule
 //   for this sketch and for StandardFirmata.
 // - Pins 0 and 1 are the serial port: refused (ERR,PIN).
+// - DETACH, STOP, '!' and the watchdog let a pulse in progress end at its
+//   time (at most 2.9 ms) and send no more: a pulse cut short is a short
+//   pulse, which a servo would read as a position.
 //
 // Pulses: the sketch generates them itself, as the Servo library does but
 // without it (Debian's archive has no Servo library, and the sketch must
@@ -60,7 +63,7 @@
 
 #define TICKS_PER_US 2                  // Timer1 with prescaler 8 at 16 MHz
 #define FRAME_TICKS (20000U * TICKS_PER_US)
-#define EARLY_TICKS (16 * TICKS_PER_US) // wake this long before an edge
+#define EARLY_TICKS (32 * TICKS_PER_US) // wake this long before an edge
 #define GAP_TICKS (50 * TICKS_PER_US)   // least time between a frame's last edge and the next frame
 
 struct Channel {
@@ -88,7 +91,9 @@ static volatile uint8_t *volatile pulsePort[CHANNELS];
 static volatile uint8_t pulseMask[CHANNELS];   // 0: not pulsing
 static volatile uint16_t pulseTicks[CHANNELS];
 // The interrupt's own state.
-static int8_t highChannel = -1;            // the channel whose pulse is high, -1 between frames
+static int8_t highChannel = -1;            // the channel whose slot this is, -1 between frames
+static volatile uint8_t *raisedPort;       // the pin this interrupt raised last, lowered at the next edge
+static uint8_t raisedMask;
 static uint16_t nextEdge;                  // Timer1 tick of the next edge
 static uint16_t frameStart;
 static uint32_t frameUsed;                 // ticks of pulses in this frame (12 long ones exceed 16 bits)
@@ -98,14 +103,15 @@ ISR(TIMER1_COMPA_vect) {
   int8_t low = highChannel;
   int8_t high = low + 1;
   while (high < CHANNELS && pulseMask[high] == 0) high++;
-  volatile uint8_t *lowPort = &noPort, *highPort = &noPort;
-  uint8_t lowMask = 0, highMask = 0;
-  if (low >= 0) { lowPort = pulsePort[low]; lowMask = pulseMask[low]; }
+  volatile uint8_t *lowPort = raisedPort, *highPort = &noPort;
+  uint8_t lowMask = raisedMask, highMask = 0;
   if (high < CHANNELS) { highPort = pulsePort[high]; highMask = pulseMask[high]; }
   uint16_t edge = nextEdge;
   while ((int16_t)(TCNT1 - edge) < 0) {}   // the exact tick, whatever delayed this interrupt
   *lowPort &= (uint8_t)~lowMask;
   *highPort |= highMask;
+  raisedPort = highPort;
+  raisedMask = highMask;
   if (low < 0) {
     frameStart = edge;
     frameUsed = 0;
@@ -126,6 +132,8 @@ ISR(TIMER1_COMPA_vect) {
 static void startPulses() {
   uint8_t oldSREG = SREG;
   cli();
+  raisedPort = &noPort;
+  raisedMask = 0;
   TCCR1A = 0;                              // normal mode, free running (init() set up PWM)
   TCCR1B = _BV(CS11);                      // prescaler 8
   nextEdge = TCNT1 + FRAME_TICKS / 4;
@@ -139,27 +147,32 @@ static void startPulses() {
 // a channel is at the commanded width, never at a default).
 static void setPulse(uint8_t ch, uint16_t width) {
   Channel &channel = channels[ch];
-  if (channel.port == NULL) {
-    digitalWrite(channel.pin, LOW);
-    pinMode(channel.pin, OUTPUT);
-    channel.port = portOutputRegister(digitalPinToPort(channel.pin));
-    channel.mask = digitalPinToBitMask(channel.pin);
-  }
   uint8_t oldSREG = SREG;
   cli();
+  if (channel.port == NULL) {
+    uint8_t port = digitalPinToPort(channel.pin);
+    volatile uint8_t *mode = portModeRegister(port);
+    channel.port = portOutputRegister(port);
+    channel.mask = digitalPinToBitMask(channel.pin);
+    if ((*mode & channel.mask) == 0) {     // an input until now: make it a low output
+      *channel.port &= (uint8_t)~channel.mask;
+      *mode |= channel.mask;
+    }                                      // (an output may be in a pulse: leave its level alone)
+  }
   pulsePort[ch] = channel.port;
   pulseTicks[ch] = width * TICKS_PER_US;
   pulseMask[ch] = channel.mask;
   SREG = oldSREG;
 }
 
+// No pulse after this one. A pulse in progress ends at its time: a pulse cut
+// short would be a short pulse, which a servo reads as a position.
 static void stopPulse(uint8_t ch) {
   Channel &channel = channels[ch];
   if (channel.port == NULL) return;
   uint8_t oldSREG = SREG;
   cli();
   pulseMask[ch] = 0;
-  *channel.port &= (uint8_t)~channel.mask; // cut a pulse in progress: the servo goes limp now
   SREG = oldSREG;
   channel.port = NULL;
 }
