@@ -54,8 +54,11 @@
 
 #define TOPO_NAME "topo-servo"
 #define TOPO_VERSION 1
+#define TEXT_OF(x) #x
+#define TEXT(x) TEXT_OF(x)
 #define BAUDRATE 115200
 #define CHANNELS 12          // as the Servo library on one 16-bit timer
+#define BANNER TOPO_NAME "," TEXT(TOPO_VERSION) "," TEXT(CHANNELS)   // topo-servo,1,12
 #define MAX_LINE 120         // bytes from '$' to '\n' included; a '\r' before '\n' does not count
 #define MAX_BODY (MAX_LINE - 5)   // a reply's body: the line without '$', '*XX' and '\n'
 #define MIN_REFERENCE_US 544      // the Servo library's MIN_PULSE_WIDTH
@@ -203,20 +206,26 @@ static void sendBody(const char *body, char *copy) {
   }
 }
 
+// Every reply text is a literal kept in flash (PSTR): an UNO's 2 KiB of RAM
+// are for the line, the replay memory and the stack.
 // Answer a frame that was not executed (or an unsolicited frame, seq 0).
-static void reply(uint16_t seq, const char *rest) {
+static void reply(uint16_t seq, PGM_P rest) {
   char body[MAX_BODY + 1];
-  snprintf(body, sizeof body, "%u,%s", seq, rest);
+  snprintf_P(body, sizeof body, PSTR("%u,%S"), seq, rest);
   sendBody(body, NULL);
 }
 
 // Answer an executed frame, and remember it for a replay.
-static void answer(uint16_t seq, const char *rest) {
+static void answer(uint16_t seq, PGM_P rest) {
   char body[MAX_BODY + 1];
-  snprintf(body, sizeof body, "%u,%s", seq, rest);
+  snprintf_P(body, sizeof body, PSTR("%u,%S"), seq, rest);
   lastSeq = seq;
   sendBody(body, lastReply);
 }
+
+#define REPLY(seq, text) reply(seq, PSTR(text))
+#define ANSWER(seq, text) answer(seq, PSTR(text))
+#define IS(word, name) (strcmp_P(word, PSTR(name)) == 0)
 
 // ---------------------------------------------------------------- servos
 static bool anyAttached() {
@@ -277,82 +286,80 @@ static int hexValue(char c) {
 static void execute(uint16_t seq, char **args, uint8_t count) {
   const char *word = args[0];
   long a, b, c, d;
-  char text[MAX_BODY + 1];
 
-  if (strcmp(word, "HELLO") == 0) {
-    snprintf(text, sizeof text, "OK,%s,%d,%d", TOPO_NAME, TOPO_VERSION, CHANNELS);
-    answer(seq, text);
+  if (IS(word, "HELLO")) {
+    ANSWER(seq, "OK," BANNER);
     return;
   }
-  if (strcmp(word, "ATTACH") == 0) {
+  if (IS(word, "ATTACH")) {
     if (count != 5 || !parseNumber(args[1], 0, 255, &a) || !parseNumber(args[2], 0, 255, &b) ||
         !parseNumber(args[3], 0, 65535, &c) || !parseNumber(args[4], 0, 65535, &d)) {
-      answer(seq, "ERR,SYNTAX,ATTACH needs ch pin min max");
+      ANSWER(seq, "ERR,SYNTAX,ATTACH needs ch pin min max");
       return;
     }
-    if (a >= CHANNELS) { answer(seq, "ERR,CHANNEL,no such channel"); return; }
-    if (b < 2 || b >= NUM_DIGITAL_PINS) { answer(seq, "ERR,PIN,not a servo pin"); return; }
+    if (a >= CHANNELS) { ANSWER(seq, "ERR,CHANNEL,no such channel"); return; }
+    if (b < 2 || b >= NUM_DIGITAL_PINS) { ANSWER(seq, "ERR,PIN,not a servo pin"); return; }
     for (uint8_t ch = 0; ch < CHANNELS; ch++) {
-      if (ch != a && channels[ch].pin == b) { answer(seq, "ERR,PIN,pin in use"); return; }
+      if (ch != a && channels[ch].pin == b) { ANSWER(seq, "ERR,PIN,pin in use"); return; }
     }
     if (!(c < d) || !storable(c, MIN_REFERENCE_US) || !storable(d, MAX_REFERENCE_US)) {
-      answer(seq, "ERR,RANGE,limits must be min 36..1056 and max 1892..2912 in steps of 4 us");
+      ANSWER(seq, "ERR,RANGE,limits must be min 36..1056 and max 1892..2912 in steps of 4 us");
       return;
     }
     detachChannel(a);
     channels[a].pin = (int8_t)b;
     channels[a].minUs = (uint16_t)c;
     channels[a].maxUs = (uint16_t)d;
-    answer(seq, "OK");
+    ANSWER(seq, "OK");
     return;
   }
-  if (strcmp(word, "DETACH") == 0) {
-    if (count != 2 || !parseNumber(args[1], 0, 255, &a)) { answer(seq, "ERR,SYNTAX,DETACH needs ch"); return; }
-    if (a >= CHANNELS || channels[a].pin < 0) { answer(seq, "ERR,CHANNEL,not attached"); return; }
+  if (IS(word, "DETACH")) {
+    if (count != 2 || !parseNumber(args[1], 0, 255, &a)) { ANSWER(seq, "ERR,SYNTAX,DETACH needs ch"); return; }
+    if (a >= CHANNELS || channels[a].pin < 0) { ANSWER(seq, "ERR,CHANNEL,not attached"); return; }
     detachChannel(a);
-    answer(seq, "OK");
+    ANSWER(seq, "OK");
     return;
   }
-  if (strcmp(word, "MOVE") == 0) {
+  if (IS(word, "MOVE")) {
     uint8_t chs[CHANNELS];
     uint16_t widths[CHANNELS];
     uint8_t n = 0;
-    if (count < 2 || count - 1 > CHANNELS) { answer(seq, "ERR,SYNTAX,MOVE needs ch:us"); return; }
+    if (count < 2 || count - 1 > CHANNELS) { ANSWER(seq, "ERR,SYNTAX,MOVE needs ch:us"); return; }
     for (uint8_t i = 1; i < count; i++) {
       char *colon = strchr(args[i], ':');
-      if (colon == NULL) { answer(seq, "ERR,SYNTAX,MOVE needs ch:us"); return; }
+      if (colon == NULL) { ANSWER(seq, "ERR,SYNTAX,MOVE needs ch:us"); return; }
       *colon = '\0';
       if (!parseNumber(args[i], 0, 255, &a) || !parseNumber(colon + 1, 0, 65535, &b)) {
-        answer(seq, "ERR,SYNTAX,MOVE needs ch:us");
+        ANSWER(seq, "ERR,SYNTAX,MOVE needs ch:us");
         return;
       }
-      if (a >= CHANNELS || channels[a].pin < 0) { answer(seq, "ERR,CHANNEL,not attached"); return; }
-      if (b < channels[a].minUs || b > channels[a].maxUs) { answer(seq, "ERR,RANGE,outside the limits"); return; }
+      if (a >= CHANNELS || channels[a].pin < 0) { ANSWER(seq, "ERR,CHANNEL,not attached"); return; }
+      if (b < channels[a].minUs || b > channels[a].maxUs) { ANSWER(seq, "ERR,RANGE,outside the limits"); return; }
       chs[n] = (uint8_t)a;
       widths[n] = (uint16_t)b;
       n++;
     }
     // Everything checked: now move all at once.
     for (uint8_t i = 0; i < n; i++) setPulse(chs[i], widths[i]);
-    answer(seq, "OK");
+    ANSWER(seq, "OK");
     return;
   }
-  if (strcmp(word, "WATCHDOG") == 0) {
-    if (count != 2 || !parseNumber(args[1], 0, 600000L, &a)) { answer(seq, "ERR,SYNTAX,WATCHDOG needs ms"); return; }
+  if (IS(word, "WATCHDOG")) {
+    if (count != 2 || !parseNumber(args[1], 0, 600000L, &a)) { ANSWER(seq, "ERR,SYNTAX,WATCHDOG needs ms"); return; }
     watchdogMs = (unsigned long)a;
-    answer(seq, "OK");
+    ANSWER(seq, "OK");
     return;
   }
-  if (strcmp(word, "PING") == 0) { answer(seq, "OK"); return; }
-  if (strcmp(word, "STOP") == 0) { detachAll(); answer(seq, "OK"); return; }
-  answer(seq, "ERR,UNKNOWN");
+  if (IS(word, "PING")) { ANSWER(seq, "OK"); return; }
+  if (IS(word, "STOP")) { detachAll(); ANSWER(seq, "OK"); return; }
+  ANSWER(seq, "ERR,UNKNOWN");
 }
 
 static void handleLine() {
   if (lineLength > 0 && line[lineLength - 1] == '\r') lineLength--;
   line[lineLength] = '\0';
   if (lineOverflow || lineLength < 4 || line[lineLength - 3] != '*') {
-    reply(0, "ERR,SYNTAX,not a frame");
+    REPLY(0, "ERR,SYNTAX,not a frame");
     return;
   }
   char *body = line;                     // '$' already dropped
@@ -372,17 +379,17 @@ static void handleLine() {
   }
   uint16_t seq = seqOk ? (uint16_t)seqValue : 0;
   if (high < 0 || low < 0 || xorOf(body, bodyLength) != (uint8_t)(high * 16 + low)) {
-    reply(seq, "ERR,CHECKSUM");
+    REPLY(seq, "ERR,CHECKSUM");
     return;
   }
   if (!seqOk || comma[1] == '\0') {
-    reply(0, "ERR,SYNTAX,no seq or word");
+    REPLY(0, "ERR,SYNTAX,no seq or word");
     return;
   }
   lastValidMs = millis();
   char *args[CHANNELS + 2];
   uint8_t count = splitFields(comma + 1, args, CHANNELS + 2);
-  if (strcmp(args[0], "HELLO") == 0) {
+  if (IS(args[0], "HELLO")) {
     lastSeq = 0;
   } else if (seq == lastSeq) {
     sendBody(lastReply, NULL);           // the host lost our reply: answer again, do nothing again
@@ -401,9 +408,7 @@ void setup() {
   TCCR2B = 0;
   startPulses();
   Serial.begin(BAUDRATE);
-  char text[MAX_BODY + 1];
-  snprintf(text, sizeof text, "READY,%s,%d,%d", TOPO_NAME, TOPO_VERSION, CHANNELS);
-  reply(0, text);
+  REPLY(0, "READY," BANNER);
   lastValidMs = millis();
 }
 
@@ -415,7 +420,7 @@ void loop() {
       inFrame = false;
       lineLength = 0;
       lineOverflow = false;
-      reply(0, "ESTOP");
+      REPLY(0, "ESTOP");
       continue;
     }
     if (c == '$') {                      // a new frame starts; drop any partial one
@@ -438,7 +443,7 @@ void loop() {
   }
   if (watchdogMs != 0 && anyAttached() && millis() - lastValidMs > watchdogMs) {
     detachAll();
-    reply(0, "WATCHDOG");
+    REPLY(0, "WATCHDOG");
   }
   // Nothing to do before the next interrupt (a byte, the millis() tick, a
   // pulse edge): idle until then. Timers and the UART keep running.
