@@ -182,7 +182,7 @@ def test_a_fuzzed_stream_never_resets_hangs_or_pulses_outside_the_limits(avr, fi
     assert set(trace.edges) <= {pin for pin, _, _ in LIMITS.values()}   # no other pin ever switched
     # The stack never came near the static data: this is the measured margin.
     free_from = firmware.RAM_START + firmware_build.sizes.ram
-    assert trace.sp_min + 1 - free_from >= 256
+    assert trace.sp_min + 1 - free_from >= 512
 
 
 # -- the emulator command ------------------------------------------------------
