@@ -26,7 +26,7 @@ def test_wheel_contains_every_module_and_data_file(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     tracked = subprocess.run(["git", "ls-files", "topo", "solvers", "hardware", "mechanisms"], cwd=ROOT,
                              capture_output=True, text=True, check=True).stdout.split()
-    wanted = {f for f in tracked if f.endswith((".py", ".yaml", ".ino", ".html"))}
+    wanted = {f for f in tracked if f.endswith((".py", ".yaml", ".ino", ".c", ".html"))}
     assert wanted and wanted <= names, sorted(wanted - names)
 
 
