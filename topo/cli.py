@@ -18,12 +18,12 @@ import argparse
 import importlib
 import sys
 import traceback
-from typing import Sequence
+from collections.abc import Sequence
 
 from . import __version__
 from .errors import TopoError, UsageError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["COMMANDS", "build_parser", "main"]
 
 #: Command name -> (module in topo.commands, one-line help).
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -37,6 +37,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "drive": ("drive", "drive the actuators: a gait or one pose, on fake, arduino or firmata"),
     "ports": ("ports", "list the serial ports present"),
     "gait": ("gait", "generate a periodic gait and write it into a mechanism file"),
+    "atlas": ("atlas", "enumerate planar kinematic chains (number and structural synthesis); design queries"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
 }
 
@@ -44,7 +45,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser that raises UsageError instead of exiting."""
 
-    def error(self, message: str):  # noqa: D401 - argparse API
+    def error(self, message: str):
         raise UsageError(f"{message} (see 'topo {self.prog.partition(' ')[2] or ''} --help')".replace("  ", " "))
 
 

@@ -1,0 +1,194 @@
+"""Design queries on the atlas, in the spirit of Yang's topology design.
+
+Yang (2018) designs a mechanism by asking for properties and keeping the
+topologies that have them. Here a query filters the atlas of
+:mod:`topo.synthesis.atlas` and its *inversions* (each choice of ground link,
+once per orbit of the chain's automorphisms) by:
+
+* the kind of every loop (``"five-bar"``: every loop of a minimum cycle
+  basis has five links), a property of the chain;
+* drivers on the ground: F pairs of the ground link drive the mechanism
+  (``F* = 0``), checked on a generic drawing with topo's own driving-pair
+  chooser, which takes ground pairs first and so finds such a set whenever
+  one exists;
+* the coupling degree κ of the basic kinematic chains left with the drivers
+  fixed (:mod:`topo.coupling`);
+* the POC set of an output link relative to the ground (:mod:`topo.poc`),
+  as its label without directions: ``"t^1 r^1"`` for a link turning about
+  a ground pivot (Yang's derived translation), ``"t^2 r^1"`` for a coupler.
+
+The number of actuators is the DOF of the atlas asked for.
+
+Examples
+--------
+The four-bar and the Watt and Stephenson chains; with drivers on the ground
+and κ = 0, only inversions solved by dyads alone remain:
+
+>>> from topo.synthesis.atlas import atlas
+>>> found = query(atlas(6, 1), drivers_on_ground=True, kappa=0)
+>>> [(i.chain.id, i.ground, i.kappa) for i in found]
+[('C1', 0, 0), ('C1', 2, 0), ('C2', 0, 0), ('C2', 2, 0)]
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, replace
+
+from ..errors import UsageError
+from ..loader import load_text
+from ..loops import loop_kind
+from ..model import Mechanism
+from .atlas import KinematicChain
+from .drawing import drawing
+
+__all__ = ["Inversion", "ground_orbits", "loop_kinds", "poc_label", "query"]
+
+
+@dataclass(frozen=True, slots=True)
+class Inversion:
+    """A chain with a ground link, drawn, with its driving pairs and κ.
+
+    Attributes
+    ----------
+    chain : KinematicChain
+    ground : int
+        The ground link.
+    mechanism : Mechanism
+        The generic drawing, driving pairs written as its actuators.
+    drivers : tuple of str
+        The driving pairs chosen (pair names of ``mechanism``).
+    kappa : int or float
+        Coupling degree with those drivers fixed.
+    outputs : tuple of int
+        Links whose POC set relative to the ground is the one asked for
+        (empty when none was asked for).
+    text : str
+        The mechanism file of the drawing.
+    """
+
+    chain: KinematicChain
+    ground: int
+    mechanism: Mechanism
+    drivers: tuple[str, ...]
+    kappa: int | float
+    outputs: tuple[int, ...] = ()
+    text: str = ""
+
+    @property
+    def drivers_on_ground(self) -> bool:
+        """True when every driving pair is on the ground link."""
+        return all(self.mechanism.ground in self.mechanism.joint(d).links for d in self.drivers)
+
+
+def loop_kinds(chain: KinematicChain) -> list[str]:
+    """Kind of each loop of ``chain`` (``"four-bar"``, ...)."""
+    return [loop_kind(len(loop)) for loop in chain.loops]
+
+
+def ground_orbits(chain: KinematicChain) -> list[int]:
+    """One link of each orbit of the chain's automorphisms (the least), in order.
+
+    >>> from topo.synthesis.atlas import atlas
+    >>> ground_orbits(atlas(4, 1)[0]), ground_orbits(atlas(6, 1)[0])
+    ([0], [0, 2])
+    """
+    import networkx as nx
+    from networkx.algorithms.isomorphism import GraphMatcher
+
+    graph = nx.Graph(list(chain.edges))
+    least = list(range(chain.links))
+    for mapping in GraphMatcher(graph, graph).isomorphisms_iter():
+        for a, b in mapping.items():
+            least[b] = min(least[b], a)
+    return sorted({least[v] for v in range(chain.links)})
+
+
+def poc_label(text: str) -> str:
+    """A POC set label without directions or spaces, to compare sets.
+
+    >>> poc_label("t^1(⊥(R,ρ)) r^1(∥R)"), poc_label("t2 r1"), poc_label("R^1")
+    ('t1r1', 't2r1', 'r1')
+    """
+    while True:  # innermost parentheses first: directions nest
+        bare = re.sub(r"\([^()]*\)", "", text)
+        if bare == text:
+            return re.sub(r"[\s^]", "", bare).lower()
+        text = bare
+
+
+def _outputs(mechanism: Mechanism, label: str) -> tuple[int, ...]:
+    """Links whose POC set relative to the ground has ``label``.
+
+    Yang's rules give the set; where they cannot reduce the chain between
+    the ground and the link, the set of a generic planar revolute chain is
+    used: ``t^1 r^1`` (rotation about a fixed pivot, its translation derived)
+    for a link pinned to the ground, ``t^2 r^1`` for any other.
+    """
+    from ..loops import find_loops
+    from ..poc import analyze_poc
+
+    loops = find_loops(mechanism)
+    pinned = {link for j in mechanism.joints if mechanism.ground in j.links for link in j.links}
+    found = []
+    for k, link in enumerate(mechanism.links):
+        if link.name == mechanism.ground:
+            continue
+        result = analyze_poc(replace(mechanism, output=link.name), loops)
+        text = str(result.platform) if result.platform is not None else (
+            "t^1 r^1" if link.name in pinned else "t^2 r^1")
+        if poc_label(text) == label:
+            found.append(k)
+    return tuple(found)
+
+
+def query(chains: Iterable[KinematicChain], *, loops: str | None = None, drivers_on_ground: bool = False,
+          kappa: float | None = None, output_poc: str | None = None,
+          grounds: Sequence[int] | None = None) -> list[Inversion]:
+    """The inversions of ``chains`` that have every property asked for.
+
+    Parameters
+    ----------
+    chains : iterable of KinematicChain
+    loops : str, optional
+        Every loop of this kind (``"five-bar"``).
+    drivers_on_ground : bool
+        The DOF pairs that drive it all on the ground link.
+    kappa : number, optional
+        Coupling degree equal to this.
+    output_poc : str, optional
+        Some link moves relative to the ground with this POC set.
+    grounds : sequence of int, optional
+        Only these ground links (default: one per orbit).
+    """
+    label = poc_label(output_poc) if output_poc is not None else None
+    if label is not None and (label == "" or not re.fullmatch(r"(t[0-3])?(r[01])?", label)):
+        raise UsageError(f"--output-poc: {output_poc!r} is not a POC set label such as 't^1 r^1' or 't^2 r^1'")
+    found = []
+    for chain in chains:
+        if loops is not None and any(kind != loops for kind in loop_kinds(chain)):
+            continue
+        degrees = chain.degrees
+        for ground in (ground_orbits(chain) if grounds is None else grounds):
+            if drivers_on_ground and degrees[ground] < chain.dof:
+                continue
+            name = f"atlas-{chain.links}-{chain.dof}-{chain.id}-ground-l{ground}"
+            text = drawing(chain, ground, name=name)
+            mechanism = load_text(text, f"<{name}>")
+            drivers = tuple(a.joint for a in mechanism.actuators)
+            inversion = Inversion(chain, ground, mechanism, drivers, 0, text=text)
+            if drivers_on_ground and not inversion.drivers_on_ground:
+                continue
+            from ..coupling import coupling_degree
+
+            value = coupling_degree(mechanism, drivers).kappa
+            if kappa is not None and value != kappa:
+                continue
+            outputs: tuple[int, ...] = ()
+            if label is not None:
+                outputs = _outputs(mechanism, label)
+                if not outputs:
+                    continue
+            found.append(replace(inversion, kappa=value, outputs=outputs))
+    return found
