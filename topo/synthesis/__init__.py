@@ -24,4 +24,4 @@ from .atlas import KinematicChain, atlas, link_assortments
 from .drawing import draw, drawing
 from .query import Inversion, query
 
-__all__ = ["KinematicChain", "atlas", "link_assortments", "draw", "drawing", "Inversion", "query"]
+__all__ = ["Inversion", "KinematicChain", "atlas", "draw", "drawing", "link_assortments", "query"]
