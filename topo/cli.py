@@ -20,8 +20,8 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from . import __version__
-from .errors import TopoError, UsageError
+from topo import __version__
+from topo.errors import TopoError, UsageError
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
