@@ -145,7 +145,7 @@ def labelled_multigraphs(vertices: int, degrees: tuple[int, ...]):
             if not any(left):
                 g = nx.MultiGraph()
                 g.add_nodes_from(range(vertices))
-                for (i, j), m in zip(cells, chosen):
+                for (i, j), m in zip(cells, chosen, strict=True):
                     g.add_edges_from([(i, j)] * m)
                 if nx.is_connected(g):
                     yield g

@@ -31,7 +31,8 @@ def configure(parser) -> None:
                         help="only inversions driven by F pairs on the ground link")
     parser.add_argument("--kappa", type=float, metavar="K", help="only inversions of coupling degree K")
     parser.add_argument("--output-poc", metavar="SET",
-                        help="only inversions with a link of this POC set relative to the ground ('t^1 r^1', 't^2 r^1')")
+                        help="only inversions with a link of this POC set relative to the ground "
+                             "('t^1 r^1', 't^2 r^1')")
 
 
 def _names(assortment: dict[int, int]) -> dict[str, int]:

@@ -127,7 +127,8 @@ def link_assortments(links: int, dof: int) -> list[dict[int, int]]:
             extend(degree - 1, left - count, ends - count * degree, {**counts, degree: count} if count else counts)
 
     extend(2 * loops, links, 2 * joints, {})
-    return sorted((dict(sorted(a.items())) for a in found), key=lambda a: [a.get(d, 0) for d in range(2, 2 * loops + 1)])
+    return sorted((dict(sorted(a.items())) for a in found),
+                  key=lambda a: [a.get(d, 0) for d in range(2, 2 * loops + 1)])
 
 
 @dataclass(frozen=True, slots=True)
@@ -281,7 +282,7 @@ class _Weighting:
 def _edges(graph: Contracted, slots, weights) -> tuple[tuple[int, int], ...]:
     edges = []
     nxt = graph.vertices
-    for (_, u, v), w in zip(slots, weights):
+    for (_, u, v), w in zip(slots, weights, strict=True):
         path = [u] + list(range(nxt, nxt + int(w))) + [v]
         nxt += int(w)
         edges.extend(pairwise(path))

@@ -152,8 +152,8 @@ def drawing(chain: KinematicChain, ground: int = 0, *, seed: int = 0, name: str 
     DrawingError
         When none of :data:`SEEDS` seeds gives a generic drawing.
     """
-    from ..driving import choose_driving_pairs
-    from ..mobility import analyze_mobility
+    from ..structure.driving import choose_driving_pairs
+    from ..structure.mobility import analyze_mobility
 
     for attempt in range(seed, seed + SEEDS):
         pins = _layout(chain, attempt)

@@ -127,7 +127,7 @@ def _outputs(mechanism: Mechanism, label: str) -> tuple[int, ...]:
     for a link pinned to the ground, ``t^2 r^1`` for any other.
     """
     from ..loops import find_loops
-    from ..poc import analyze_poc
+    from ..structure.poc import analyze_poc
 
     loops = find_loops(mechanism)
     pinned = {link for j in mechanism.joints if mechanism.ground in j.links for link in j.links}
@@ -180,7 +180,7 @@ def query(chains: Iterable[KinematicChain], *, loops: str | None = None, drivers
             inversion = Inversion(chain, ground, mechanism, drivers, 0, text=text)
             if drivers_on_ground and not inversion.drivers_on_ground:
                 continue
-            from ..coupling import coupling_degree
+            from ..structure.coupling import coupling_degree
 
             value = coupling_degree(mechanism, drivers).kappa
             if kappa is not None and value != kappa:
