@@ -25,7 +25,7 @@ from topo import __version__
 from topo.commands.signals import Stopped
 from topo.errors import TopoError, UsageError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["COMMANDS", "build_parser", "main"]
 
 #: Command name -> (module in topo.commands, one-line help).
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -41,6 +41,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "gait": ("gait", "generate a periodic gait and write it into a mechanism file"),
     "statics": ("statics", "static equilibrium: actuator efforts and pair forces for loads"),
     "ik": ("ik", "inverse kinematics: actuator values that put joints or points at targets"),
+    "atlas": ("atlas", "enumerate planar kinematic chains (number and structural synthesis); design queries"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
 }
 
@@ -48,7 +49,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser that raises UsageError instead of exiting."""
 
-    def error(self, message: str):  # noqa: D401 - argparse API
+    def error(self, message: str):
         raise UsageError(f"{message} (see 'topo {self.prog.partition(' ')[2] or ''} --help')".replace("  ", " "))
 
 
