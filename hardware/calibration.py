@@ -161,7 +161,8 @@ def value_problems(mechanism: Mechanism, calibration: ServoCalibration,
     """
     name = calibration.actuator
     try:
-        span = mechanism.actuator(name).range
+        act = mechanism.actuator(name)
+        span = None if act.full_turn else act.range
     except KeyError:
         span = None
     problems = []

@@ -34,4 +34,14 @@ points:
   foot: {link: leg, at: [-43.16011052410475, -91.7569329261232]}
 
 actuators:
-  O: {range: [-180, 180]}
+  O: {continuous: true}   # the crank turns round and round
+
+gaits:
+  walk:                   # one clockwise turn of the crank per cycle: the foot pushes back (-x) in stance
+    period: 2.0
+    frames:
+      - {O: 0}
+      - {O: -90}
+      - {O: 180}
+      - {O: 90}
+    turns: {O: -1}

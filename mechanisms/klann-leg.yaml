@@ -37,4 +37,14 @@ points:
   foot: {link: leg, at: [5.971269613563737, 0.04733847343038278]}
 
 actuators:
-  shaft: {range: [-180, 180]}
+  shaft: {continuous: true}   # the crank turns round and round
+
+gaits:
+  walk:                       # one counter-clockwise turn per cycle: the foot pushes back (-x) in stance
+    period: 2.0
+    frames:
+      - {shaft: 90}
+      - {shaft: 180}
+      - {shaft: -90}
+      - {shaft: 0}
+    turns: {shaft: 1}

@@ -152,6 +152,9 @@ def test_actuators_match_the_mobility_and_start_inside_their_range(name):
     m = load(name)
     assert len(m.actuators) == grubler(m)
     for actuator in m.actuators:
+        if actuator.continuous:  # a crank that turns round: every value is valid, reported in [-180, 180)
+            assert -180.0 <= reference_value(m, actuator) < 180.0
+            continue
         assert actuator.range is not None, f"{name}: actuator {actuator.joint} has no range"
         lo, hi = actuator.range
         value = reference_value(m, actuator)

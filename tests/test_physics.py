@@ -150,7 +150,8 @@ def test_bundled_mechanisms_agree_with_the_kinematics(name):
     # spread: every actuator is exercised over a good part of its range
     for act in plan.actuators:
         values = [p.inputs[act] for p in report.poses]
-        lo, hi = next((a.range for a in m.actuators if a.joint == act), (min(values), max(values)))
+        lo, hi = next((a.range or (-180.0, 180.0) for a in m.actuators if a.joint == act),
+                      (min(values), max(values)))
         assert max(values) - min(values) >= 0.4 * (hi - lo)
 
 

@@ -49,10 +49,10 @@ TOP_KEYS = ("name", "description", "units", "ground", "output", "links", "joints
 LINK_KEYS = ("length",)
 JOINT_KEYS = ("type", "links", "at", "axis")
 POINT_KEYS = ("link", "at")
-ACTUATOR_KEYS = ("range", "toward", "from")
+ACTUATOR_KEYS = ("range", "toward", "from", "continuous")
 HARDWARE_KEYS = ("channel", "pin", "min_us", "max_us", "min_deg", "max_deg", "offset",
                  "direction", "slew_deg_per_s")
-GAIT_KEYS = ("period", "frames", "contacts")
+GAIT_KEYS = ("period", "frames", "contacts", "turns")
 
 #: A pulse width outside this band is not a hobby servo's; refuse it as a typo.
 PULSE_BAND_US = (1, 10_000)
@@ -458,6 +458,17 @@ class _Checker:
             if rng is not None and joint.kind is JointKind.R and rng[1] > rng[0] + 360:
                 self.error(fields["range"], f"range of actuator {name!r} spans more than 360 degrees")
                 rng = None
+            continuous = False
+            if "continuous" in fields:
+                flag = fields["continuous"]
+                if not isinstance(flag.value, bool):
+                    self.error(flag, f"continuous of actuator {name!r} must be true or false, found {_kind(flag)}")
+                elif flag.value and joint.kind is JointKind.P:
+                    self.error(flag, f"continuous is only for R actuators (a crank that turns); {name!r} is P")
+                elif flag.value and "range" in fields:
+                    self.error(flag, f"a continuous actuator turns without limit: drop the range of {name!r}")
+                else:
+                    continuous = flag.value
             if joint.kind is JointKind.P:
                 for extra in ("toward", "from"):
                     if extra in fields:
@@ -467,7 +478,7 @@ class _Checker:
             toward = self.toward(fields.get("toward"), value, joint, joints, points)
             origin = self.origin(fields.get("from"), value, joint, joints, ground)
             if toward is not None and origin is not None:
-                result.append(Actuator(name, rng, toward, origin))
+                result.append(Actuator(name, rng, toward, origin, continuous))
         return result
 
     def _positions(self, joints: list[Joint], points: list[Point]) -> dict[str, tuple[float, float]]:
@@ -620,9 +631,55 @@ class _Checker:
             contacts = None
             if "contacts" in fields:
                 contacts = self.contacts(fields["contacts"], name, frames, point_names)
-            if period is not None and frames is not None and (contacts is not None or "contacts" not in fields):
-                result.append(Gait(name, period, tuple(MappingProxyType(f) for f in frames), contacts))
+            turns = self.turns(fields["turns"], name, declared) if "turns" in fields else {}
+            if period is None or frames is None or turns is None or (contacts is None and "contacts" in fields):
+                continue
+            wrapping = frozenset(a.joint for a in actuators if a.full_turn)
+            gait = Gait(name, period, tuple(MappingProxyType(f) for f in frames), contacts,
+                        MappingProxyType(turns), wrapping)
+            if self.steps(gait, fields, joints):
+                result.append(gait)
         return result
+
+    def turns(self, node: Node, gait: str, declared: dict[str, Actuator]) -> dict[str, int] | None:
+        """``turns: {ACTUATOR: n}``: whole turns per cycle of continuous actuators."""
+        fields = self.mapping(node, f"turns of gait {gait!r}")
+        if fields is None:
+            return None
+        result: dict[str, int] | None = {}
+        for key, value in fields.items():
+            act = declared.get(key)
+            if act is None or not act.continuous:
+                why = "not an actuator" if act is None else "not continuous (give it 'continuous: true')"
+                self.error(node.keys[key], f"turns of gait {gait!r} names {key!r}, which is {why}"
+                                           f"{_suggest(key, declared) if act is None else ''}")
+                result = None
+                continue
+            n = self.integer(value, f"turns of {key} in gait {gait!r}")
+            if n == 0:
+                self.error(value, f"turns of {key} in gait {gait!r} must be a non-zero whole number "
+                                  "(omit it for a crank that swings back and forth)")
+                n = None
+            if n is None:
+                result = None
+            elif result is not None:
+                result[key] = n
+        return result
+
+    def steps(self, gait: Gait, fields: dict[str, Node], joints: list[Joint]) -> bool:
+        """Check every actuator's steps between frames (:func:`topo.kinematics.gaits.key_values`)."""
+        from topo.kinematics.gaits import StepError, key_values
+
+        kinds = {j.name: j.kind for j in joints}
+        ok = True
+        for name in gait.frames[0]:
+            try:
+                key_values(gait, name, revolute=kinds.get(name) is JointKind.R)
+            except StepError as exc:
+                where = fields["turns"].value[name] if name in gait.turns else fields["frames"].value[exc.frame]
+                self.error(where, f"gait {gait.name!r}: {exc}")
+                ok = False
+        return ok
 
     def frames(self, node: Node, gait: str, declared: dict[str, Actuator],
                calib: dict[str, ServoCalibration], pair_names: list[str]) -> list[dict[str, float]] | None:
@@ -651,7 +708,7 @@ class _Checker:
                     ok = False
                     continue
                 act = declared.get(key)
-                if act is not None and act.range is not None and not act.range[0] <= number <= act.range[1]:
+                if act is not None and not act.accepts(number):
                     self.error(value, f"{key} = {_fmt(number)} in {where} is outside its range "
                                       f"[{_fmt(act.range[0])}, {_fmt(act.range[1])}]")
                     ok = False

@@ -131,12 +131,35 @@ class Actuator:
     origin : str or float or None
         The ``from`` reference: a pin on the base link, or a fixed direction
         in degrees in the base link's body frame; None for P.
+    continuous : bool
+        A crank that turns without limit (``continuous: true``, R only, no
+        range): any value is accepted and taken modulo 360.
     """
 
     joint: str
     range: tuple[float, float] | None = None
     toward: str | None = None
     origin: str | float | None = None
+    continuous: bool = False
+
+    @property
+    def full_turn(self) -> bool:
+        """True when every angle is a valid value (continuous, or a range spanning 360 degrees).
+
+        >>> Actuator("O", range=(-180.0, 180.0)).full_turn, Actuator("A", range=(0.0, 90.0)).full_turn
+        (True, False)
+        """
+        return self.continuous or (self.range is not None and self.range[1] - self.range[0] >= 360.0)
+
+    def accepts(self, value: float) -> bool:
+        """True when ``value`` is a valid setting: inside the range, or any angle for a full turn.
+
+        >>> Actuator("O", range=(-180.0, 180.0)).accepts(225.0), Actuator("A", range=(0.0, 90.0)).accepts(95.0)
+        (True, False)
+        """
+        if self.full_turn or self.range is None:
+            return True
+        return self.range[0] <= value <= self.range[1]
 
     def window(self) -> tuple[float, float]:
         """Return the half-open interval ``[lo, lo + 360)`` R values are reported in.
@@ -199,12 +222,19 @@ class Gait:
     Frame ``i`` of ``n`` is at ``t = i * period / n``; after the last frame the
     gait returns to the first. ``contacts[i]`` lists the points in stance
     during frame ``i`` (None when the gait has no contact schedule).
+    ``turns`` maps a continuous actuator to the whole turns it advances per
+    cycle (signed); ``wrapping`` names the actuators whose values are angles
+    modulo 360 (full-turn actuators), which interpolate the shorter way
+    between frames when they have no ``turns``
+    (:func:`topo.kinematics.gaits.key_values`).
     """
 
     name: str
     period: float
     frames: tuple[Mapping[str, float], ...]
     contacts: tuple[tuple[str, ...], ...] | None = None
+    turns: Mapping[str, int] = field(default_factory=lambda: MappingProxyType({}))
+    wrapping: frozenset[str] = frozenset()
 
 
 @dataclass(frozen=True, slots=True)

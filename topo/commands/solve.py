@@ -32,7 +32,7 @@ def plan_for(mechanism, solver: str):
 
 
 def run(args) -> Output:
-    from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.actuation import parse_settings, wrap
     from topo.kinematics.assembly import format_pose
     from topo.loader import load
 
@@ -45,6 +45,9 @@ def run(args) -> Output:
     if error is not None:
         raise error
     pose = solution.pose(0)
+    for drive in plan.drives:  # a full-turn value is taken modulo 360 and reported in its window
+        if drive.full_turn and drive.name in pose["inputs"]:
+            pose["inputs"][drive.name] = wrap(pose["inputs"][drive.name], drive.window)
     if args.json:
         return Output(to_json(pose))
     defaulted = tuple(n for n in plan.actuators if n not in values)

@@ -100,6 +100,9 @@ class Drive:
         Where R values are reported (``[m - 180, m + 180)``).
     declared : bool
         False for pairs topo chose itself.
+    full_turn : bool
+        Any angle is valid (a continuous actuator, or a range spanning 360
+        degrees): values are taken modulo 360, never refused.
     """
 
     name: str
@@ -110,6 +113,7 @@ class Drive:
     range: tuple[float, float] | None
     window: tuple[float, float]
     declared: bool = True
+    full_turn: bool = False
 
     @property
     def unit(self) -> str:
@@ -166,7 +170,8 @@ def drives(mechanism: Mechanism, actuators: Iterable[Actuator], declared: bool =
         joint = mechanism.joint(act.joint)
         window = act.window() if joint.kind is JointKind.R else (-math.inf, math.inf)
         out.append(Drive(act.joint, joint.kind, joint.links[0], joint.links[1],
-                         reference_value(mechanism, act), act.range, window, declared))
+                         reference_value(mechanism, act), act.range, window, declared,
+                         joint.kind is JointKind.R and act.full_turn))
     return tuple(out)
 
 
@@ -228,7 +233,7 @@ def check_values(drive_list: Iterable[Drive], values: Mapping[str, float]) -> No
         array = np.asarray(value, dtype=float)
         if not np.all(np.isfinite(array)):
             raise UsageError(f"{name}: values must be finite numbers")
-        if drive.range is not None:
+        if drive.range is not None and not drive.full_turn:
             lo, hi = drive.range
             bad = array[(array < lo) | (array > hi)]
             if bad.size:

@@ -6,6 +6,14 @@ first. Between key frames the values are interpolated linearly in actuator
 space. Whoever plays a gait (the hardware player, the physics simulation, the
 GUI) samples it here, so all of them see the same poses.
 
+Turning cranks: the frame values of an actuator with ``turns: n`` are
+unwrapped in the direction of ``n`` (each step the smallest advance that way,
+the last step back to the first frame included) and must add up to
+``n * 360`` per cycle; after each cycle the crank goes on from where it got
+to, so the values are continuous and monotonic over many cycles. A full-turn
+actuator without turns goes the shorter way between frames
+(:func:`key_values`).
+
 :func:`generate` builds a periodic gait from a few parameters: per actuator a
 centre, a stride amplitude and a phase offset,
 
@@ -36,8 +44,11 @@ from topo.errors import UnreachableError, UsageError
 from topo.model import Gait, JointKind, Mechanism
 
 __all__ = [
+    "StepError",
     "frame_times",
+    "key_values",
     "interpolate",
+    "rates",
     "sample",
     "stance_at",
     "generate",
@@ -52,18 +63,110 @@ def frame_times(gait: Gait) -> np.ndarray:
     return np.arange(n) * (gait.period / n)
 
 
-def interpolate(gait: Gait, actuators: Sequence[str], t) -> dict[str, np.ndarray]:
-    """Actuator values of ``gait`` at times ``t`` (seconds, any shape; cyclic)."""
+class StepError(ValueError):
+    """A gait step that cannot be interpolated; ``frame`` is the 0-based frame it starts from."""
+
+    def __init__(self, message: str, frame: int):
+        super().__init__(message)
+        self.frame = frame
+
+
+def key_values(gait: Gait, name: str, revolute: bool = True) -> np.ndarray:
+    """The frame values of actuator ``name`` as interpolated, and the value one cycle on, shape (n + 1,).
+
+    - with ``turns: n`` (``gait.turns``): each step is the smallest advance in
+      the direction of ``n`` (the step back to the first frame is taken in
+      ``(0, 360]``), and the steps must add up to ``n * 360``;
+    - a full-turn actuator (``gait.wrapping``) without turns takes the shorter
+      way, a step of exactly 180 degrees having none;
+    - any other actuator goes straight, and for an R actuator (``revolute``)
+      a step of more than 180 degrees is refused.
+
+    Raises
+    ------
+    StepError
+        Naming the frame a bad step starts from (for a wrong total, the first).
+
+    >>> from topo.model import Gait
+    >>> g = Gait("turn", 1.0, ({"O": 0.0}, {"O": 90.0}, {"O": 180.0}, {"O": -90.0}), turns={"O": 1})
+    >>> key_values(g, "O").tolist()
+    [0.0, 90.0, 180.0, 270.0, 360.0]
+    >>> key_values(Gait("short", 1.0, ({"O": 170.0}, {"O": -170.0}), wrapping=frozenset({"O"})), "O").tolist()
+    [170.0, 190.0, 170.0]
+    """
+    keys = np.array([float(frame[name]) for frame in gait.frames] + [float(gait.frames[0][name])])
+    n = len(gait.frames)
+    turns = gait.turns.get(name)
+    if turns:
+        sign = 1.0 if turns > 0 else -1.0
+        steps = np.mod(sign * np.diff(keys), 360.0)
+        if steps[-1] == 0.0:
+            steps[-1] = 360.0  # back at the first frame: a whole turn, not a stop
+        total = float(steps.sum())
+        if abs(total - 360.0 * abs(turns)) > 1e-6:
+            raise StepError(f"turns: {turns} asks {name} to advance {360 * turns:g} degrees per cycle, but its "
+                            f"frames, each taken the shortest way {'forward' if sign > 0 else 'backward'}, "
+                            f"advance {sign * total:g}", 0)
+        return keys[0] + sign * np.concatenate([[0.0], np.cumsum(steps)])
+    steps = np.diff(keys)
+    if name in gait.wrapping:
+        steps = np.mod(steps + 180.0, 360.0) - 180.0
+        half = np.flatnonzero(np.isclose(np.abs(steps), 180.0))
+        if half.size:
+            i = int(half[0])
+            raise StepError(f"{name} steps by 180 degrees from frame {i + 1} to frame {(i + 1) % n + 1}, which "
+                            "has no shorter way; add a frame between them or give the gait turns", i)
+    elif revolute:
+        big = np.flatnonzero(np.abs(steps) > 180.0)
+        if big.size:
+            i = int(big[0])
+            raise StepError(f"{name} steps by {steps[i]:g} degrees from frame {i + 1} to frame {(i + 1) % n + 1}, "
+                            "more than 180: add a frame between them (or, for a crank, declare it "
+                            "continuous and give the gait turns)", i)
+    return keys[0] + np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def _phase(gait: Gait, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cycle number, key frame index and fraction of the way to the next frame at times ``t``."""
     t = np.asarray(t, dtype=float)
     n = len(gait.frames)
-    phase = np.mod(t, gait.period) / gait.period * n
-    k = np.minimum(np.floor(phase).astype(int), n - 1)
-    frac = phase - k
+    cycle = np.floor(t / gait.period)
+    phase = (t - cycle * gait.period) / gait.period * n
+    k = np.clip(np.floor(phase).astype(int), 0, n - 1)
+    return cycle, k, phase - k
+
+
+def interpolate(gait: Gait, actuators: Sequence[str], t) -> dict[str, np.ndarray]:
+    """Actuator values of ``gait`` at times ``t`` (seconds, any shape; cyclic).
+
+    Values follow :func:`key_values`; an actuator that advances over a cycle
+    (a turning crank) goes on from where it got to, so values stay continuous
+    across cycles (the solvers take angles modulo 360).
+
+    >>> from topo.model import Gait
+    >>> g = Gait("turn", 1.0, ({"O": 0.0}, {"O": 180.0}, {"O": 270.0}), turns={"O": 1})
+    >>> interpolate(g, ["O"], [0.25, 1.0, 1.5])["O"].tolist()
+    [135.0, 360.0, 585.0]
+    """
+    cycle, k, frac = _phase(gait, t)
     result = {}
     for name in actuators:
-        keys = np.array([frame[name] for frame in gait.frames], dtype=float)
-        result[name] = keys[k] * (1.0 - frac) + keys[(k + 1) % n] * frac
+        keys = key_values(gait, name, revolute=False)
+        result[name] = keys[k] * (1.0 - frac) + keys[k + 1] * frac + cycle * (keys[-1] - keys[0])
     return result
+
+
+def rates(gait: Gait, actuators: Sequence[str], t) -> dict[str, np.ndarray]:
+    """Actuator speeds of ``gait`` at times ``t``, per second (those of the frame step in force).
+
+    >>> from topo.model import Gait
+    >>> g = Gait("turn", 2.0, ({"O": 0.0}, {"O": 180.0}, {"O": 270.0}), turns={"O": 1})
+    >>> rates(g, ["O"], [0.1, 1.9])["O"].tolist()
+    [270.0, 135.0]
+    """
+    _, k, _ = _phase(gait, t)
+    step = gait.period / len(gait.frames)
+    return {name: np.diff(key_values(gait, name, revolute=False))[k] / step for name in actuators}
 
 
 def sample(gait: Gait, actuators: Sequence[str], rate: float, cycles: int = 1

@@ -131,6 +131,11 @@ def _ranges(mechanism: Mechanism, plan: Any, scale: float) -> dict[str, tuple[fl
     return out
 
 
+def _full_turn(mechanism: Mechanism, name: str, span: tuple[float, float]) -> bool:
+    """True when the R actuator ``name`` sweeps a whole turn over ``span``."""
+    return mechanism.joint(name).kind is JointKind.R and span[1] - span[0] >= 360.0 - 1e-9
+
+
 def _halton(count: int, dims: int) -> np.ndarray:
     """The first ``count`` points of the Halton sequence in ``[0, 1)^dims`` (deterministic)."""
     primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53][:dims]
@@ -171,17 +176,28 @@ def spread_poses(mechanism: Mechanism, plan: Any, count: int, scale: float,
     ok = np.asarray(sol.reachable, bool).reshape(candidates, samples)
     kept = box[ok.all(axis=1)]
     width = np.where(hi > lo, hi - lo, 1.0)
+    # On a full turn -179.3 and 178.6 degrees are nearly the same pose: measure around the circle.
+    circular = np.array([_full_turn(mechanism, a, ranges[a]) for a in names], bool)
+
+    def distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        d = np.abs(a - b)
+        return np.linalg.norm(np.where(circular, np.minimum(d, 1.0 - d), d), axis=-1)
+
     chosen = [ref]
     left = (kept - ref) / width
-    dist = np.linalg.norm(left, axis=1)
+    dist = distance(left, 0.0)
     order = []
     remaining = np.ones(len(kept), bool)
     while remaining.any():
         i = int(np.argmax(np.where(remaining, dist, -1.0)))
         order.append(i)
         remaining[i] = False
-        dist = np.minimum(dist, np.linalg.norm(left - left[i], axis=1))
+        dist = np.minimum(dist, distance(left, left[i]))
     chosen += [kept[i] for i in order]
+    # A full-turn value is reported in its window, like every R value ([-180, 180) without a range).
+    turn = np.array([d.full_turn for d in plan.drives], bool)
+    lows = np.array([d.window[0] if d.full_turn else 0.0 for d in plan.drives])
+    chosen = [np.where(turn, lows + np.mod(v - lows, 360.0), v) for v in chosen]
     return [{a: float(v[i]) for i, a in enumerate(names)} for v in chosen]
 
 
