@@ -1,0 +1,124 @@
+r"""Repeated sub-mechanisms: the parts an ``include:`` entry adds to a mechanism.
+
+A robot with four identical legs is one leg file included four times, each
+time placed (re-drawn at given actuator values, mirrored, rotated, moved)
+and renamed with a prefix, its links and pins merged with the body's where
+the entry maps them (format: ``docs/mechanism-format.md``, "Repeated legs").
+The loader (:mod:`topo.loader`) reads and checks the entry; this module
+computes the placed part from the included file's model, so the loaded
+mechanism is exactly the one written out link by link.
+
+Examples
+--------
+>>> from topo.loader import load_text
+>>> leg = load_text("name: leg\nlinks: {ground: {}, crank: {}, coupler: {}, rocker: {}}\njoints:\n"
+...                 "  A: {links: [ground, crank], at: [0, 0]}\n  B: {links: [crank, coupler], at: [0, 1]}\n"
+...                 "  C: {links: [coupler, rocker], at: [3, 2]}\n  D: {links: [rocker, ground], at: [4, 0]}\n")
+>>> part = place(leg, prefix="l.", links={"ground": "frame"}, pins={"A": "A"}, mirror="x", offset=(10.0, 0.0))
+>>> [link.name for link in part.links]
+['l.crank', 'l.coupler', 'l.rocker']
+>>> [(j.name, j.links, j.at) for j in part.joints][:2]
+[('l.B', ('l.crank', 'l.coupler'), (10.0, 1.0)), ('l.C', ('l.coupler', 'l.rocker'), (7.0, 2.0))]
+>>> part.merges
+(('A', ('frame', 'l.crank'), (10.0, 0.0)),)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from topo.model import Joint, JointKind, Link, Mechanism, Point
+
+__all__ = ["Part", "place", "transform"]
+
+Vec = tuple[float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class Part:
+    """What one include adds: new links, pins (as pairs) and points, and pins merged onto existing ones.
+
+    ``merges`` lists ``(pin, links, at)``: the existing pin ``pin`` gains the
+    links ``links`` (in the included pin's order, names already mapped), and
+    must be at ``at``.
+    """
+
+    links: tuple[Link, ...]
+    joints: tuple[Joint, ...]
+    points: tuple[Point, ...]
+    merges: tuple[tuple[str, tuple[str, ...], Vec], ...]
+
+
+def transform(xy: Vec, mirror: str | None = None, rotate: float = 0.0, offset: Vec = (0.0, 0.0)) -> Vec:
+    """Mirror (``"x"``: x -> -x, ``"y"``: y -> -y), then rotate by ``rotate`` degrees, then move by ``offset``.
+
+    >>> transform((1.0, 2.0), mirror="x", rotate=90.0, offset=(0.5, 0.0))
+    (-1.5, -1.0)
+    """
+    x, y = xy
+    if mirror == "x":
+        x = -x
+    elif mirror == "y":
+        y = -y
+    c, s = math.cos(math.radians(rotate)), math.sin(math.radians(rotate))
+    if rotate % 360.0 == 0.0:
+        c, s = 1.0, 0.0
+    elif rotate % 90.0 == 0.0:  # exact quarter turns
+        c, s = round(c), round(s)
+    return (c * x - s * y + offset[0] + 0.0, s * x + c * y + offset[1] + 0.0)
+
+
+def _direction(axis: Vec, mirror: str | None, rotate: float) -> Vec:
+    x, y = transform(axis, mirror, rotate)
+    norm = math.hypot(x, y)
+    return (x / norm, y / norm)
+
+
+def place(leg: Mechanism, *, prefix: str, links: Mapping[str, str] | None = None,
+          pins: Mapping[str, str] | None = None, drawn: Mapping[str, Vec] | None = None,
+          axes: Mapping[str, Vec] | None = None, mirror: str | None = None, rotate: float = 0.0,
+          offset: Vec = (0.0, 0.0)) -> Part:
+    """The part ``leg`` adds once placed (see the module docstring).
+
+    Parameters
+    ----------
+    prefix : str
+        Put before the name of every link, pin and point not mapped.
+    links : mapping
+        Leg link -> existing link: the same rigid body (not renamed).
+    pins : mapping
+        Leg pin -> existing pin: the same pin; the leg pin's links are added
+        to it.
+    drawn : mapping, optional
+        Positions of the leg's pins and points to use instead of its ``at``
+        (the leg re-drawn at other actuator values); ``axes`` the P axes there.
+    mirror, rotate, offset
+        The placement, :func:`transform`.
+    """
+    links, pins, drawn, axes = dict(links or {}), dict(pins or {}), dict(drawn or {}), dict(axes or {})
+
+    def link_name(name: str) -> str:
+        return links.get(name, prefix + name)
+
+    def at(name: str, default: Vec) -> Vec:
+        return transform(drawn.get(name, default), mirror, rotate, offset)
+
+    new_links = tuple(Link(prefix + link.name) for link in leg.links if link.name not in links)
+    joints: list[Joint] = []
+    merges: list[tuple[str, tuple[str, ...], Vec]] = []
+    for pin in leg.pins:
+        members = tuple(link_name(name) for name in leg.pin_links(pin))
+        where = at(pin, leg.pin_position(pin))
+        if pin in pins:
+            merges.append((pins[pin], members, where))
+            continue
+        for pair in (j for j in leg.joints if j.pin == pin):
+            axis = None
+            if pair.kind is JointKind.P:
+                axis = _direction(axes.get(pair.name, pair.axis), mirror, rotate)
+            joints.append(Joint(prefix + pair.name, pair.kind, (link_name(pair.links[0]), link_name(pair.links[1])),
+                                where, prefix + pin, axis))
+    points = tuple(Point(prefix + p.name, link_name(p.link), at(p.name, p.at)) for p in leg.points)
+    return Part(new_links, tuple(joints), points, tuple(merges))
