@@ -31,6 +31,7 @@ EXPECTED = {
     "parallelogram": (4, 4, 1, 1),
     "slider-crank": (4, 4, 1, 1),
     "stephenson-six-bar": (6, 7, 2, 1),
+    "strandbeest": (38, 55, 18, 1),  # frame, crank and six legs of 6 links each
     "watt-six-bar": (6, 7, 2, 1),
 }
 

@@ -67,6 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``topo`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    # "--forward -x" reads as an option to argparse; the direction is its value.
+    argv = [f"--forward={argv[i + 1]}" if a == "--forward" and i + 1 < len(argv) and argv[i + 1] in ("-x", "+x")
+            else a for i, a in enumerate(argv) if not (i > 0 and argv[i - 1] == "--forward" and a in ("-x", "+x"))]
     debug = "--debug" in argv
     try:
         args = build_parser().parse_args(argv)

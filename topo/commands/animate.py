@@ -29,7 +29,10 @@ def configure(parser) -> None:
     parser.add_argument("--walk", action="store_true",
                         help="draw the mechanism walking the gait on the floor (as topo simulate --walk), "
                              "with the path of its body")
-    parser.add_argument("--cycles", type=int, metavar="C", help="cycles to walk with --walk (default 6)")
+    parser.add_argument("--cycles", type=int, metavar="C", help="cycles to walk with --walk (default 6, 4 side view)")
+    parser.add_argument("--view", choices=("top", "side"),
+                        help="with --walk: seen from above (default) or from the side, the floor drawn")
+    parser.add_argument("--forward", choices=("+x", "-x"), help="with --walk --view side: the direction of walking")
 
 
 def run(args) -> Output:
@@ -50,6 +53,10 @@ def run(args) -> Output:
         raise UsageError("--walk is already a pymunk simulation; drop --physics")
     if args.cycles is not None and not args.walk:
         raise UsageError("--cycles goes with --walk")
+    if (args.view is not None or args.forward is not None) and not args.walk:
+        raise UsageError(f"{'--view' if args.view is not None else '--forward'} goes with --walk")
+    if args.forward is not None and args.view != "side":
+        raise UsageError("--forward goes with --view side")
     mechanism = load(args.file)
     if args.walk:
         return _walk(args, mechanism, out)
@@ -101,6 +108,8 @@ def _walk(args, mechanism, out) -> Output:
     gait = gait_named(mechanism, args.gait)
     per_frame = max(1, math.ceil(gait.period / args.frames / args.dt))  # steps between frames
     dt = gait.period / args.frames / per_frame
+    if args.view == "side":
+        return _walk_side(args, mechanism, gait, dt, out)
     cycles = 6 if args.cycles is None else args.cycles
     run = walk(mechanism, gait, cycles=cycles, dt=dt, poses_per_cycle=args.frames)
     rows = np.rint(run.pose_times / run.dt).astype(int)
@@ -113,3 +122,25 @@ def _walk(args, mechanism, out) -> Output:
     size = out.stat().st_size
     return Output(f"wrote {out}: {count} frames, {cycles} cycles of gait {gait.name} walking on the floor "
                   f"({run.distance_per_cycle:.4g} {mechanism.units} forward per cycle), {size / 1024:.0f} KiB")
+
+
+def _walk_side(args, mechanism, gait, dt: float, out) -> Output:
+    """``--walk --view side``: the walk seen from the side, the floor drawn and the feet touching it ringed."""
+    import numpy as np
+
+    from topo.physics.sideview import walk_side
+    from topo.plot.animation import animate
+
+    cycles = 4 if args.cycles is None else args.cycles
+    run = walk_side(mechanism, gait, cycles=cycles, dt=dt, forward=-1 if args.forward == "-x" else 1,
+                    poses_per_cycle=args.frames)
+    rows = np.rint(run.pose_times / run.dt).astype(int)
+    captions = [f"t = {t:5.2f} s, cycle {min(int(t // gait.period) + 1, cycles)}, pitch "
+                f"{np.degrees(run.path[r, 2]):+.1f} deg" for t, r in zip(run.pose_times, rows, strict=True)]
+    count = animate(mechanism, run.poses, out, fps=args.frames / gait.period, closed=False,
+                    path=run.path[rows, :2], marks=run.stances, captions=captions, floor=run.floor_y,
+                    title=f"{mechanism.name}: gait {gait.name} walking, seen from the side (pymunk), "
+                          f"{run.distance_per_cycle:.3g} {mechanism.units} per cycle")
+    size = out.stat().st_size
+    return Output(f"wrote {out}: {count} frames, {cycles} cycles of gait {gait.name} walking on the floor seen from "
+                  f"the side ({run.distance_per_cycle:.4g} {mechanism.units} forward per cycle), {size / 1024:.0f} KiB")

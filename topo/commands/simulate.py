@@ -46,6 +46,13 @@ def configure(parser) -> None:
     walking.add_argument("--friction", type=float, metavar="MU", help="friction coefficient of the feet (default 0.5)")
     walking.add_argument("--mass", type=float, metavar="KG", help="total mass in kg (default 0.25)")
     walking.add_argument("--gravity", type=float, metavar="G", help="gravity in m/s^2 (default 9.81)")
+    walking.add_argument("--view", choices=("top", "side"),
+                         help="top: seen from above, feet held by friction per the gait's contacts (default); "
+                              "side: the drawing plane vertical, gravity along -y, feet colliding with a floor")
+    walking.add_argument("--forward", choices=("+x", "-x"),
+                         help="side view: the direction of walking (default +x)")
+    walking.add_argument("--max-pitch", type=float, metavar="DEG",
+                         help="side view: the body's pitch from level must stay under this (default 20 degrees)")
 
 
 def run(args) -> Output:
@@ -102,7 +109,8 @@ def run(args) -> Output:
     return Output(text, status=5, errors=tuple(errors))
 
 
-_WALK_OPTIONS = ("--min-distance", "--max-drift", "--body-length", "--friction", "--mass", "--gravity")
+_WALK_OPTIONS = ("--min-distance", "--max-drift", "--body-length", "--friction", "--mass", "--gravity",
+                 "--view", "--forward", "--max-pitch")
 
 
 def _walk(args) -> Output:
@@ -128,6 +136,11 @@ def _walk(args) -> Output:
         raise UsageError(f"--max-drift must be a positive number of degrees, not {max_drift}")
     if args.min_distance is not None and not math.isfinite(args.min_distance):
         raise UsageError(f"--min-distance must be a number, not {args.min_distance}")
+    if args.view == "side":
+        return _walk_side(args, floor, max_drift)
+    for option in ("--forward", "--max-pitch"):
+        if getattr(args, option.lstrip("-").replace("-", "_")) is not None:
+            raise UsageError(f"{option} goes with --view side")
     mechanism = load(args.file)
     run = walk(mechanism, args.gait, cycles=6 if args.cycles is None else args.cycles, dt=args.dt, floor=floor,
                body_length=args.body_length, poses_per_cycle=1 if args.plot else 0)
@@ -140,6 +153,36 @@ def _walk(args) -> Output:
         text = to_json(run.to_dict(args.min_distance, max_drift))
     else:
         text = format_walk(run, args.min_distance, max_drift)
+        if args.plot:
+            text += f"\nwrote {args.plot}"
+    return Output(text, status=5 if failures else 0, errors=tuple(failures))
+
+
+def _walk_side(args, floor, max_drift: float) -> Output:
+    """``--walk --view side``: the gait walked on a floor seen from the side (:mod:`topo.physics.sideview`)."""
+    import math
+
+    from topo.errors import UsageError
+    from topo.loader import load
+    from topo.physics.sideview import DEFAULT_MAX_PITCH, format_side_walk, side_failures, walk_side
+
+    max_pitch = DEFAULT_MAX_PITCH if args.max_pitch is None else args.max_pitch
+    if not (max_pitch > 0 and math.isfinite(max_pitch)):
+        raise UsageError(f"--max-pitch must be a positive number of degrees, not {max_pitch}")
+    mechanism = load(args.file)
+    run = walk_side(mechanism, args.gait, cycles=4 if args.cycles is None else args.cycles, dt=args.dt,
+                    floor=floor, forward=-1 if args.forward == "-x" else 1, body_length=args.body_length,
+                    poses_per_cycle=1 if args.plot else 0)
+    if args.plot:
+        from topo.plot.locomotion import plot_side_walk
+
+        plot_side_walk(mechanism, run, args.plot, min_distance=args.min_distance, max_drift=max_drift,
+                       max_pitch=max_pitch)
+    failures = side_failures(run, args.min_distance, max_drift, max_pitch)
+    if args.json:
+        text = to_json(run.to_dict(args.min_distance, max_drift, max_pitch))
+    else:
+        text = format_side_walk(run, args.min_distance, max_drift, max_pitch)
         if args.plot:
             text += f"\nwrote {args.plot}"
     return Output(text, status=5 if failures else 0, errors=tuple(failures))

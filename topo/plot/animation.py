@@ -20,6 +20,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -197,7 +198,7 @@ def plot_overlay(mechanism: Mechanism, pairs: Sequence[tuple[Mapping, Mapping, s
 def animate(mechanism: Mechanism, poses: Sequence[Mapping[str, Sequence[float]]], out: str | os.PathLike, *,
             fps: float = 24.0, title: str = "", captions: Sequence[str] | None = None,
             size: float = 5.0, dpi: int = 80, closed: bool = True, path: np.ndarray | None = None,
-            marks: Sequence[Sequence[str]] | None = None) -> int:
+            marks: Sequence[Sequence[str]] | None = None, floor: float | None = None) -> int:
     """Write an animated GIF of ``poses`` with the trace of every point; return the frame count.
 
     The still parts (axes, grid, title, the faint whole traces) are drawn
@@ -206,7 +207,8 @@ def animate(mechanism: Mechanism, poses: Sequence[Mapping[str, Sequence[float]]]
     the traces open (a walk does not come back); ``path``, shape
     ``(len(poses), 2)``, is one more trace drawn in black (the path of a
     walking body) and ``marks[i]`` names the points ringed in frame ``i``
-    (the feet in stance).
+    (the feet in stance). ``floor`` draws the floor of a side view at that y,
+    and the picture then takes the walk's aspect (up to 3 wide by 1 high).
     """
     import matplotlib
 
@@ -216,8 +218,15 @@ def animate(mechanism: Mechanism, poses: Sequence[Mapping[str, Sequence[float]]]
 
     if not poses:
         raise ValueError("no poses to animate")
-    fig, ax = plt.subplots(figsize=(size, size), dpi=dpi)
     xlim, ylim = _limits(poses)
+    if floor is not None:  # the floor and a strip of ground under it; the walk sets the picture's aspect
+        ylim = (min(ylim[0], floor) - 0.05 * (ylim[1] - floor), ylim[1])
+        wide = min(3.0, max(1.0, (xlim[1] - xlim[0]) / (ylim[1] - ylim[0])))
+        fig, ax = plt.subplots(figsize=(size * math.sqrt(wide), size / math.sqrt(wide)), dpi=dpi)
+        ax.axhline(floor, color="#7a5c3a", linewidth=2.0, zorder=2)
+        ax.axhspan(ylim[0], floor, color="#e8dcc8", zorder=0)
+    else:
+        fig, ax = plt.subplots(figsize=(size, size), dpi=dpi)
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
     ax.set_aspect("equal")

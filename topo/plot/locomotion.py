@@ -3,7 +3,10 @@
 :func:`plot_walk` draws a :class:`topo.physics.locomotion.WalkRun` seen from above:
 the mechanism where it started and where it ended, the path of the body's
 reference point with a dot at the start of each cycle, and every footprint
-(an anchor laid at touchdown) coloured by foot. Matplotlib's Agg backend; no window opens.
+(an anchor laid at touchdown) coloured by foot. :func:`plot_side_walk` draws a
+:class:`topo.physics.sideview.SideWalk`: the floor, the mechanism at the start
+of every cycle with the feet touching the floor ringed, the path of the body
+and, below, its pitch over time. Matplotlib's Agg backend; no window opens.
 """
 
 from __future__ import annotations
@@ -14,9 +17,10 @@ import numpy as np
 
 from topo.model import Mechanism
 from topo.physics.locomotion import WalkRun, criteria_failures
+from topo.physics.sideview import DEFAULT_MAX_PITCH, SideWalk, side_failures
 from topo.plot.animation import draw_pose
 
-__all__ = ["plot_walk"]
+__all__ = ["plot_walk", "plot_side_walk"]
 
 
 def plot_walk(mechanism: Mechanism, run: WalkRun, out: str | os.PathLike, *, min_distance: float | None = None,
@@ -60,5 +64,55 @@ def plot_walk(mechanism: Mechanism, run: WalkRun, out: str | os.PathLike, *, min
     ax.set_title(f"{run.mechanism}: gait {run.gait}, {run.cycles} cycles on the floor (pymunk)\n"
                  f"{run.distance_per_cycle:.3g} {run.units} forward and {run.drift_per_cycle:+.2g} deg per cycle, "
                  f"slip {run.slip_per_cycle:.2g} {run.units} per cycle: {verdict}", fontsize=9)
+    fig.savefig(out, bbox_inches="tight")
+    plt.close(fig)
+
+
+def plot_side_walk(mechanism: Mechanism, run: SideWalk, out: str | os.PathLike, *,
+                   min_distance: float | None = None, max_drift: float = 5.0,
+                   max_pitch: float = DEFAULT_MAX_PITCH) -> None:
+    """Write a PNG of a side-view walk (recorded with ``poses_per_cycle >= 1``)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    poses = list(run.poses)
+    every = np.array([xy for pose in poses for xy in pose.values()] + run.path[:, :2].tolist(), float)
+    lo, hi = every.min(axis=0), every.max(axis=0)
+    lo[1] = min(lo[1], run.floor_y)
+    pad = 0.05 * float(np.max(hi - lo))
+    width, height = hi - lo + 2 * pad
+    fig, (ax, pitch) = plt.subplots(2, 1, figsize=(8.0, 8.0 * min(1.2, max(0.3, height / width)) + 1.8),
+                                    dpi=110, gridspec_kw={"height_ratios": [3, 1]})
+    ax.axhline(run.floor_y, color="#7a5c3a", linewidth=2.0, zorder=2, label="floor")
+    ax.axhspan(lo[1] - pad, run.floor_y, color="#e8dcc8", zorder=0)
+    for pose, touching in zip(poses, run.stances, strict=True):
+        draw_pose(ax, mechanism, pose, kind="kinematic")
+        feet = np.array([pose[f] for f in touching], float).reshape(-1, 2)
+        ax.scatter(feet[:, 0], feet[:, 1], s=80, facecolor="none", edgecolor="black", linewidths=1.4, zorder=9)
+    ax.plot(run.path[:, 0], run.path[:, 1], color="black", linewidth=1.4, zorder=8, label="path of the body")
+    rows = run.boundaries()
+    ax.scatter(run.path[rows, 0], run.path[rows, 1], s=22, color="black", zorder=9)
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.set_aspect("equal")
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    ax.tick_params(labelsize=7)
+    ax.set_xlabel(run.units, fontsize=8)
+    ax.legend(fontsize=7, loc="upper left", frameon=False)
+    verdict = "FAILED" if side_failures(run, min_distance, max_drift, max_pitch) else "passed"
+    ax.set_title(f"{run.mechanism}: gait {run.gait}, {run.cycles} cycles seen from the side (pymunk), feet on the "
+                 f"floor ringed\n{run.distance_per_cycle:.3g} {run.units} forward per cycle "
+                 f"({run.stroke_ratio:.2f} of the kinematic stroke), largest pitch {run.pitch_max:.2g} deg, "
+                 f"slip {run.slip_per_cycle:.2g} {run.units} per cycle: {verdict}", fontsize=9)
+    pitch.plot(run.times, np.degrees(run.path[:, 2]), color="black", linewidth=1.0)
+    pitch.axhline(max_pitch, color="grey", linestyle="--", linewidth=0.8)
+    pitch.axhline(-max_pitch, color="grey", linestyle="--", linewidth=0.8)
+    pitch.set_xlabel("time (s)", fontsize=8)
+    pitch.set_ylabel("body pitch (deg)", fontsize=8)
+    pitch.tick_params(labelsize=7)
+    pitch.grid(True, linewidth=0.3, alpha=0.5)
+    fig.tight_layout()
     fig.savefig(out, bbox_inches="tight")
     plt.close(fig)

@@ -1,0 +1,504 @@
+"""Walking seen from the side: a free mechanism on a floor, under gravity in its plane.
+
+The top view (:mod:`topo.physics.locomotion`) holds feet by friction limits
+and leaves gravity out of the plane. A crank walker (Jansen's Strandbeest,
+Klann's spider) or a legged robot seen from the side is the other case:
+the drawing plane is vertical, and whether it walks depends on its feet
+touching and leaving the floor and on its body not tipping over.
+:func:`walk_side` builds the pymunk model of
+:class:`topo.physics.simulation.Simulation` with ``floating=True`` (every link
+a dynamic body, every actuator a servo between its two links) and adds
+
+- gravity ``-g`` along the drawing's y axis;
+- the **floor**: a static pymunk segment along x at the lowest point of the
+  mechanism at the reference pose (the bottom of the lowest foot circle);
+- the **feet**: a small circle (radius ``0.01 * size``) on the foot's link at
+  each foot point, the only shapes that collide with the floor, under Coulomb
+  friction ``μ`` (pymunk's contact model, static and kinetic alike). The
+  feet are the gait's ``contacts`` names, or every point of the file when the
+  gait has none. A foot touches the floor, carries weight and leaves it by
+  collision alone: ``contacts`` choose which points are feet, never when.
+
+The body is held while the servos move from the reference pose to the first
+key frame, then let go; it drops onto the floor and walks. Measures, read on
+the ground link (the body): its **reference point** is the centroid of the
+actuator pivots on it, **forward** is +x (``forward=-1``: -x), the **body
+length** the extent of its pins along x. Per cycle:
+
+- *forward*: the displacement of the reference point along forward;
+- *turn*: the change of the body's pitch (its angle from level, degrees,
+  counter-clockwise);
+- *slip*: the distance the feet slid on the floor while touching it (the
+  horizontal speed of the link at the contact point, integrated);
+- *work*: the mechanical work of the servos, ``∫ |τ ω| dt`` (torque from
+  the servo constraints' impulses times the relative angular speed; a servo
+  spends energy braking as well as driving), in joules.
+
+The figures are averaged over cycles 2 to C (cycle 1 starts from the drop).
+``pitch_max`` is the largest pitch from level over the walk after the
+release. The **cost of transport** is the servo work per cycle over
+``m g`` times the distance per cycle.
+
+The kinematic prediction (:func:`kinematic_stroke`): with no slip a walker
+advances per cycle by the stroke of its feet in stance, the distance the
+supporting foot moves backward relative to the body while it carries it.
+The ratio of the simulated distance to that stroke measures how well the
+physics agrees with the kinematics (1 for rolling without slip or pitch).
+
+Examples
+--------
+>>> from topo.loader import load
+>>> run = walk_side(load("strandbeest"), "walk", cycles=2)
+>>> run.distance_per_cycle > 0.25 * run.frame.length
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from topo.errors import CheckFailedError, UsageError
+from topo.kinematics.gaits import check_assembles, interpolate
+from topo.model import UNIT_SCALE, Gait, JointKind, Mechanism
+from topo.physics.locomotion import Floor
+
+__all__ = ["SideFrame", "SideWalk", "side_frame", "feet_of", "kinematic_stroke", "walk_side",
+           "side_failures", "format_side_walk", "DEFAULT_MAX_PITCH"]
+
+#: Largest body pitch from level allowed by default, degrees.
+DEFAULT_MAX_PITCH = 20.0
+
+#: Foot circles' radius as a fraction of the mechanism's size.
+FOOT_RADIUS = 0.01
+
+
+@dataclass(frozen=True, slots=True)
+class SideFrame:
+    """Where a side walk is read: on ``link``, from ``origin``, toward ``forward`` (+1: +x, -1: -x)."""
+
+    link: str
+    origin: tuple[float, float]
+    length: float
+    pivots: tuple[str, ...]
+    forward: int = 1
+
+
+def side_frame(mechanism: Mechanism, forward: int = 1, length: float | None = None) -> SideFrame:
+    """The reference point (centroid of the actuator pivots on the ground link) and body length.
+
+    The body length is the extent along x of every pin on the ground link;
+    ``length`` overrides it.
+
+    >>> from topo.loader import load
+    >>> frame = side_frame(load("jansen-leg"))
+    >>> frame.origin, frame.length, frame.pivots
+    ((0.0, 0.0), 38.0, ('O',))
+    """
+    if forward not in (1, -1):
+        raise UsageError(f"forward must be +x or -x, not {forward!r}")
+    ground = mechanism.ground
+    pivots = [a.joint for a in mechanism.actuators if ground in mechanism.joint(a.joint).links]
+    pivots = list(dict.fromkeys(mechanism.joint(p).pin for p in pivots)) or list(mechanism.link_pins(ground))
+    xy = np.array([mechanism.pin_position(p) for p in pivots], float).reshape(-1, 2)
+    origin = tuple(float(v) + 0.0 for v in xy.mean(axis=0))
+    every = np.array([mechanism.pin_position(p) for p in mechanism.link_pins(ground)], float).reshape(-1, 2)
+    extent = float(np.ptp(every[:, 0])) if len(every) else 0.0
+    if length is None:
+        length = extent
+    if not (math.isfinite(length) and length > 0):
+        raise UsageError(f"{mechanism.name}: the body length must be positive; the pins on {ground} span "
+                         f"{extent:g} {mechanism.units} along x, give it with --body-length")
+    return SideFrame(ground, origin, float(length), tuple(pivots), int(forward))
+
+
+def feet_of(mechanism: Mechanism, gait: Gait) -> tuple[str, ...]:
+    """The feet: the points named in the gait's contacts, else every point of the file."""
+    if gait.contacts is not None:
+        named = tuple(dict.fromkeys(f for stance in gait.contacts for f in stance))
+        if named:
+            return named
+    feet = tuple(p.name for p in mechanism.points)
+    if not feet:
+        raise UsageError(f"{mechanism.name} has no points to stand on: a side-view walk needs feet "
+                         "(points on the legs)")
+    return feet
+
+
+def kinematic_stroke(mechanism: Mechanism, gait: Gait, plan: Any = None, forward: int = 1,
+                     samples: int = 720) -> float:
+    """The distance per cycle a walker makes when its supporting feet neither slip nor tip it.
+
+    Over one cycle sampled at ``samples`` instants, the feet are solved in
+    the body's frame. The supporting feet are those in stance per the gait's
+    ``contacts`` when it has them, else the lowest foot, as long as it is
+    within a tenth of the feet's vertical travel of the lowest point any foot
+    reaches. The body advances by what the supporting feet (their mean) move
+    backward along ``forward``; an instant with no foot low enough adds
+    nothing.
+
+    >>> from topo.loader import load
+    >>> m = load("jansen-leg")
+    >>> round(kinematic_stroke(m, m.gait("walk")), 1)
+    66.0
+    """
+    from topo.kinematics.assembly import assembly_plan
+    from topo.kinematics.gaits import stance_at
+
+    plan = assembly_plan(mechanism) if plan is None else plan
+    feet = feet_of(mechanism, gait)
+    t = np.arange(samples + 1) * (gait.period / samples)
+    sol = plan.solve(interpolate(gait, plan.actuators, t), path=True)
+    xy = np.stack([np.asarray(sol.points[f], float) for f in feet], axis=1)  # (S+1, feet, 2)
+    low = float(xy[..., 1].min())
+    band = 0.1 * max(float(xy[..., 1].max()) - low, 1e-12)
+    total = 0.0
+    for k in range(samples):
+        if gait.contacts is not None:
+            stance = set(stance_at(gait, float(t[k])))
+            support = [i for i, f in enumerate(feet) if f in stance]
+        else:
+            i = int(np.argmin(xy[k, :, 1]))
+            support = [i] if xy[k, i, 1] <= low + band else []
+        if support:
+            total -= forward * float(np.mean(xy[k + 1, support, 0] - xy[k, support, 0]))
+    return total
+
+
+@dataclass(frozen=True, slots=True)
+class SideWalk:
+    """The outcome of :func:`walk_side`.
+
+    ``path`` holds, per instant of ``times``, the reference point's position
+    and the body's angle (radians, unwrapped); ``slip`` the distance each of
+    ``feet`` has slid so far; ``touching`` whether each foot touched the floor
+    in that step; ``work`` the servos' work ``∫ |τ ω| dt`` so far (joules).
+    """
+
+    mechanism: str
+    gait: str
+    units: str
+    period: float
+    cycles: int
+    dt: float
+    floor: Floor
+    frame: SideFrame
+    floor_y: float
+    foot_radius: float
+    stroke: float
+    times: np.ndarray
+    path: np.ndarray
+    feet: tuple[str, ...]
+    slip: np.ndarray
+    touching: np.ndarray
+    work: np.ndarray
+    pose_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    poses: tuple[Mapping[str, tuple[float, float]], ...] = ()
+    stances: tuple[tuple[str, ...], ...] = ()
+
+    @property
+    def steps(self) -> int:
+        return len(self.times) - 1
+
+    def boundaries(self) -> np.ndarray:
+        """Row of ``times`` at the start of each cycle and the end of the last, shape (C + 1,)."""
+        return np.array([int(round(k * self.period / self.dt)) for k in range(self.cycles + 1)])
+
+    def per_cycle(self) -> dict[str, np.ndarray]:
+        """Per cycle, shape (C,): ``forward``, ``lateral`` (0), ``turn`` (pitch change, degrees), ``slip``, ``work``."""
+        rows = self.boundaries()
+        start, end = self.path[rows[:-1]], self.path[rows[1:]]
+        forward = self.frame.forward * (end[:, 0] - start[:, 0])
+        slip = self.slip[rows[1:]].sum(axis=1) - self.slip[rows[:-1]].sum(axis=1)
+        return {"forward": forward, "lateral": np.zeros_like(forward),
+                "turn": np.degrees(end[:, 2] - start[:, 2]), "slip": slip,
+                "work": self.work[rows[1:]] - self.work[rows[:-1]]}
+
+    def _average(self, key: str) -> float:
+        return float(np.mean(self.per_cycle()[key][1:]))
+
+    @property
+    def distance_per_cycle(self) -> float:
+        """Forward distance per cycle, averaged over cycles 2 to C."""
+        return self._average("forward")
+
+    @property
+    def drift_per_cycle(self) -> float:
+        """Mean change of body pitch per cycle, degrees."""
+        return self._average("turn")
+
+    @property
+    def slip_per_cycle(self) -> float:
+        return self._average("slip")
+
+    @property
+    def work_per_cycle(self) -> float:
+        """Servo work ``∫ |τ ω| dt`` per cycle, joules."""
+        return self._average("work")
+
+    @property
+    def pitch_max(self) -> float:
+        """Largest body pitch from level after the release, degrees."""
+        return float(np.degrees(np.max(np.abs(self.path[:, 2]))))
+
+    @property
+    def stroke_ratio(self) -> float:
+        """Simulated distance per cycle over the kinematic stroke (1: the feet roll without slip)."""
+        return self.distance_per_cycle / self.stroke if self.stroke else math.nan
+
+    @property
+    def cost_of_transport(self) -> float | None:
+        """Servo work per cycle over ``m g`` times the distance per cycle (None when it does not advance)."""
+        metres = self.distance_per_cycle * UNIT_SCALE[self.units]
+        if not metres > 0:
+            return None
+        return self.work_per_cycle / (self.floor.weight * metres)
+
+    def slip_per_foot(self) -> dict[str, float]:
+        rows = self.boundaries()
+        total = self.slip[rows[-1]] - self.slip[rows[1]]
+        return {foot: float(v) / (self.cycles - 1) for foot, v in zip(self.feet, total, strict=True)}
+
+    def duty(self) -> dict[str, float]:
+        """Fraction of cycles 2 to C each foot touched the floor."""
+        rows = self.boundaries()
+        return {foot: float(np.mean(self.touching[rows[1]:rows[-1], i])) for i, foot in enumerate(self.feet)}
+
+    def to_dict(self, min_distance: float | None = None, max_drift: float = 5.0,
+                max_pitch: float = DEFAULT_MAX_PITCH) -> dict[str, Any]:
+        """The JSON report of ``topo simulate --walk --view side --json``."""
+        need = 0.25 * self.frame.length if min_distance is None else float(min_distance)
+        cycles = self.per_cycle()
+        return {
+            "name": self.mechanism, "gait": self.gait, "units": self.units, "view": "side",
+            "cycles": self.cycles, "period": self.period, "dt": self.dt, "steps": self.steps,
+            "floor": {"friction": self.floor.friction, "mass": self.floor.mass, "gravity": self.floor.gravity,
+                      "friction_force": self.floor.friction_force, "y": self.floor_y,
+                      "foot_radius": self.foot_radius},
+            "body": {"link": self.frame.link, "origin": list(self.frame.origin), "length": self.frame.length,
+                     "pivots": list(self.frame.pivots), "forward": "+x" if self.frame.forward > 0 else "-x"},
+            "averaged_over": [2, self.cycles],
+            "distance_per_cycle": self.distance_per_cycle,
+            "lateral_per_cycle": 0.0,
+            "drift_per_cycle": self.drift_per_cycle,
+            "pitch_max": self.pitch_max,
+            "slip_per_cycle": self.slip_per_cycle,
+            "slip_per_foot": self.slip_per_foot(),
+            "duty": self.duty(),
+            "stroke": self.stroke,
+            "stroke_ratio": self.stroke_ratio,
+            "work_per_cycle": self.work_per_cycle,
+            "cost_of_transport": self.cost_of_transport,
+            "per_cycle": [{"cycle": k + 1, **{key: float(v[k]) for key, v in cycles.items()}}
+                          for k in range(self.cycles)],
+            "final": {"position": [float(v) for v in self.path[-1, :2]],
+                      "pitch": math.degrees(float(self.path[-1, 2]))},
+            "criteria": {"min_distance": need, "max_drift": float(max_drift), "max_pitch": float(max_pitch)},
+            "passed": not side_failures(self, need, max_drift, max_pitch),
+        }
+
+
+def side_failures(run: SideWalk, min_distance: float | None = None, max_drift: float = 5.0,
+                  max_pitch: float = DEFAULT_MAX_PITCH) -> list[str]:
+    """What ``run`` misses of the criteria: distance per cycle, pitch drift per cycle, largest pitch."""
+    units = run.units
+    if min_distance is None:
+        need, why = 0.25 * run.frame.length, f" (a quarter of the body length {run.frame.length:g} {units})"
+    else:
+        need, why = float(min_distance), ""
+    out = []
+    if not run.distance_per_cycle >= need:
+        out.append(f"gait {run.gait!r} moves {run.distance_per_cycle:.4g} {units} forward per cycle "
+                   f"(cycles 2-{run.cycles}), less than {need:.4g} {units}{why}")
+    if not abs(run.drift_per_cycle) < max_drift:
+        out.append(f"gait {run.gait!r} pitches the body {run.drift_per_cycle:+.4g} degrees per cycle "
+                   f"(cycles 2-{run.cycles}), not under {max_drift:g}")
+    if not run.pitch_max < max_pitch:
+        out.append(f"gait {run.gait!r} tips the body {run.pitch_max:.4g} degrees from level, not under "
+                   f"{max_pitch:g}")
+    return out
+
+
+def walk_side(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 4, dt: float = 1.0 / 240.0,
+              floor: Floor | None = None, forward: int = 1, plan: Any = None, body_length: float | None = None,
+              poses_per_cycle: int = 0, iterations: int | None = None) -> SideWalk:
+    """Let ``mechanism`` walk ``cycles`` cycles of ``gait`` on a floor seen from the side.
+
+    Parameters
+    ----------
+    gait : Gait or str
+    cycles : int
+        At least 2 (the figures average cycles 2 to C).
+    dt : float
+        Time step in seconds.
+    floor : Floor, optional
+        Friction coefficient, total mass and gravity (default ``Floor()``).
+    forward : {1, -1}
+        Forward is +x or -x.
+    poses_per_cycle : int
+        Record every joint and point this many times per cycle (animations).
+
+    Raises
+    ------
+    UsageError
+        Bad cycles, time step or forward; no feet.
+    UnreachableError
+        A pose of the gait cannot be assembled.
+    CheckFailedError
+        The simulation diverged.
+    """
+    import pymunk
+
+    from topo.kinematics.assembly import assembly_plan
+    from topo.physics.locomotion import _gait
+    from topo.physics.simulation import Simulation
+
+    gait = _gait(mechanism, gait)
+    floor = Floor() if floor is None else floor
+    if cycles < 2:
+        raise UsageError(f"walking needs at least 2 cycles (cycle 1 starts from the drop), not {cycles}")
+    frame_time = gait.period / len(gait.frames)
+    if not (dt > 0 and math.isfinite(dt)) or dt > frame_time:
+        raise UsageError(f"the time step must be positive and at most one frame ({frame_time:g} s), not {dt!r}")
+    if poses_per_cycle < 0:
+        raise UsageError(f"poses per cycle must not be negative, not {poses_per_cycle}")
+    frame = side_frame(mechanism, forward, body_length)
+    feet = feet_of(mechanism, gait)
+    plan = assembly_plan(mechanism) if plan is None else plan
+    check_assembles(mechanism, gait, rate=max(50.0, 1.0 / dt))
+    stroke = kinematic_stroke(mechanism, gait, plan, forward)
+
+    sim = Simulation(mechanism, plan, driver="servo", dt=dt, floating=True, iterations=iterations)
+    space, static = sim.space, sim.space.static_body
+    body = sim.bodies[frame.link]
+    area = sum(b.mass for b in sim.bodies.values())
+    for b in sim.bodies.values():  # total mass floor.mass, spread by area
+        for shape in b.shapes:
+            shape.density = shape.density * floor.mass / area
+    metre = UNIT_SCALE[mechanism.units]
+    space.gravity = (0.0, -floor.gravity / metre)
+
+    # Categories: links (1) never touch the floor (2); only the foot circles (4) do.
+    every = pymunk.ShapeFilter.ALL_CATEGORIES()
+    for b in sim.bodies.values():
+        for shape in b.shapes:
+            shape.filter = pymunk.ShapeFilter(group=1, categories=1, mask=every ^ 2)
+    radius = FOOT_RADIUS * sim.scale
+    circles = []
+    for foot in feet:
+        point = mechanism.point(foot)
+        circle = pymunk.Circle(sim.bodies[point.link], radius, tuple(point.at))
+        circle.density = 1e-9  # massless: the mass stays where the links put it
+        circle.friction = floor.friction
+        circle.filter = pymunk.ShapeFilter(group=1, categories=4, mask=2)
+        space.add(circle)
+        circles.append(circle)
+    drawn = np.array(list(sim.reference.values()), float).reshape(-1, 2)
+    floor_y = float(drawn[:, 1].min()) - radius
+    reach = 1e3 * sim.scale
+    ground_shape = pymunk.Segment(static, (-reach, floor_y - radius), (reach, floor_y - radius), radius)
+    ground_shape.friction = 1.0  # pymunk multiplies the two: the feet's friction is the floor's
+    ground_shape.filter = pymunk.ShapeFilter(categories=2, mask=4)
+    space.add(ground_shape)
+
+    # Hold the body while the servos move to the first key frame, then let go at rest.
+    hold = (pymunk.PivotJoint(static, body, frame.origin, frame.origin), pymunk.GearJoint(static, body, 0.0, 1.0))
+    space.add(*hold)
+    first = {a: float(v[0]) for a, v in interpolate(gait, sim.actuators, np.zeros(1)).items()}
+    sim.move_to(first)
+    for _ in range(int(round(0.1 / dt))):
+        sim.step()
+    space.remove(*hold)
+    for b in sim.bodies.values():
+        b.velocity, b.angular_velocity = (0.0, 0.0), 0.0
+
+    count = int(round(cycles * gait.period / dt))
+    times = np.arange(count + 1) * dt
+    targets = interpolate(gait, sim.actuators, times[1:])
+    columns = np.column_stack([targets[a] for a in sim.actuators])
+    every_pose = int(round(gait.period / dt / poses_per_cycle)) if poses_per_cycle else 0
+    gears = [(sim.bodies[mechanism.joint(a).links[0]], sim.bodies[mechanism.joint(a).links[1]], drv.joint)
+             for a, drv in sim._drivers if mechanism.joint(a).kind is JointKind.R]
+    joule = metre * metre  # kg * unit^2 / s^2 to N m
+
+    path = np.empty((count + 1, 3))
+    slip = np.zeros((count + 1, len(feet)))
+    touching = np.zeros((count + 1, len(feet)), bool)
+    work = np.zeros(count + 1)
+    slid = np.zeros(len(feet))
+    done = 0.0
+    poses, pose_times, stances = [], [], []
+    contact_gap = 0.05 * radius + space.collision_slop
+
+    def record(k: int) -> None:
+        c = body.local_to_world(frame.origin)
+        path[k] = (c.x, c.y, body.angle)
+        slip[k] = slid
+        work[k] = done
+        if every_pose and k % every_pose == 0:
+            poses.append({n: (float(x), float(y)) for n, (x, y) in sim.positions().items()})
+            pose_times.append(times[k])
+            stances.append(tuple(f for i, f in enumerate(feet) if touching[k, i]))
+
+    record(0)
+    for k in range(count):
+        sim.step(dict(zip(sim.actuators, columns[k].tolist(), strict=True)))
+        for a, b, joint in gears:  # |impulse| / dt is the servo's torque; power = torque * relative spin
+            done += abs(joint.impulse * (b.angular_velocity - a.angular_velocity)) * joule
+        for i, circle in enumerate(circles):
+            centre = circle.body.local_to_world(circle.offset)
+            if centre.y - radius - floor_y <= contact_gap:
+                touching[k + 1, i] = True
+                v = circle.body.velocity_at_world_point((centre.x, floor_y))
+                slid[i] += abs(v.x) * dt
+        record(k + 1)
+    if not np.all(np.isfinite(path)):
+        raise CheckFailedError(f"the side-view walk of gait {gait.name!r} diverged in pymunk (non-finite "
+                               "positions); try a smaller time step")
+    return SideWalk(mechanism.name, gait.name, mechanism.units, float(gait.period), int(cycles), float(dt), floor,
+                    frame, floor_y, radius, float(stroke), times, path, feet, slip, touching, work,
+                    np.array(pose_times, float), tuple(poses), tuple(stances))
+
+
+def format_side_walk(run: SideWalk, min_distance: float | None = None, max_drift: float = 5.0,
+                     max_pitch: float = DEFAULT_MAX_PITCH) -> str:
+    """The side-view walking report for people."""
+    u, f, frame = run.units, run.floor, run.frame
+    need = 0.25 * frame.length if min_distance is None else float(min_distance)
+    why = "a quarter of the body length" if min_distance is None else "--min-distance"
+    origin = ", ".join(f"{v:g}" for v in frame.origin)
+    lines = [
+        f"{run.mechanism}: gait {run.gait} walked for {run.cycles} cycles of {run.period:g} s in pymunk "
+        f"({run.steps} steps of {run.dt * 1e3:.3g} ms), seen from the side, the whole mechanism free on the floor",
+        f"  floor: y = {run.floor_y:g} {u}, friction {f.friction:g}, mass {f.mass:g} kg, gravity {f.gravity:g} "
+        f"m/s^2 along -y; feet {', '.join(run.feet)} (circles of radius {run.foot_radius:.3g} {u})",
+        f"  body: reference point ({origin}) on {frame.link} (centroid of {', '.join(frame.pivots)}), "
+        f"forward {'+x' if frame.forward > 0 else '-x'}, body length {frame.length:g} {u}",
+        "",
+        f"  cycle   forward ({u})   pitch change (deg)   slip ({u})   work (J)",
+    ]
+    cycles = run.per_cycle()
+    for k in range(run.cycles):
+        lines.append(f"  {k + 1:>5}  {cycles['forward'][k]:>12.4f}  {cycles['turn'][k]:>+19.4f}  "
+                     f"{cycles['slip'][k]:>9.4f}  {cycles['work'][k]:>9.4g}")
+    feet = ", ".join(f"{foot} {v:.3g}" for foot, v in run.slip_per_foot().items())
+    cot = run.cost_of_transport
+    failures = side_failures(run, min_distance, max_drift, max_pitch)
+    lines += [
+        "",
+        f"  per cycle, averaged over cycles 2-{run.cycles}: {run.distance_per_cycle:.4g} {u} forward "
+        f"({run.distance_per_cycle / frame.length:.3g} body lengths), pitch drift {run.drift_per_cycle:+.3g} "
+        f"degrees, largest pitch {run.pitch_max:.3g} degrees",
+        f"  kinematic stroke of the feet in stance {run.stroke:.4g} {u} per cycle: simulated / kinematic = "
+        f"{run.stroke_ratio:.3f}",
+        f"  foot slip per cycle: {run.slip_per_cycle:.3g} {u} ({feet})",
+        f"  servo work per cycle {run.work_per_cycle:.3g} J, cost of transport "
+        + ("n/a (no forward motion)" if cot is None else f"{cot:.3g}"),
+        f"  criteria: at least {need:.4g} {u} forward per cycle ({why}), pitch drift under {max_drift:g} degrees "
+        f"per cycle, pitch under {max_pitch:g} degrees: {'FAILED' if failures else 'passed'}",
+    ]
+    return "\n".join(lines)
