@@ -53,7 +53,7 @@ def format_motion(motion: dict, title: str, units: str, per: str) -> list[str]:
 
 def run(args) -> Output:
     from topo.errors import UnreachableError, UsageError
-    from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.actuation import parse_settings, wrap
     from topo.kinematics.assembly import format_pose
     from topo.kinematics.margins import loop_margins
     from topo.kinematics.motion import differential
@@ -74,6 +74,9 @@ def run(args) -> Output:
     if error is not None:
         raise error
     pose = solution.pose(0)
+    for drive in plan.drives:  # a full-turn value is taken modulo 360 and reported in its window
+        if drive.full_turn and drive.name in pose["inputs"]:
+            pose["inputs"][drive.name] = wrap(pose["inputs"][drive.name], drive.window)
     diff = differential(plan, solution)
     pose["margins"] = {k: float(v[0]) for k, v in loop_margins(plan, solution, diff.constraints).items()}
     if (rates or accels) and diff.singular[0]:
