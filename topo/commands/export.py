@@ -1,0 +1,85 @@
+"""Export a mechanism: plates for cutting (DXF, SVG).
+
+``topo export FILE --format dxf|svg --out OUT`` writes every link as a plate
+with a hole at each revolute pin (:mod:`topo.interchange.plates`), laid out
+flat for cutting, or in place with ``--assembled``; ``--set J=V`` picks the
+pose (default: the reference pose); ``--preview OUT.png`` draws the DXF
+as a picture.
+"""
+
+from __future__ import annotations
+
+from topo.commands import Output, add_mechanism_argument
+
+FORMATS = ("dxf", "svg")
+
+
+def configure(parser) -> None:
+    add_mechanism_argument(parser)
+    parser.add_argument("--format", required=True, choices=FORMATS, help="what to write")
+    parser.add_argument("--out", metavar="OUT", help="output file")
+    parser.add_argument("--set", dest="settings", action="append", default=[], metavar="J=VALUE",
+                        help="an actuator value of the pose to draw (default: the reference pose); repeatable")
+    parser.add_argument("--width", type=float, metavar="W",
+                        help="plate width in the file's units (default: 1/16 of the mechanism's size)")
+    parser.add_argument("--hole", type=float, metavar="D",
+                        help="hole diameter in the file's units (default: 0.4 of the width, "
+                             "at most half the closest distance between two holes of a link)")
+    parser.add_argument("--preview", metavar="OUT.png",
+                        help="also draw the DXF as a PNG picture (ezdxf's drawing add-on); dxf only")
+    parser.add_argument("--assembled", action="store_true",
+                        help="draw the plates where the links are at the pose instead of laid out flat")
+
+
+def _pose(mechanism, settings):
+    """Joint and point positions at the pose asked for (the reference pose without --set)."""
+    from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.assembly import solve_pose
+
+    values = parse_settings(settings)
+    if not values:
+        return None, None
+    solution = solve_pose(mechanism, values)
+    pose = solution.pose(0)
+    return ({k: tuple(v) for k, v in pose["joints"].items()}, {k: tuple(v) for k, v in pose["points"].items()})
+
+
+def run(args) -> Output:
+    from topo.errors import UsageError
+    from topo.loader import load
+
+    mechanism = load(args.file)
+    if not args.out:
+        raise UsageError(f"--format {args.format} needs --out OUT")
+    if args.preview and args.format != "dxf":
+        raise UsageError("--preview draws a DXF file: use it with --format dxf")
+    return _plates(mechanism, args)
+
+
+def _plates(mechanism, args) -> Output:
+    from topo.interchange.dxf import render_png, write_dxf
+    from topo.interchange.output import check_folder, write_atomically
+    from topo.interchange.plates import sheet_for
+    from topo.interchange.svg import write_svg
+
+    check_folder(args.out, "--out")
+    if args.preview:
+        check_folder(args.preview, "--preview")
+    joints, points = _pose(mechanism, args.settings)
+    sheet = sheet_for(mechanism, joints, points, width=args.width, hole=args.hole, assembled=args.assembled)
+    writer = write_dxf if args.format == "dxf" else write_svg
+    write_atomically(args.out, lambda temp: writer(sheet, temp))
+    if args.preview:
+        write_atomically(args.preview, lambda temp: render_png(args.out, temp), "--preview")
+    xmin, ymin, xmax, ymax = sheet.bounds()
+    holes = sum(len(p.holes) for p in sheet.plates)
+    u = mechanism.units
+    arrangement = "assembled at the pose" if sheet.assembled else "laid out flat"
+    lines = [f"{mechanism.name}: {len(sheet.plates)} plates, {holes} holes, {arrangement}, "
+             f"sheet {xmax - xmin:.4g} x {ymax - ymin:.4g} {u}",
+             f"  plate width {sheet.width:.4g} {u}, hole diameter {sheet.hole:.4g} {u}, one layer per link",
+             f"  written to {args.out} ({args.format.upper()})"]
+    if args.preview:
+        lines.append(f"  preview: {args.preview}")
+    return Output("\n".join(lines))
+

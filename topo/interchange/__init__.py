@@ -1,0 +1,7 @@
+"""Interchange: what leaves topo for the workshop and other tools, and what comes in.
+
+- :mod:`topo.interchange.plates`: links as plates with holes (shared geometry);
+- :mod:`topo.interchange.dxf` and :mod:`topo.interchange.svg`: the plates as
+  a DXF (ezdxf) or SVG (plain XML) cutting sheet;
+- :mod:`topo.interchange.output`: files written whole or not at all.
+"""
