@@ -38,7 +38,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ports": ("ports", "list the serial ports present"),
     "gait": ("gait", "generate a periodic gait and write it into a mechanism file"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
-    "export": ("export", "links as plates for cutting (DXF, SVG)"),
+    "export": ("export", "links as plates for cutting (DXF, SVG), or a pyslvs expression or project"),
+    "import": ("import_", "a mechanism file from a pyslvs expression or Pyslvs-UI project file"),
 }
 
 

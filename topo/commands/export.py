@@ -1,23 +1,27 @@
-"""Export a mechanism: plates for cutting (DXF, SVG).
+"""Export a mechanism: plates for cutting (DXF, SVG) or a pyslvs expression.
 
 ``topo export FILE --format dxf|svg --out OUT`` writes every link as a plate
 with a hole at each revolute pin (:mod:`topo.interchange.plates`), laid out
 flat for cutting, or in place with ``--assembled``; ``--set J=V`` picks the
 pose (default: the reference pose); ``--preview OUT.png`` draws the DXF
-as a picture.
+as a picture. ``--format pyslvs`` prints the mechanism as a pyslvs
+mechanism expression; ``--format pyslvs-project --out P.yaml`` writes a
+Pyslvs-UI project file that also carries the actuators as input pairs
+(:mod:`topo.interchange.pyslvs`).
 """
 
 from __future__ import annotations
 
 from topo.commands import Output, add_mechanism_argument
 
-FORMATS = ("dxf", "svg")
+FORMATS = ("dxf", "svg", "pyslvs", "pyslvs-project")
 
 
 def configure(parser) -> None:
     add_mechanism_argument(parser)
     parser.add_argument("--format", required=True, choices=FORMATS, help="what to write")
-    parser.add_argument("--out", metavar="OUT", help="output file")
+    parser.add_argument("--out", metavar="OUT", help="output file (required for dxf, svg, pyslvs-project; "
+                                                     "pyslvs prints to stdout without it)")
     parser.add_argument("--set", dest="settings", action="append", default=[], metavar="J=VALUE",
                         help="an actuator value of the pose to draw (default: the reference pose); repeatable")
     parser.add_argument("--width", type=float, metavar="W",
@@ -49,6 +53,14 @@ def run(args) -> Output:
     from topo.loader import load
 
     mechanism = load(args.file)
+    if args.format.startswith("pyslvs"):
+        for option, given in (("--set", args.settings), ("--width", args.width), ("--hole", args.hole),
+                              ("--assembled", args.assembled), ("--preview", args.preview)):
+            if given:
+                raise UsageError(f"{option} applies to the dxf and svg formats, not {args.format}")
+        if args.format == "pyslvs-project" and not args.out:
+            raise UsageError("--format pyslvs-project needs --out OUT")
+        return _pyslvs(mechanism, args)
     if not args.out:
         raise UsageError(f"--format {args.format} needs --out OUT")
     if args.preview and args.format != "dxf":
@@ -83,3 +95,22 @@ def _plates(mechanism, args) -> Output:
         lines.append(f"  preview: {args.preview}")
     return Output("\n".join(lines))
 
+
+def _pyslvs(mechanism, args) -> Output:
+    from topo.interchange.output import write_atomically
+    from topo.interchange.pyslvs import export_expression, export_project
+
+    if args.format == "pyslvs":
+        text, notes = export_expression(mechanism)
+        if args.out:
+            write_atomically(args.out, lambda temp: _write_text(temp, text + "\n"))
+            return Output("\n".join([f"{mechanism.name}: pyslvs expression written to {args.out}", *notes]))
+        return Output(text)
+    text, notes = export_project(mechanism)
+    write_atomically(args.out, lambda temp: _write_text(temp, text))
+    return Output("\n".join([f"{mechanism.name}: Pyslvs-UI project written to {args.out}", *notes]))
+
+
+def _write_text(path: str, text: str) -> None:
+    with open(path, "w", encoding="utf-8") as stream:
+        stream.write(text)

@@ -1,0 +1,598 @@
+"""pyslvs mechanism expressions and Pyslvs-UI project files, both ways.
+
+pyslvs (and its GUI, Pyslvs-UI) writes a planar mechanism as one
+*mechanism expression*: a list of joints, each with its type, an optional
+slot angle and colour, its position and the links it connects::
+
+    M[
+      J[R, color[Green], P[0.0, 0.0], L[ground, L1]],
+      J[R, color[Green], P[12.92, 32.53], L[L1, L2]],
+      J[P, A[30.0], color[Green], P[51.38, -12.63], L[ground, L2]],
+      J[R, color[Green], P[33.3, 66.95], L[L2]],
+    ]
+
+The grammar, as pyslvs's parser reads it: ``M[joint, ...]`` (a trailing
+comma allowed), ``J[TYPE, A[angle], color[COLOR], P[x, y], L[link, ...]]``
+with ``TYPE`` one of ``R``, ``P`` (a slider: the slot on the first link, the
+pin link slides along it without turning), ``RP`` (a pin in a slot: it
+slides and turns); ``A[...]`` (degrees, world frame) is the slot angle of
+``P`` and ``RP`` joints; ``color[...]`` is a colour name or an RGB triple
+``(r, g, b)``; links are names (letters, digits, ``_``), ``ground`` being
+the frame. ``#`` starts a comment to the end of the line, ``#[ ... #]`` a
+comment over several lines.
+
+A Pyslvs-UI project file is YAML with (among others) ``mechanism``: the
+expression, and ``input``: the input pairs ``[base, driver]`` as indices of
+joints in the expression; an input angle is the direction from the base
+joint to the driver joint, from the world x axis.
+
+How topo reads them (:func:`import_expression`, :func:`import_project`):
+
+- joints are named ``J0``, ``J1``, ... in the expression's order. An R joint
+  on k > 1 links is a pin ``links: [a, b, c]`` (pairs ``J``, ``J#2``, ...);
+  on one link it is a point of that name; a ``P`` joint on two links is a P
+  pair with ``axis`` at the slot angle; an ``RP`` joint becomes a slider
+  block link ``J<i>_block`` sliding in the slot (the P pair ``J<i>``) with
+  the pin links turning on it (the pin ``J<i>_pin``);
+- links keep their pyslvs names; ``ground`` is the ground;
+- each input pair (base, driver) is an actuator on the base joint's pair with
+  the link it shares with the driver, ``toward`` the driver, ``from: 0``:
+  the base joint's links are reordered so that its pair with the driven link
+  comes first (the ground first when the pin is on it);
+- what topo cannot express is an error located in the expression or project
+  file (``FILE:LINE:COL``): a joint on no link, a P joint on more than two
+  links, a link listed twice on a joint, an input that is not a pin and a
+  joint sharing a link, no joint on ``ground``.
+
+How topo writes them (:func:`export_expression`, :func:`export_project`):
+every pin in file order (a P pair as a ``P`` joint with its axis as the slot
+angle), then every point as an R joint on its one link; positions of the
+reference pose; link names made pyslvs names (characters other than letters,
+digits and ``_`` become ``_``), the ground renamed ``ground``. The project
+file adds each R actuator as an input pair (base pin, ``toward``); P
+actuators have no pyslvs input and are left out (a note says so).
+
+Examples
+--------
+>>> joints = parse_expression("M[J[R, P[0, 0], L[ground, L1]], J[R, color[Green], P[1, 0], L[L1]]]")
+>>> [(j.kind, j.x, j.y, j.links) for j in joints]
+[('R', 0.0, 0.0, ('ground', 'L1')), ('R', 1.0, 0.0, ('L1',))]
+>>> parse_expression("M[J[Q, P[0, 0], L[ground]]]", "e")
+Traceback (most recent call last):
+  ...
+topo.errors.MechanismFileError: e:1:5: unknown joint type 'Q': pyslvs joints are R, P or RP
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from topo.errors import MechanismFileError, Problem
+from topo.loader import load_text
+from topo.model import JointKind, Mechanism
+
+__all__ = ["PyslvsJoint", "parse_expression", "export_expression", "export_project",
+           "import_expression", "import_project", "expression_of_project", "FRAME"]
+
+#: pyslvs's name of the ground link.
+FRAME = "ground"
+
+_TOKEN = re.compile(r"""
+    (?P<space>\s+)
+  | (?P<block>\#\[[\s\S]*?\#\][^\n]*)
+  | (?P<comment>\#[^\n]*)
+  | (?P<number>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)
+  | (?P<word>[A-Za-z_][A-Za-z0-9_-]*)
+  | (?P<punct>[\[\],()])
+""", re.VERBOSE)
+
+_CNAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+@dataclass(frozen=True, slots=True)
+class PyslvsJoint:
+    """One joint of a mechanism expression, with where it was written.
+
+    ``at`` is the (line, column) of its ``J``; ``link_at`` those of each link name.
+    """
+
+    kind: str
+    angle: float | None
+    x: float
+    y: float
+    links: tuple[str, ...]
+    at: tuple[int, int]
+    link_at: tuple[tuple[int, int], ...]
+    color: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class _Tok:
+    kind: str
+    text: str
+    line: int
+    column: int
+
+
+def _tokens(text: str, source: str) -> list[_Tok]:
+    out = []
+    pos, line, start = 0, 1, 0
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if m is None:
+            raise MechanismFileError([Problem(source, line, pos - start + 1,
+                                              f"unexpected character {text[pos]!r} in the expression")])
+        kind = m.lastgroup or ""
+        if kind not in ("space", "block", "comment"):
+            out.append(_Tok(kind, m.group(), line, pos - start + 1))
+        chunk = m.group()
+        if "\n" in chunk:
+            line += chunk.count("\n")
+            start = pos + chunk.rindex("\n") + 1
+        pos = m.end()
+    out.append(_Tok("end", "", line, pos - start + 1))
+    return out
+
+
+class _Parser:
+    """Recursive descent over pyslvs's expression grammar."""
+
+    def __init__(self, text: str, source: str):
+        self.source = source
+        self.toks = _tokens(text, source)
+        self.i = 0
+        self.problems: list[Problem] = []
+
+    def fail(self, tok: _Tok, message: str):
+        raise MechanismFileError([Problem(self.source, tok.line, tok.column, message)])
+
+    @property
+    def tok(self) -> _Tok:
+        return self.toks[self.i]
+
+    def take(self) -> _Tok:
+        tok = self.toks[self.i]
+        self.i += 1
+        return tok
+
+    def expect(self, text: str, what: str) -> _Tok:
+        tok = self.tok
+        if tok.text != text:
+            found = "the end of the expression" if tok.kind == "end" else repr(tok.text)
+            self.fail(tok, f"expected {what}, found {found}")
+        return self.take()
+
+    def head(self, word: str, what: str) -> _Tok:
+        tok = self.expect(word, what)
+        self.expect("[", f"'[' after {word!r}")
+        return tok
+
+    def number(self, what: str) -> float:
+        tok = self.tok
+        if tok.kind != "number":
+            self.fail(tok, f"expected {what} (a number), found "
+                           f"{'the end of the expression' if tok.kind == 'end' else repr(tok.text)}")
+        self.take()
+        value = float(tok.text)
+        if not math.isfinite(value):
+            self.fail(tok, f"{what} must be finite")
+        return value
+
+    def mechanism(self) -> list[PyslvsJoint]:
+        self.head("M", "a mechanism 'M[...]'")
+        joints = []
+        while self.tok.text != "]":
+            joints.append(self.joint())
+            if self.tok.text == ",":
+                self.take()
+            elif self.tok.text != "]":
+                self.expect(",", "',' or ']' after a joint")
+        self.take()
+        if self.tok.kind != "end":
+            self.fail(self.tok, f"unexpected {self.tok.text!r} after the mechanism's closing ']'")
+        if self.problems:
+            raise MechanismFileError(sorted(self.problems, key=lambda p: (p.line, p.column)))
+        return joints
+
+    def joint(self) -> PyslvsJoint:
+        start = self.head("J", "a joint 'J[...]'")
+        type_tok = self.take()
+        if type_tok.text not in ("R", "P", "RP"):
+            self.fail(type_tok, f"unknown joint type {type_tok.text!r}: pyslvs joints are R, P or RP")
+        self.expect(",", "',' after the joint type")
+        angle = color = None
+        if self.tok.text == "A":
+            angle_tok = self.head("A", "an angle")
+            angle = self.number("the slot angle")
+            self.expect("]", "']' closing the angle")
+            self.expect(",", "',' after the angle")
+            if type_tok.text == "R":
+                self.problems.append(Problem(self.source, angle_tok.line, angle_tok.column,
+                                             "an R joint takes no slot angle A[...]"))
+        elif type_tok.text != "R":
+            self.fail(self.tok, f"a {type_tok.text} joint needs its slot angle A[degrees] after the type")
+        if self.tok.text == "color":
+            color = self.color()
+            self.expect(",", "',' after the colour")
+        self.head("P", "the position 'P[x, y]'")
+        x = self.number("x")
+        self.expect(",", "',' between x and y")
+        y = self.number("y")
+        self.expect("]", "']' closing the position")
+        self.expect(",", "',' after the position")
+        self.head("L", "the links 'L[...]'")
+        links, link_at = [], []
+        while self.tok.text != "]":
+            tok = self.take()
+            if tok.kind != "word" or not _CNAME.fullmatch(tok.text):
+                self.fail(tok, f"expected a link name (letters, digits, '_'), found "
+                               f"{'the end of the expression' if tok.kind == 'end' else repr(tok.text)}")
+            if tok.text in links:
+                self.problems.append(Problem(self.source, tok.line, tok.column,
+                                             f"link {tok.text!r} is listed twice on this joint"))
+            links.append(tok.text)
+            link_at.append((tok.line, tok.column))
+            if self.tok.text == ",":
+                self.take()
+            elif self.tok.text != "]":
+                self.expect(",", "',' or ']' after a link name")
+        self.take()
+        self.expect("]", "']' closing the joint")
+        return PyslvsJoint(type_tok.text, angle, x, y, tuple(links), (start.line, start.column),
+                           tuple(link_at), color)
+
+    def color(self) -> str:
+        self.head("color", "a colour")
+        if self.tok.text == "(":
+            self.take()
+            parts = []
+            for k in range(3):
+                tok = self.take()
+                if tok.kind != "number" or not tok.text.isdigit():
+                    self.fail(tok, "expected an RGB value (an integer 0..255)")
+                parts.append(tok.text)
+                if k < 2:
+                    self.expect(",", "',' between RGB values")
+            self.expect(")", "')' closing the RGB triple")
+            text = f"({', '.join(parts)})"
+        else:
+            tok = self.take()
+            if tok.kind != "word":
+                self.fail(tok, "expected a colour name or an RGB triple (r, g, b)")
+            text = tok.text
+        self.expect("]", "']' closing the colour")
+        return text
+
+
+def parse_expression(text: str, source: str = "<expression>") -> list[PyslvsJoint]:
+    """The joints of a pyslvs mechanism expression, in order.
+
+    Raises
+    ------
+    MechanismFileError
+        Located at the offending token (``source:LINE:COL``).
+    """
+    return _Parser(text, source).mechanism()
+
+
+# --------------------------------------------------------------------------
+# topo -> pyslvs
+# --------------------------------------------------------------------------
+def _num(value: float) -> str:
+    """A number as pyslvs reads it, exactly (shortest round-trip repr)."""
+    value = float(value)
+    if value == 0:
+        return "0.0"
+    return repr(value)
+
+
+def pyslvs_names(mechanism: Mechanism) -> dict[str, str]:
+    """A pyslvs link name for every link: the ground is ``ground``, the rest made distinct names.
+
+    >>> from topo.loader import load
+    >>> pyslvs_names(load("lizard"))["body"]
+    'ground'
+    """
+    out = {mechanism.ground: FRAME}
+    taken = {FRAME}
+    for link in mechanism.links:
+        if link.name == mechanism.ground:
+            continue
+        base = re.sub(r"[^A-Za-z0-9_]", "_", link.name)
+        if not re.match(r"[A-Za-z_]", base):
+            base = "_" + base
+        name, k = base, 1
+        while name in taken:
+            k += 1
+            name = f"{base}_{k}"
+        taken.add(name)
+        out[link.name] = name
+    return out
+
+
+def _exported(mechanism: Mechanism) -> tuple[list[str], list[str], dict[str, int]]:
+    """Expression lines, notes, and the index of every pin and point in the expression."""
+    names = pyslvs_names(mechanism)
+    lines, index, notes = [], {}, []
+    for pin in mechanism.pins:
+        joint = mechanism.joint(pin)
+        x, y = joint.at
+        links = ", ".join(names[link] for link in mechanism.pin_links(pin))
+        if joint.kind is JointKind.P:
+            ax, ay = joint.axis or (1.0, 0.0)
+            angle = math.degrees(math.atan2(ay, ax))
+            lines.append(f"J[P, A[{_num(angle)}], color[Green], P[{_num(x)}, {_num(y)}], L[{links}]]")
+        else:
+            lines.append(f"J[R, color[Green], P[{_num(x)}, {_num(y)}], L[{links}]]")
+        index[pin] = len(index)
+    for point in mechanism.points:
+        x, y = point.at
+        lines.append(f"J[R, color[Green], P[{_num(x)}, {_num(y)}], L[{names[point.link]}]]")
+        index[point.name] = len(index)
+    renamed = [f"{old} -> {new}" for old, new in names.items() if old != new]
+    if renamed:
+        notes.append("  links renamed for pyslvs: " + ", ".join(renamed))
+    return lines, notes, index
+
+
+def export_expression(mechanism: Mechanism) -> tuple[str, list[str]]:
+    """The mechanism as a pyslvs mechanism expression, and notes on what changed.
+
+    >>> from topo.loader import load
+    >>> print(export_expression(load("four-bar"))[0])
+    M[
+      J[R, color[Green], P[0.0, 0.0], L[ground, crank]],
+      J[R, color[Green], P[0.75, 1.299038105676658], L[crank, coupler]],
+      J[R, color[Green], P[4.090800943395862, 3.49882197156106], L[coupler, rocker]],
+      J[R, color[Green], P[4.0, 0.0], L[rocker, ground]],
+    ]
+    """
+    lines, notes, _ = _exported(mechanism)
+    return "M[\n" + "".join(f"  {line},\n" for line in lines) + "]", notes
+
+
+def export_project(mechanism: Mechanism) -> tuple[str, list[str]]:
+    """A Pyslvs-UI project file (YAML): the expression, the links and the input pairs."""
+    import yaml
+
+    lines, notes, index = _exported(mechanism)
+    names = pyslvs_names(mechanism)
+    inputs = []
+    for actuator in mechanism.actuators:
+        joint = mechanism.joint(actuator.joint)
+        if joint.kind is JointKind.P:
+            notes.append(f"  actuator {actuator.joint} (P) has no pyslvs input pair: left out")
+            continue
+        inputs.append([index[joint.pin], index[actuator.toward]])
+        if not (joint.links[0] == mechanism.ground and actuator.origin in (None, 0, 0.0)):
+            notes.append(f"  actuator {actuator.joint}: pyslvs measures its angle from the world x axis, "
+                         f"topo from its 'from' reference: values differ by a constant")
+    data = {
+        "mechanism": "M[" + ", ".join(lines) + "]",
+        "links": {names[link.name]: ("White" if link.name == mechanism.ground else "Blue")
+                  for link in mechanism.links},
+        "input": inputs,
+    }
+    header = f"# {mechanism.name}: a Pyslvs-UI project written by topo export --format pyslvs-project\n"
+    return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100000), notes
+
+
+# --------------------------------------------------------------------------
+# pyslvs -> topo
+# --------------------------------------------------------------------------
+def _fmt(value: float) -> str:
+    return repr(float(value))
+
+
+def import_expression(text: str, source: str = "<expression>", *, name: str = "pyslvs",
+                      units: str = "mm", inputs: Sequence[tuple[int, int, tuple[int, int]]] = (),
+                      out: str = "<imported>") -> str:
+    """A topo mechanism file (YAML text) from a pyslvs expression and input pairs.
+
+    ``inputs`` holds ``(base, driver, (line, column))``: joint indices and
+    where the pair was written (for messages). The text is loaded before it
+    is returned, so it is a valid topo file.
+
+    Raises
+    ------
+    MechanismFileError
+        Located in ``source`` for what topo cannot express.
+    """
+    joints = parse_expression(text, source)
+    return _to_topo(joints, source, name, units, inputs, out)
+
+
+def _same(line: int, column: int) -> tuple[int, int]:
+    return line, column
+
+
+def _to_topo(joints: list[PyslvsJoint], source: str, name: str, units: str,
+             inputs: Sequence[tuple[int, int, tuple[int, int]]], out: str, locate=_same) -> str:
+    """The topo file's text; ``locate`` maps expression positions into ``source`` (input pairs are in it)."""
+    problems: list[Problem] = []
+
+    def problem(at: tuple[int, int], message: str, *, pair: bool = False) -> None:
+        line, column = at if pair else locate(*at)
+        problems.append(Problem(source, line, column, message))
+
+    links: list[str] = []
+    for j in joints:
+        for link in j.links:
+            if link not in links:
+                links.append(link)
+    if FRAME not in links:
+        problem((1, 1), f"no joint is on pyslvs's frame link {FRAME!r}: nothing holds the mechanism")
+    for i, j in enumerate(joints):
+        if not j.links:
+            problem(j.at, f"joint J{i} is on no link: topo has no free points")
+        elif j.kind == "P" and len(j.links) != 2:
+            problem(j.at, f"joint J{i}: topo's P pairs join exactly two links (slot and slider), "
+                          f"found {len(j.links)}")
+        elif j.kind == "RP" and len(j.links) < 2:
+            problem(j.at, f"joint J{i}: an RP joint needs a slot link and a pin link")
+    # the order of each base joint's links: base link, then the driven link, then the rest
+    order = {i: list(j.links) for i, j in enumerate(joints)}
+    actuators: list[tuple[str, str, tuple[int, int]]] = []
+    for base, driver, at in inputs:
+        if not (0 <= base < len(joints)) or not (0 <= driver < len(joints)):
+            problem(at, f"input ({base}, {driver}): the expression has joints 0..{len(joints) - 1}", pair=True)
+            continue
+        if base == driver:
+            problem(at, f"input ({base}, {driver}): the base and the driver are the same joint", pair=True)
+            continue
+        b, d = joints[base], joints[driver]
+        if b.kind != "R" or len(b.links) < 2:
+            problem(at, f"input ({base}, {driver}): the base J{base} must be a revolute joint on two links "
+                        f"or more (topo drives a pair)", pair=True)
+            continue
+        shared = [link for link in b.links if link in d.links]
+        if len(shared) > 1:
+            shared = [link for link in shared if link != FRAME]
+        if len(shared) != 1:
+            what = "share no link" if not shared else f"share several links ({', '.join(shared)})"
+            problem(at, f"input ({base}, {driver}): J{base} and J{driver} {what}: no link to turn", pair=True)
+            continue
+        driven = shared[0]
+        others = [link for link in order[base] if link != driven]
+        first = FRAME if FRAME in others else others[0]
+        order[base] = [first, driven] + [link for link in others if link != first]
+        toward = f"J{driver}" if d.kind != "RP" else f"J{driver}_pin"
+        actuators.append((f"J{base}", toward, at))
+    if problems:
+        raise MechanismFileError(sorted(problems, key=lambda p: (p.line, p.column)))
+
+    names = set(links)
+    blocks = {}
+    for i, j in enumerate(joints):
+        if j.kind == "RP":
+            block, k = f"J{i}_block", 1
+            while block in names:
+                k += 1
+                block = f"J{i}_block{k}"
+            names.add(block)
+            blocks[i] = block
+    lines = [f"name: {json.dumps(name)}",
+             f"description: imported from a pyslvs mechanism expression ({len(joints)} joints)",
+             f"units: {units}",
+             f"ground: {FRAME}",
+             "",
+             "links:"]
+    lines += [f"  {link}: {{}}" for link in links]  # pyslvs names need no quoting in YAML
+    lines += [f"  {block}: {{}}   # slider block of the RP joint J{i}" for i, block in blocks.items()]
+    lines.append("")
+    lines.append("joints:")
+    points = []
+    for i, j in enumerate(joints):
+        at = f"[{_fmt(j.x)}, {_fmt(j.y)}]"
+        if j.kind == "R" and len(j.links) == 1:
+            points.append(f"  J{i}: {{link: {j.links[0]}, at: {at}}}")
+        elif j.kind == "R":
+            lines.append(f"  J{i}: {{links: [{', '.join(order[i])}], at: {at}}}")
+        else:
+            angle = math.radians(j.angle or 0.0)
+            axis = f"[{_fmt(math.cos(angle))}, {_fmt(math.sin(angle))}]"
+            slider = j.links[1] if j.kind == "P" else blocks[i]
+            lines.append(f"  J{i}: {{type: P, links: [{j.links[0]}, {slider}], at: {at}, axis: {axis}}}"
+                         f"   # slot angle {j.angle:g}")
+            if j.kind == "RP":
+                lines.append(f"  J{i}_pin: {{links: [{blocks[i]}, {', '.join(j.links[1:])}], at: {at}}}")
+    if points:
+        lines += ["", "points:"] + points
+    if actuators:
+        lines += ["", "# input pairs (base, driver): angles from the world x axis, as pyslvs measures them",
+                  "actuators:"]
+        for joint, toward, _ in actuators:
+            lines.append(f"  {joint}: {{toward: {toward}, from: 0}}")
+    text = "\n".join(lines) + "\n"
+    try:
+        load_text(text, out)
+    except MechanismFileError as exc:
+        line, column = locate(1, 1)
+        raise MechanismFileError([Problem(source, line, column, f"topo cannot load the imported mechanism: "
+                                                                f"{p.message}") for p in exc.problems]) from None
+    return text
+
+
+def _scalar_offset(text: str, line: int, column: int) -> tuple[int, int, int | None]:
+    """Where a YAML string scalar's content starts: (line, column, block indent or None)."""
+    rows = text.splitlines()
+    row = rows[line - 1] if 0 < line <= len(rows) else ""
+    char = row[column - 1:column]
+    if char in ("'", '"'):
+        return line, column + 1, None
+    if char in ("|", ">"):
+        for k in range(line, len(rows)):
+            if rows[k].strip():
+                indent = len(rows[k]) - len(rows[k].lstrip())
+                return k + 1, indent + 1, indent
+        return line, column, None
+    return line, column, None
+
+
+def expression_of_project(text: str, source: str
+                          ) -> tuple[str, list[tuple[int, int, tuple[int, int]]], Callable]:
+    """The expression, the input pairs and a position mapper of a Pyslvs-UI project file.
+
+    Raises
+    ------
+    MechanismFileError
+        For a file that is not a project (no ``mechanism`` string), or
+        input pairs that are not pairs of joint indices.
+    """
+    from topo.yamlsource import parse_text
+
+    root = parse_text(text, source)
+    if not root.is_map or "mechanism" not in root.value:
+        raise MechanismFileError([Problem(source, root.line, root.column,
+                                          "not a Pyslvs-UI project: no 'mechanism' key")])
+    node = root.value["mechanism"]
+    if not isinstance(node.value, str):
+        raise MechanismFileError([Problem(source, node.line, node.column,
+                                          "'mechanism' must be a mechanism expression (a string)")])
+    inputs = []
+    problems = []
+    entry = root.value.get("input")
+    if entry is not None and entry.value is not None:
+        if not isinstance(entry.value, list):
+            problems.append(Problem(source, entry.line, entry.column, "'input' must be a list of [base, driver]"))
+        else:
+            for pair in entry.value:
+                values = pair.value if isinstance(pair.value, list) else None
+                if (values is None or len(values) != 2
+                        or not all(isinstance(v.value, int) and not isinstance(v.value, bool) for v in values)):
+                    problems.append(Problem(source, pair.line, pair.column,
+                                            "an input pair must be [base, driver], two joint indices"))
+                    continue
+                inputs.append((values[0].value, values[1].value, (pair.line, pair.column)))
+    if problems:
+        raise MechanismFileError(problems)
+    line0, col0, indent = _scalar_offset(text, node.line, node.column)
+    single = "\n" not in node.value
+
+    def locate(line: int, column: int) -> tuple[int, int]:
+        if indent is not None:
+            return line0 + line - 1, indent + column
+        if single or line == 1:
+            return line0, col0 + column - 1 if line == 1 else column
+        return node.line, node.column
+
+    return node.value, inputs, locate
+
+
+def import_project(text: str, source: str, *, name: str = "pyslvs", units: str = "mm",
+                   out: str = "<imported>") -> str:
+    """A topo mechanism file (YAML text) from a Pyslvs-UI project file's text.
+
+    Errors in the expression are located in the project file.
+    """
+    expression, inputs, locate = expression_of_project(text, source)
+    try:
+        joints = parse_expression(expression, source)
+    except MechanismFileError as exc:
+        raise MechanismFileError([Problem(source, *locate(p.line, p.column), p.message)
+                                  for p in exc.problems]) from None
+    return _to_topo(joints, source, name, units, inputs, out, locate)
