@@ -26,6 +26,11 @@ def configure(parser) -> None:
     parser.add_argument("--accel", dest="accels", action="append", default=[], metavar="J=A",
                         help="an actuator acceleration (deg/s^2 for R, units/s^2 for P): adds accelerations")
     parser.add_argument("--json", action="store_true", help="print the solution object as JSON")
+    parser.add_argument("--gait", metavar="NAME", help="solve one cycle of this gait (needs --trace)")
+    parser.add_argument("--trace", metavar="OUT.csv",
+                        help="with --gait: write t, actuator values and positions per time step (CSV)")
+    parser.add_argument("--trace-rate", type=float, default=50.0, metavar="HZ",
+                        help="with --gait: time steps per second between key frames (default 50)")
 
 
 def plan_for(mechanism, solver: str):
@@ -61,6 +66,8 @@ def run(args) -> Output:
     from topo.loader import load
 
     mechanism = load(args.file)
+    if args.gait is not None or args.trace is not None:
+        return _trace(mechanism, args)
     values = parse_settings(args.settings)
     rates = parse_settings(args.rates, "--rate")
     accels = parse_settings(args.accels, "--accel")
@@ -99,3 +106,31 @@ def run(args) -> Output:
     if defaulted:
         lines.append(f"  not set, kept at the reference value: {', '.join(defaulted)}")
     return Output("\n".join(lines))
+
+
+def _trace(mechanism, args) -> Output:
+    from topo.errors import UsageError
+    from topo.interchange.curves import write_gait_trace
+    from topo.interchange.output import check_folder, write_atomically
+
+    if args.gait is None or args.trace is None:
+        raise UsageError("--gait NAME and --trace OUT.csv go together: the trace of a gait is written to a file")
+    for option, given in (("--set", args.settings), ("--rate", args.rates), ("--accel", args.accels)):
+        if given:
+            raise UsageError(f"{option} does not apply along a gait: the gait gives every actuator's value")
+    check_folder(args.trace, "--trace")
+    plan = plan_for(mechanism, args.solver)
+    rows = {}
+
+    def write(temp: str) -> None:
+        with open(temp, "w", encoding="utf-8", newline="") as stream:
+            rows["count"] = write_gait_trace(plan, args.gait, args.trace_rate, stream)
+
+    write_atomically(args.trace, write, "--trace")
+    gait = mechanism.gait(args.gait)
+    summary = {"gait": gait.name, "period": gait.period, "rate": args.trace_rate, "rows": rows["count"],
+               "trace": str(args.trace)}
+    if args.json:
+        return Output(to_json(summary))
+    return Output(f"{mechanism.name}: gait {gait.name!r} traced over one cycle ({gait.period:g} s): "
+                  f"{rows['count']} time steps at {args.trace_rate:g} Hz and every key frame, written to {args.trace}")

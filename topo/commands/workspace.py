@@ -7,6 +7,10 @@ progress bar on a terminal). It prints the reachable fraction overall and
 per loop, and the bounding box of every joint and point over the reachable
 samples; ``--plot OUT.png`` draws the reachable region of every moving joint
 and point, one panel per loop, with the links at the reference pose.
+``--curves OUT.csv`` writes the path of every point and moving joint over
+the sweep, one row per sample (:mod:`topo.interchange.curves`); without
+``--grid`` it then takes the largest grid of at most
+:data:`~topo.interchange.curves.MAX_ROWS` samples (60 values at most).
 """
 
 from __future__ import annotations
@@ -18,9 +22,12 @@ DEFAULT_GRID = 60
 
 def configure(parser) -> None:
     add_mechanism_argument(parser)
-    parser.add_argument("--grid", type=int, default=DEFAULT_GRID, metavar="N",
-                        help=f"values per actuator (default {DEFAULT_GRID})")
+    parser.add_argument("--grid", type=int, default=None, metavar="N",
+                        help=f"values per actuator (default {DEFAULT_GRID}; with --curves at most what "
+                             "keeps the file within its row limit)")
     parser.add_argument("--plot", metavar="OUT.png", help="draw the reachable regions into this PNG file")
+    parser.add_argument("--curves", metavar="OUT.csv",
+                        help="write the path of every point and moving joint, one row per sample (CSV)")
     parser.add_argument("--solver", default="auto", help="'auto' or a solver name, e.g. 'newton'")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
@@ -43,20 +50,28 @@ def run(args) -> Output:
 
     from topo.commands.solve import plan_for
     from topo.errors import UsageError
+    from topo.interchange.curves import check_rows, largest_grid, write_sweep_curves
+    from topo.interchange.output import check_folder, write_atomically
     from topo.kinematics.workspace import KEEP, sweep
     from topo.loader import load
     from topo.plot.workspace import plot_workspace
 
     mechanism = load(args.file)
-    if args.grid < 1:
+    if args.grid is not None and args.grid < 1:
         raise UsageError(f"--grid must be at least 1, found {args.grid}")
     if args.plot:
         folder = Path(args.plot).resolve().parent
         if not folder.is_dir():
             raise UsageError(f"--plot {args.plot}: the folder {folder} does not exist")
+    if args.curves:
+        check_folder(args.curves, "--curves")
     plan = plan_for(mechanism, args.solver)
     for drive in plan.drives:
         drive.sweep()  # a P actuator without range is an error before any work
+    if args.grid is None:
+        args.grid = min(DEFAULT_GRID, largest_grid(len(plan.drives))) if args.curves else DEFAULT_GRID
+    if args.curves:
+        check_rows(args.grid, len(plan.drives))
     total = args.grid ** len(plan.drives)
     bar, update = _progress(total)
     start = time.perf_counter()
@@ -71,9 +86,18 @@ def run(args) -> Output:
             plot_workspace(plan, result, args.plot)
         except OSError as exc:
             raise UsageError(f"--plot {args.plot}: cannot write: {exc.strerror or exc}") from None
+    if args.curves:
+        def write(temp: str) -> None:
+            with open(temp, "w", encoding="utf-8", newline="") as stream:
+                write_sweep_curves(plan, args.grid, stream)
+
+        write_atomically(args.curves, write, "--curves")
     if args.json:
         return Output(to_json(result.to_json()))
-    return Output("\n".join(_text(plan, result, seconds, args.plot)))
+    lines = _text(plan, result, seconds, args.plot)
+    if args.curves:
+        lines.append(f"  curves: {args.curves} ({result.samples:,} rows, --grid {args.grid})")
+    return Output("\n".join(lines))
 
 
 def _text(plan, result, seconds: float, plot: str | None) -> list[str]:
