@@ -15,7 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from topo.interchange.curves import MAX_ROWS
+from tests.conftest import BUNDLED
+from topo.interchange.curves import MAX_ROWS, curve_columns
 from topo.kinematics.assembly import assembly_plan
 from topo.loader import load
 
@@ -123,3 +124,18 @@ def test_bad_trace_arguments_exit_2(argv, message, run_cli, tmp_path, monkeypatc
     status, stdout, err = run_cli("solve", "lizard", *argv)
     assert (status, stdout) == (2, "") and message in err
     assert not (tmp_path / "x.csv").exists()
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_every_bundled_mechanism_writes_its_curves(name, run_cli, tmp_path):
+    out = tmp_path / "c.csv"
+    status, report, err = run_cli("workspace", name, "--grid", "3", "--curves", out, "--json")
+    assert status == 0, err
+    report = json.loads(report)
+    plan = assembly_plan(load(name))
+    rows = _read(out)
+    assert len(rows) == 3 ** len(plan.actuators) == report["samples"]
+    names = curve_columns(plan)
+    assert list(rows[0]) == ["sample", *plan.actuators, *[f"{a}_{n}" for n in names for a in "xy"], "reachable"]
+    assert sum(r["reachable"] == "1" for r in rows) == report["reachable"]
+    assert {p.name for p in load(name).points} <= set(names)
