@@ -38,6 +38,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ports": ("ports", "list the serial ports present"),
     "gait": ("gait", "generate a periodic gait and write it into a mechanism file"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
+    "optimize": ("optimize", "search dimensions and gait for the best objective value, on Dask"),
 }
 
 

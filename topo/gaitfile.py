@@ -38,7 +38,7 @@ import yaml
 from topo.loader import load_text
 from topo.model import Gait, Mechanism
 
-__all__ = ["gait_block", "insert_gait", "write_gait"]
+__all__ = ["gait_block", "insert_gait", "write_gait", "write_text_atomic"]
 
 
 def _number(value: float) -> str:
@@ -119,6 +119,11 @@ def write_gait(source: Mechanism, gait: Gait, out: str | os.PathLike | None = No
     text = insert_gait(path.read_text(encoding="utf-8"), gait, comment)
     load_text(text, str(target))
     target.parent.mkdir(parents=True, exist_ok=True)
+    return write_text_atomic(target, text)
+
+
+def write_text_atomic(target: Path, text: str) -> Path:
+    """Write ``text`` to ``target`` through a temporary file and a rename (an existing file keeps its mode)."""
     handle, temp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as stream:

@@ -42,7 +42,7 @@ from topo.model import (
 )
 from topo.yamlsource import Node, is_number, parse_text
 
-__all__ = ["load", "load_file", "load_text", "resolve"]
+__all__ = ["load", "load_file", "load_text", "load_node", "resolve"]
 
 TOP_KEYS = ("name", "description", "units", "ground", "output", "links", "joints",
             "points", "actuators", "hardware", "gaits")
@@ -112,7 +112,11 @@ def load_file(path: str | os.PathLike) -> Mechanism:
 
 def load_text(text: str, file: str = "<string>") -> Mechanism:
     """Load and validate a mechanism from YAML text (``file`` names it in messages)."""
-    root = parse_text(text, file)
+    return load_node(parse_text(text, file), file)
+
+
+def load_node(root: Node, file: str = "<string>") -> Mechanism:
+    """Validate a parsed document (:func:`topo.yamlsource.parse_text`) into a mechanism."""
     mechanism = _Checker(file).mechanism(root)
     if any(link.length is not None for link in mechanism.links):
         from topo.kinematics.assembly import apply_lengths  # length overrides: the reference pose is re-assembled

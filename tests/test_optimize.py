@@ -1,0 +1,228 @@
+"""topo optimize: spec files, the search on Dask, and the written design.
+
+The path-synthesis problem has a known answer: the targets lie on the curve
+that the coupler point at (2.6, 4.1) of the bundled crank-rocker traces,
+computed here with the four-bar's closed form (not topo's solver), while the
+file draws the point elsewhere.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from topo.cli import main
+from topo.errors import MechanismFileError
+from topo.loader import load, load_file, load_text
+from topo.optimize import load_spec, load_spec_text, optimize
+from topo.optimize.design import Design
+from topo.optimize.objectives import path_error
+
+DATA = Path(__file__).parent / "data" / "optimize"
+TRUE_P = (2.6, 4.1)
+
+
+def four_bar_point(theta_deg: float, p=TRUE_P) -> np.ndarray:
+    """The coupler point of the bundled four-bar at crank angle theta (closed form, assembly as drawn)."""
+    b_ref = np.array([0.75, 1.299038105676658])
+    c_ref = np.array([4.090800943395862, 3.49882197156106])
+    d = np.array([4.0, 0.0])
+    coupler, rocker = np.linalg.norm(c_ref - b_ref), np.linalg.norm(c_ref - d)
+    t = math.radians(theta_deg)
+    b = 1.5 * np.array([math.cos(t), math.sin(t)])
+    diagonal = np.linalg.norm(d - b)
+    along = (coupler**2 - rocker**2 + diagonal**2) / (2 * diagonal)
+    u = (d - b) / diagonal
+    c = b + along * u + math.sqrt(coupler**2 - along**2) * np.array([-u[1], u[0]])
+    phi = math.atan2(*(c - b)[::-1]) - math.atan2(*(c_ref - b_ref)[::-1])
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    return b + rot @ (np.array(p) - b_ref)
+
+
+TARGETS = [four_bar_point(t).tolist() for t in range(-180, 180, 40)]
+
+
+def spec_text(budget_note: str = "") -> str:
+    text = (DATA / "coupler-path.yaml").read_text()
+    return text.replace("[[2.6, 4.1]]", json.dumps(TARGETS))
+
+
+@pytest.fixture(scope="module")
+def spec_file(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("spec")
+    (folder / "coupler-four-bar.yaml").write_text((DATA / "coupler-four-bar.yaml").read_text())
+    path = folder / "coupler-path.yaml"
+    path.write_text(spec_text())
+    return path
+
+
+# -- the objective and the design, independently checked -----------------------------------------
+def test_path_error_is_zero_on_the_true_point_and_grows_away_from_it():
+    design = Design((DATA / "coupler-four-bar.yaml").read_text(), "coupler-four-bar.yaml", ["P.x", "P.y"])
+    true = design.build({"P.x": TRUE_P[0], "P.y": TRUE_P[1]})
+    assert path_error(true, point="P", targets=TARGETS, samples=720) < 2e-3  # chord error of the sampled curve
+    assert path_error(true, point="P", targets=TARGETS, timing=list(range(-180, 180, 40))) < 1e-9
+    off = design.build({"P.x": TRUE_P[0] + 0.3, "P.y": TRUE_P[1]})
+    assert path_error(off, point="P", targets=TARGETS) > 0.1
+
+
+def test_a_built_candidate_is_the_mechanism_its_written_file_loads():
+    for name, values in [("four-bar", {"C.x": 4.2, "coupler.length": 4.1, "B.y": 1.2}),
+                         ("lizard", {"walk.R1.amplitude": 12.0, "walk.R5.phase": 30.0, "walk.R11.center": 50.0})]:
+        from topo.loader import resolve
+
+        text = resolve(name).read_text()
+        design = Design(text, name, list(values))
+        rendered = design.render(values)
+        assert design.build(values) == load_text(rendered, name)
+        # only the numbers changed: every comment line is kept
+        assert [ln for ln in text.splitlines() if ln.lstrip().startswith("#")] == \
+               [ln for ln in rendered.splitlines() if ln.lstrip().startswith("#")]
+
+
+def test_gait_parameters_shape_the_frames():
+    from topo.loader import resolve
+
+    design = Design(resolve("lizard").read_text(), "lizard", ["walk.R1.center", "walk.R1.amplitude",
+                                                              "walk.R1.phase"])
+    start = design.start_values()
+    frames = [f["R1"] for f in load("lizard").gait("walk").frames]
+    assert start["walk.R1.center"] == pytest.approx(np.mean(frames))
+    assert start["walk.R1.amplitude"] == pytest.approx((max(frames) - min(frames)) / 2)
+    doubled = design.build({"walk.R1.amplitude": start["walk.R1.amplitude"] / 2})
+    halved = [f["R1"] for f in doubled.gait("walk").frames]
+    assert np.allclose(np.subtract(halved, np.mean(frames)), np.subtract(frames, np.mean(frames)) / 2)
+    shifted = design.build({"walk.R1.phase": 90.0})  # a quarter cycle later: frame i takes frame i-1's value
+    assert [f["R1"] for f in shifted.gait("walk").frames] == pytest.approx(frames[-1:] + frames[:-1])
+
+
+# -- spec files ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("text, line, column, words", [
+    ("mechanism: four-bar\nparameters: {C.x: [5, 3]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n",
+     2, 19, "low < high"),
+    ("mechanism: four-bar\nparameters: {Q.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n",
+     2, 14, "no joint or point 'Q'"),
+    ("mechanism: four-bar\nparameters: {C.x: [3, 5]}\nobjective: {path_eror: {point: C}}\n",
+     3, 13, "unknown objective 'path_eror'"),
+    ("mechanism: four-bar\nparameters: {C.x: [3, 5]}\nobjective: {path_error: {point: Z, targets: [[1, 2]]}}\n",
+     3, 33, "'Z' is not a joint or point"),
+    ("mechanism: four-bar\nparameters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, target: [[1, 2]]}}\n",
+     3, 36, "unknown option 'target'"),
+    ("mechanism: four-bar\nparameters: {C.x: [0, 1]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n",
+     2, 19, "outside the bounds"),
+    ("mechanism: no-such-thing\nparameters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n",
+     1, 12, "cannot read"),
+    ("mechanism: four-bar\nparameters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n"
+     "constraints: {lengths: [3, 1]}\n", 4, 24, "LOW < HIGH"),
+    ("mechanism: four-bar\nparameters: {bogus.length: [3, 5]}\n"
+     "objective: {path_error: {point: C, targets: [[1, 2]]}}\n", 2, 14, "no link 'bogus'"),
+    ("mechanism: four-bar\nparamters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n",
+     2, 1, "unknown key 'paramters'"),
+])
+def test_spec_errors_are_located(tmp_path, capsys, text, line, column, words):
+    path = tmp_path / "spec.yaml"
+    path.write_text(text)
+    with pytest.raises(MechanismFileError) as caught:
+        load_spec(path)
+    assert any(p.line == line and p.column == column and words in p.message for p in caught.value.problems), \
+        caught.value.problems
+    assert main(["optimize", str(path), "--workers", "0"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and f"{path}:{line}:{column}:" in err and "Traceback" not in err
+
+
+# -- the search ----------------------------------------------------------------------------------
+def test_path_synthesis_converges_to_the_known_point(spec_file):
+    result = optimize(load_spec(spec_file), budget=320, seed=3)
+    assert result.evaluations <= 320 and result.generations == 320 // 16
+    assert result.initial > 0.2
+    assert result.best < 5e-3
+    assert math.dist((result.parameters["P.x"], result.parameters["P.y"]), TRUE_P) < 1e-2
+
+
+def test_same_seed_same_result_with_one_and_two_workers_and_an_external_scheduler(spec_file, tmp_path):
+    spec = load_spec(spec_file)
+    serial = optimize(spec, budget=96, seed=5)
+    one = optimize(spec, budget=96, seed=5, workers=1)
+    assert one.workers == 1
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1])] + sys.path)}
+    scheduler_file = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = json.loads(scheduler_file.read_text())["address"]
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                                       "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
+                                      env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        external = optimize(spec, budget=96, seed=5, scheduler=address)
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+        for proc in procs:
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+    assert external.workers >= 1
+    for other in (one, external):
+        assert other.parameters == serial.parameters
+        assert other.best == serial.best and other.history == serial.history
+    assert serial.best < serial.initial
+
+
+def test_a_checkpoint_resumes_to_the_same_result(spec_file, tmp_path):
+    spec = load_spec(spec_file)
+    straight = optimize(spec, budget=160, seed=2)
+    checkpoint = tmp_path / "search.json"
+    first = optimize(spec, budget=64, seed=2, checkpoint=checkpoint)
+    assert len(json.loads(checkpoint.read_text())["generations"]) == first.generations
+    resumed = optimize(spec, budget=160, seed=2, checkpoint=checkpoint)
+    assert resumed.parameters == straight.parameters and resumed.history == straight.history
+    other = load_spec_text(spec_text().replace("popsize: 16", "popsize: 18"), "x.yaml", DATA)
+    with pytest.raises(Exception, match="another search"):
+        optimize(other, budget=64, seed=2, checkpoint=checkpoint)
+
+
+def test_infeasible_candidates_are_penalties_not_crashes(tmp_path):
+    # a coupler longer than crank + ground + rocker allows cannot be assembled at all
+    text = ("mechanism: four-bar\nparameters:\n  coupler.length: [1, 12]\n"
+            "objective:\n  path_error: {point: C, targets: [[4.09, 3.5]]}\nconstraints: {assembles: true}\n")
+    result = optimize(load_spec_text(text, "s.yaml"), budget=45, seed=0)
+    assert result.evaluations == 45
+    assert result.best is not None and result.best <= result.initial
+
+
+def test_cli_writes_a_design_that_reproduces_the_objective(spec_file, tmp_path, capsys):
+    out = tmp_path / "best.yaml"
+    status = main(["optimize", str(spec_file), "--workers", "0", "--budget", "128", "--seed", "1",
+                   "--out", str(out), "--json"])
+    printed, err = capsys.readouterr()
+    assert status == 0, err
+    report = json.loads(printed)
+    for key in ("objective", "best", "initial", "evaluations", "parameters", "workers", "seconds"):
+        assert key in report
+    assert report["objective"] == "path_error" and report["workers"] == 0 and report["evaluations"] <= 128
+    written = load_file(out)
+    point = next(p for p in written.points if p.name == "P")
+    assert point.at == pytest.approx((report["parameters"]["P.x"], report["parameters"]["P.y"]), abs=1e-12)
+    assert path_error(written, point="P", targets=TARGETS) == pytest.approx(report["best"], rel=1e-12)
+    assert "# the search moves this" in out.read_text()
+
+
+def test_walk_distance_of_the_lizard_gait_improves(tmp_path):
+    text = ("mechanism: lizard\nparameters:\n  walk.R1.amplitude: [10, 40]\n  walk.R12.amplitude: [10, 40]\n"
+            "objective:\n  walk_distance: {gait: walk, cycles: 3}\nsearch: {popsize: 4}\n")
+    result = optimize(load_spec_text(text, "s.yaml"), budget=12, seed=0)
+    assert result.sense == "max" and result.best >= result.initial > 1.0

@@ -1,0 +1,112 @@
+"""Search a mechanism's dimensions and gait for the best value of one objective.
+
+``topo optimize SPEC.yaml [--workers N] [--scheduler ADDRESS] [--budget EVALS]
+[--seed S] [--checkpoint FILE] [--out FILE] [--json]`` reads the spec file
+(mechanism, parameters with bounds, objective, constraints; see
+:mod:`topo.optimize.spec`), runs differential evolution with every generation
+scored on Dask (a local cluster of ``--workers`` processes, or the scheduler
+at ``ADDRESS``), and prints the best design found; ``--out`` writes it as a
+mechanism file (the original with the new numbers, comments kept). Ctrl-C
+stops after the generation under way with the best design so far.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from topo.commands import Output, to_json
+from topo.errors import UsageError
+
+#: Most evaluations a search may be asked for without --max-evaluations.
+MAX_BUDGET = 1_000_000
+
+
+def configure(parser) -> None:
+    parser.add_argument("spec", metavar="SPEC", help="the search's spec file (YAML)")
+    parser.add_argument("--workers", type=int, default=2,
+                        help="Dask worker processes of the local cluster (default 2; 0: score in this process)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="a running Dask scheduler (tcp://host:port) to use instead of a local cluster")
+    parser.add_argument("--budget", type=int, default=600, metavar="EVALS",
+                        help="most candidates to score (default 600)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the search (default 0)")
+    parser.add_argument("--checkpoint", metavar="FILE",
+                        help="JSON file of the generations so far: resumed from when it exists, written as it goes")
+    parser.add_argument("--out", metavar="FILE", help="write the best design as a mechanism file")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+class _Progress:
+    """A bar of generations on a terminal; off one, a line at most every 10 seconds."""
+
+    def __init__(self, total: int, sense: str):
+        self.sense, self.last = sense, time.monotonic()
+        self.bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="eval", desc="optimizing", file=sys.stderr, leave=False)
+
+    def __call__(self, generation: int, evaluations: int, best: float | None) -> None:
+        shown = "none feasible yet" if best is None else f"{best:.6g}"
+        if self.bar is not None:
+            self.bar.update(evaluations - self.bar.n)
+            self.bar.set_postfix_str(f"generation {generation}, best {shown}")
+        elif time.monotonic() - self.last >= 10.0:
+            self.last = time.monotonic()
+            print(f"topo optimize: generation {generation}, {evaluations} evaluations, best {shown}",
+                  file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _check(args) -> None:
+    if args.workers < 0 or args.workers > 256:
+        raise UsageError(f"--workers must be from 0 to 256, found {args.workers}")
+    if not 1 <= args.budget <= MAX_BUDGET:
+        raise UsageError(f"--budget must be from 1 to {MAX_BUDGET}, found {args.budget}")
+    if args.scheduler is not None and "://" not in args.scheduler:
+        raise UsageError(f"--scheduler {args.scheduler!r}: expected an address such as tcp://127.0.0.1:8786")
+
+
+def run(args) -> Output:
+    from topo.optimize import load_spec, optimize
+    from topo.optimize.write import check_target, write_design
+
+    _check(args)
+    spec = load_spec(args.spec)
+    if args.out:
+        check_target(args.out)
+    progress = _Progress(args.budget, "min")
+    try:
+        result = optimize(spec, budget=args.budget, seed=args.seed, workers=args.workers,
+                          scheduler=args.scheduler, checkpoint=args.checkpoint, progress=progress)
+    finally:
+        progress.close()
+    if args.out:
+        write_design(args.out, result.text, spec.design.file)
+    if args.json:
+        return Output(to_json(result.to_json()))
+    return Output(_format(spec, result, args.out))
+
+
+def _format(spec, result, out: str | None) -> str:
+    def shown(value: float | None) -> str:
+        return "infeasible" if value is None else f"{value:.6g}"
+
+    where = "in this process" if result.workers == 0 else f"on {result.workers} Dask worker(s)"
+    goal = "maximized" if result.sense == "max" else "minimized"
+    lines = [f"{spec.design.mechanism.name}: {result.objective} {goal} over {len(spec.parameters)} parameter(s)",
+             f"  {result.evaluations} evaluations in {result.generations} generations {where}, "
+             f"{result.seconds:.1f} s" + (" (interrupted)" if result.interrupted else ""),
+             f"  {result.objective}: {shown(result.initial)} in the file, best {shown(result.best)}"]
+    width = max(len(p.name) for p in spec.parameters)
+    for p in spec.parameters:
+        lines.append(f"  {p.name:<{width}}  {result.start[p.name]:>12.6g} -> {result.parameters[p.name]:<12.6g}"
+                     f" [{p.low:g}, {p.high:g}]")
+    if out:
+        lines.append(f"  best design written to {out}")
+    return "\n".join(lines)

@@ -1,0 +1,279 @@
+"""The search: differential evolution over the bounded parameters, a generation at a time.
+
+Differential evolution (scipy's :func:`scipy.optimize.differential_evolution`,
+the method pyslvs and pylinkage also offer for dimensional synthesis) needs
+no gradients, copes with the rugged scores of linkage design (a penalty
+where a candidate cannot be assembled), and with deferred updating scores a
+whole generation at once, which is what a cluster wants: scipy hands each
+generation to the evaluator as one batch. Parameters are searched in the
+unit box (each scaled to its bounds); the file's design is the first member
+of the first generation.
+
+A candidate's *score* (smaller is better) is the objective's value (negated
+when it is maximized); one that breaks a constraint scores
+``PENALTY * (1 + violation)`` with the violation capped at 1, one whose
+objective cannot be computed (it cannot be moved through its motion)
+``3 * PENALTY``, one whose file cannot be built ``4 * PENALTY``. The
+random numbers come from one generator seeded by ``seed`` and the scores of
+a generation come back in the order they were asked, so a search gives the
+same result for a given seed and budget on any number of workers.
+
+A checkpoint file (JSON) records every generation's candidates and scores;
+a search started again with it replays them without scoring (the same seed
+asks the same candidates) and goes on from there.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import tempfile
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from topo.errors import TopoError, UsageError
+from topo.optimize.constraints import violation
+from topo.optimize.design import Design
+from topo.optimize.objectives import objective
+from topo.optimize.spec import OptimizeSpec
+
+__all__ = ["PENALTY", "Task", "OptimizeResult", "optimize", "default_popsize"]
+
+#: Score of a candidate that breaks a constraint (times 1 + its violation).
+PENALTY = 1.0e6
+_CHECKPOINT = "topo-optimize-checkpoint"
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs to score a candidate: the design, the objective and the constraints."""
+
+    design: Design
+    names: tuple[str, ...]
+    low: np.ndarray
+    high: np.ndarray
+    objective: str
+    options: Mapping[str, Any]
+    constraints: Mapping[str, Any]
+    sign: float
+
+    @classmethod
+    def from_spec(cls, spec: OptimizeSpec) -> Task:
+        found = objective(spec.objective)
+        assert found is not None  # the spec was validated
+        return cls(spec.design, tuple(p.name for p in spec.parameters),
+                   np.array([p.low for p in spec.parameters]), np.array([p.high for p in spec.parameters]),
+                   spec.objective, dict(spec.options), dict(spec.constraints),
+                   1.0 if found.sense == "min" else -1.0)
+
+    def values(self, unit: np.ndarray) -> dict[str, float]:
+        """Parameter values of a point of the unit box."""
+        x = self.low + np.clip(unit, 0.0, 1.0) * (self.high - self.low)
+        return {n: float(v) for n, v in zip(self.names, x, strict=True)}
+
+    def unit(self, values: Mapping[str, float]) -> np.ndarray:
+        """The point of the unit box of parameter ``values``."""
+        x = np.array([values[n] for n in self.names], dtype=float)
+        return (x - self.low) / (self.high - self.low)
+
+    def score(self, unit: np.ndarray) -> tuple[float, float | None]:
+        """(score, objective value or None when infeasible) of one candidate."""
+        try:
+            mechanism = self.design.build(self.values(unit))
+        except TopoError:
+            return 4.0 * PENALTY, None
+        try:
+            broken = violation(mechanism, self.constraints)
+            if broken > 0:
+                return PENALTY * (1.0 + min(broken, 1.0)), None
+            value = float(objective(self.objective).function(mechanism, **self.options))
+        except TopoError:
+            return 3.0 * PENALTY, None
+        if not math.isfinite(value):
+            return 3.0 * PENALTY, None
+        return self.sign * value, value
+
+
+@dataclass(frozen=True)
+class OptimizeResult:
+    """The outcome of :func:`optimize`.
+
+    ``best`` and ``initial`` are objective values (in the objective's own
+    sense: a distance walked is maximized); ``best`` is None when no
+    candidate was feasible. ``text`` is the mechanism file with the best
+    parameters written in.
+    """
+
+    objective: str
+    sense: str
+    best: float | None
+    initial: float | None
+    evaluations: int
+    generations: int
+    parameters: dict[str, float]
+    start: dict[str, float]
+    workers: int
+    seconds: float
+    interrupted: bool
+    text: str = field(repr=False)
+    history: list[float | None] = field(default_factory=list, repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """The keys of ``topo optimize --json`` (spec section 8, and a few more)."""
+        return {"objective": self.objective, "sense": self.sense, "best": self.best, "initial": self.initial,
+                "evaluations": self.evaluations, "generations": self.generations,
+                "parameters": self.parameters, "start": self.start, "workers": self.workers,
+                "seconds": round(self.seconds, 3), "interrupted": self.interrupted,
+                "best_per_generation": self.history}
+
+
+def default_popsize(n: int) -> int:
+    """Candidates per generation: scipy's default, 15 per parameter."""
+    return 15 * max(n, 1)
+
+
+def _digest(spec: OptimizeSpec, seed: int, popsize: int) -> str:
+    data = json.dumps([spec.design.text, [(p.name, p.low, p.high) for p in spec.parameters], spec.objective,
+                       spec.options, spec.constraints, spec.sigma, seed, popsize], sort_keys=True, default=str)
+    return hashlib.sha256(data.encode()).hexdigest()
+
+
+def _read_checkpoint(path: Path, digest: str) -> list[dict[str, Any]]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return []
+    except (OSError, ValueError) as exc:
+        raise UsageError(f"checkpoint {path}: cannot be read: {exc}") from None
+    if not isinstance(data, dict) or data.get("format") != _CHECKPOINT or not isinstance(data.get("generations"), list):
+        raise UsageError(f"checkpoint {path}: not a topo optimize checkpoint")
+    if data.get("digest") != digest:
+        raise UsageError(f"checkpoint {path}: it belongs to another search (spec, seed or population differ)")
+    return data["generations"]
+
+
+def _write_checkpoint(path: Path, digest: str, generations: list[dict[str, Any]]) -> None:
+    text = json.dumps({"format": _CHECKPOINT, "version": 1, "digest": digest, "generations": generations})
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+class _Generations:
+    """The map scipy calls once per generation: replays a checkpoint, else scores, and keeps the best."""
+
+    def __init__(self, evaluate, budget: int, replay: list[dict[str, Any]], path: Path | None, digest: str,
+                 progress):
+        self.evaluate, self.budget, self.replay, self.path, self.digest = evaluate, budget, replay, path, digest
+        self.progress = progress
+        self.generations: list[dict[str, Any]] = []
+        self.evaluations = 0
+        self.best_score, self.best_unit, self.best_value = math.inf, None, None
+        self.initial: float | None = None
+        self.history: list[float | None] = []
+
+    def __call__(self, func, population) -> list[float]:
+        units = [np.asarray(u, dtype=float) for u in population]
+        index = len(self.generations)
+        if index < len(self.replay):
+            known = self.replay[index]
+            if not np.allclose(np.asarray(known["candidates"]), np.asarray(units), rtol=0, atol=1e-12):
+                raise UsageError(f"checkpoint {self.path}: its candidates differ from this search's")
+            scores = [tuple(s) for s in known["scores"]]
+            self.generations.append(known)
+        else:
+            scores = self.evaluate(units)
+            self.generations.append({"candidates": [[float(v) for v in u] for u in units],
+                                     "scores": [[float(s), v] for s, v in scores]})
+            if self.path is not None:
+                _write_checkpoint(self.path, self.digest, self.generations)
+        if index == 0:
+            self.initial = scores[0][1]
+        for unit, (score, value) in zip(units, scores, strict=True):
+            if score < self.best_score:
+                self.best_score, self.best_unit, self.best_value = score, unit, value
+        self.evaluations += len(units)
+        self.history.append(self.best_value)
+        if self.progress is not None:
+            self.progress(len(self.history), self.evaluations, self.best_value)
+        return [s for s, _ in scores]
+
+
+def optimize(spec: OptimizeSpec, *, budget: int = 200, seed: int = 0, workers: int = 0,
+             scheduler: str | None = None, checkpoint: str | os.PathLike | None = None,
+             progress: Callable[[int, int, float | None], None] | None = None) -> OptimizeResult:
+    """Search ``spec``'s parameters for the best objective value within ``budget`` evaluations.
+
+    Parameters
+    ----------
+    budget : int
+        Most candidates scored in all (whole generations: the first holds the
+        file's own design; at least one generation is scored).
+    seed : int
+        Seeds the search; the same seed and budget give the same result.
+    workers : int
+        Dask worker processes of a local cluster; 0 scores in this process.
+    scheduler : str, optional
+        Address of a running Dask scheduler to use instead.
+    checkpoint : path, optional
+        JSON file of the generations so far: read to resume, written after
+        every generation.
+    progress : callable, optional
+        Called after every generation with (generation, evaluations, best value).
+
+    Returns
+    -------
+    OptimizeResult
+        Also when interrupted (Ctrl-C): the best design found so far.
+    """
+    from scipy.optimize import differential_evolution
+
+    from topo.optimize.cluster import evaluator_for
+
+    if budget < 1:
+        raise UsageError(f"the budget must be at least 1 evaluation, found {budget}")
+    started = time.perf_counter()
+    task = Task.from_spec(spec)
+    n = len(task.names)
+    size = spec.popsize or default_popsize(n)
+    multiplier = max(1, math.ceil(size / n))
+    per_generation = multiplier * n
+    generations = max(0, budget // per_generation - 1)
+    digest = _digest(spec, seed, per_generation)
+    path = Path(checkpoint) if checkpoint is not None else None
+    replay = _read_checkpoint(path, digest) if path is not None else []
+    interrupted = False
+    with evaluator_for(task, workers=workers, scheduler=scheduler) as evaluate:
+        run = _Generations(evaluate, budget, replay, path, digest, progress)
+        try:
+            differential_evolution(
+                _never_called, [(0.0, 1.0)] * n, maxiter=generations, popsize=multiplier, tol=0.0, atol=0.0,
+                rng=np.random.default_rng(seed), polish=False, updating="deferred", workers=run,
+                x0=task.unit(spec.start()), init="latinhypercube")
+        except KeyboardInterrupt:
+            interrupted = True
+        workers_used = evaluate.workers
+    unit = run.best_unit if run.best_unit is not None else task.unit(spec.start())
+    values = task.values(unit)
+    return OptimizeResult(
+        objective=spec.objective, sense="min" if task.sign > 0 else "max", best=run.best_value,
+        initial=run.initial, evaluations=run.evaluations, generations=len(run.history),
+        parameters=values, start=spec.start(), workers=workers_used, seconds=time.perf_counter() - started,
+        interrupted=interrupted, text=spec.design.render(values), history=run.history)
+
+
+def _never_called(x: np.ndarray) -> float:
+    """scipy's objective: the evaluator scores every generation itself (see :class:`_Generations`)."""
+    raise AssertionError("candidates are scored by the evaluator")

@@ -1,0 +1,232 @@
+"""The spec file of a design search (``topo optimize SPEC.yaml``).
+
+.. code-block:: yaml
+
+    mechanism: four-bar.yaml        # a path relative to this file, or a bundled name
+    parameters:                     # NAME: [low, high]; the file's value is the start
+      B.x: [-2, 2]
+      coupler.length: [1, 6]
+    objective:                      # exactly one, with its options
+      path_error: {point: C, targets: [[1.0, 2.0], [1.5, 2.4]]}
+    constraints:                    # optional
+      assembles: true
+      lengths: [0.5, 8]
+    search:                         # optional
+      popsize: 12                   # candidates per generation (default 4 + 3 ln n, at least 8)
+      sigma: 0.25                   # initial step, as a fraction of each parameter's range
+
+Parameter names are those of :mod:`topo.optimize.design`, objectives those of
+:mod:`topo.optimize.objectives`, constraints those of
+:mod:`topo.optimize.constraints`. Every problem is reported at its line and
+column, like a mechanism file's, all at once.
+
+Examples
+--------
+>>> spec = load_spec_text("mechanism: four-bar\\nparameters: {C.x: [3, 5]}\\n"
+...                       "objective: {path_error: {point: C, targets: [[4, 3.5]]}}\\n")
+>>> spec.parameters[0], spec.objective, spec.start()
+(Parameter(name='C.x', low=3.0, high=5.0), 'path_error', {'C.x': 4.090800943395862})
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from topo.errors import MechanismFileError, Problem, TopoError, UsageError
+from topo.loader import resolve
+from topo.optimize.constraints import CONSTRAINTS, check_constraint
+from topo.optimize.design import Design
+from topo.optimize.objectives import OptionError, objective
+from topo.yamlsource import Node, is_number, parse_text
+
+__all__ = ["Parameter", "OptimizeSpec", "load_spec", "load_spec_text", "plain"]
+
+_KEYS = ("mechanism", "parameters", "objective", "constraints", "search")
+
+
+@dataclass(frozen=True, slots=True)
+class Parameter:
+    """One searched number and its bounds."""
+
+    name: str
+    low: float
+    high: float
+
+
+@dataclass(frozen=True, slots=True)
+class OptimizeSpec:
+    """A validated spec file: the design, its parameters, the objective and constraints."""
+
+    file: str
+    design: Design = field(repr=False)
+    parameters: tuple[Parameter, ...]
+    objective: str
+    options: Mapping[str, Any]
+    constraints: Mapping[str, Any]
+    popsize: int | None = None
+    sigma: float = 0.25
+
+    def start(self) -> dict[str, float]:
+        """Each parameter's value in the mechanism file."""
+        return self.design.start_values()
+
+
+def plain(node: Node) -> Any:
+    """A located YAML value as plain Python (dicts, lists, scalars)."""
+    if node.is_map:
+        return {k: plain(v) for k, v in node.value.items()}
+    if node.is_seq:
+        return [plain(v) for v in node.value]
+    return node.value
+
+
+def load_spec(path: str | os.PathLike) -> OptimizeSpec:
+    """Read and validate a spec file (see the module docstring)."""
+    display = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise MechanismFileError([Problem(display, 1, 1, "the file is not UTF-8 text")]) from None
+    except OSError as exc:
+        raise UsageError(f"{display}: cannot read: {exc.strerror or exc}") from None
+    return load_spec_text(text, display, Path(path).resolve().parent)
+
+
+def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike | None = None) -> OptimizeSpec:
+    """Validate a spec given as text; ``mechanism`` paths are relative to ``folder`` (default: here)."""
+    root = parse_text(text, file)
+    problems: list[Problem] = []
+
+    def error(node: Node, message: str) -> None:
+        problems.append(Problem(file, node.line, node.column, message))
+
+    if not root.is_map:
+        raise MechanismFileError([Problem(file, root.line, root.column, "a spec file must be a mapping")])
+    for key, key_node in root.keys.items():
+        if key not in _KEYS:
+            error(key_node, f"unknown key {key!r} in the spec (known: {', '.join(_KEYS)})")
+    for key in ("mechanism", "parameters", "objective"):
+        if key not in root.value:
+            error(root, f"the spec is missing the required key {key!r}")
+    if problems:
+        raise MechanismFileError(problems)
+    doc = root.value
+
+    mech_node = doc["mechanism"]
+    if not isinstance(mech_node.value, str) or not mech_node.value:
+        raise MechanismFileError([Problem(file, mech_node.line, mech_node.column,
+                                          "mechanism: expected a file path or a bundled mechanism name")])
+    try:
+        candidate = Path(folder or ".") / mech_node.value
+        mech_path = candidate if candidate.is_file() else resolve(mech_node.value)
+        mech_text = Path(mech_path).read_text(encoding="utf-8")
+    except (TopoError, OSError, UnicodeDecodeError) as exc:
+        reason = exc.messages()[0] if isinstance(exc, TopoError) else str(exc)
+        raise MechanismFileError([Problem(file, mech_node.line, mech_node.column,
+                                          f"mechanism: cannot read {mech_node.value!r}: {reason}")]) from None
+
+    parameters: list[Parameter] = []
+    where: dict[str, tuple[str, int, int]] = {}
+    params_node = doc["parameters"]
+    if not params_node.is_map or not params_node.value:
+        error(params_node, "parameters: expected a mapping NAME: [low, high] with at least one entry")
+    else:
+        for name, node in params_node.value.items():
+            key = params_node.keys[name]
+            where[name] = (file, key.line, key.column)
+            pair = node.value if node.is_seq else None
+            if (pair is None or len(pair) != 2 or not all(is_number(v.value) and math.isfinite(v.value) for v in pair)
+                    or not pair[0].value < pair[1].value):
+                error(node, f"parameter {name!r}: expected bounds [low, high] with low < high")
+                continue
+            parameters.append(Parameter(name, float(pair[0].value), float(pair[1].value)))
+    if problems:
+        raise MechanismFileError(problems)
+    shown = str(mech_path) if candidate.is_file() else mech_node.value
+    design = Design(mech_text, shown, [p.name for p in parameters], where)
+    start = design.start_values()
+    for p in parameters:
+        if not p.low <= start[p.name] <= p.high:
+            error(params_node.value[p.name], f"parameter {p.name!r}: the file's value {start[p.name]:g} "
+                                              f"is outside the bounds [{p.low:g}, {p.high:g}]")
+
+    name, options = _objective(doc["objective"], design, error)
+    constraints = {}
+    if "constraints" in doc:
+        node = doc["constraints"]
+        if not node.is_map:
+            error(node, "constraints: expected a mapping")
+        else:
+            for key, value in node.value.items():
+                message = check_constraint(key, plain(value), design.mechanism)
+                if message:
+                    error(node.keys[key] if key not in CONSTRAINTS else value, message)
+                else:
+                    constraints[key] = plain(value)
+    popsize, sigma = _search(doc.get("search"), error)
+    if problems:
+        raise MechanismFileError(problems)
+    return OptimizeSpec(file, design, tuple(parameters), name, options, constraints, popsize, sigma)
+
+
+def _objective(node: Node, design: Design, error) -> tuple[str, dict[str, Any]]:
+    if not node.is_map or len(node.value) != 1:
+        error(node, "objective: expected exactly one objective NAME: {options}")
+        return "", {}
+    (name, options_node), = node.value.items()
+    found = objective(name)
+    if found is None:
+        from topo.optimize.objectives import OBJECTIVES
+
+        error(node.keys[name], f"unknown objective {name!r} (known: {', '.join(sorted(OBJECTIVES))})")
+        return name, {}
+    if not options_node.is_map and options_node.value is not None:
+        error(options_node, f"objective {name}: expected a mapping of options")
+        return name, {}
+    options_nodes = options_node.value or {}
+    allowed, required = found.options()
+    bad = False
+    for key, key_node in (options_node.keys or {}).items():
+        if key not in allowed:
+            error(key_node, f"objective {name}: unknown option {key!r} (known: {', '.join(sorted(allowed))})")
+            bad = True
+    for key in sorted(required - set(options_nodes)):
+        error(options_node, f"objective {name}: the option {key!r} is required")
+        bad = True
+    options = {k: plain(v) for k, v in options_nodes.items()}
+    if not bad:
+        try:  # the options are checked against the file's own design
+            found.function(design.mechanism, **options)
+        except OptionError as exc:
+            error(options_nodes.get(exc.key, options_node), str(exc))
+        except TopoError:
+            pass  # the starting design itself may be infeasible: the search scores it
+    return name, options
+
+
+def _search(node: Node | None, error) -> tuple[int | None, float]:
+    if node is None:
+        return None, 0.25
+    if not node.is_map:
+        error(node, "search: expected a mapping")
+        return None, 0.25
+    popsize, sigma = None, 0.25
+    for key, value in node.value.items():
+        if key == "popsize":
+            if not (is_number(value.value) and float(value.value).is_integer() and 2 <= value.value <= 10_000):
+                error(value, "search.popsize: expected a whole number from 2 to 10000")
+            else:
+                popsize = int(value.value)
+        elif key == "sigma":
+            if not (is_number(value.value) and 0 < value.value <= 1):
+                error(value, "search.sigma: expected a number in (0, 1]")
+            else:
+                sigma = float(value.value)
+        else:
+            error(node.keys[key], f"unknown key {key!r} in search (known: popsize, sigma)")
+    return popsize, sigma
