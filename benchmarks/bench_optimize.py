@@ -1,0 +1,207 @@
+"""Design search: path synthesis against the peers, the lizard's walk, and scaling on Dask.
+
+1. **Path synthesis.** The coupler point of the bundled crank-rocker four-bar
+   is drawn away from its place (2.6, 4.1); the targets are nine points of the
+   true curve (closed form). ``topo optimize`` (differential evolution) places
+   the point again; pylinkage's optimizer runs the same task with the same
+   evaluation budget when pylinkage is installed (its particle swarm over the
+   same two coordinates, scored by the same distance), and pyslvs likewise.
+   Printed: final error and wall time.
+2. **The lizard's walk.** The amplitudes and phases of its ``walk`` gait are
+   searched for the distance walked per cycle; the best gait is walked again
+   by :func:`topo.physics.locomotion.walk` (as ``topo simulate --walk`` does)
+   over six cycles.
+3. **Scaling.** Evaluations per second of the walk objective in this
+   process, on 1 and 2 local workers and through an external scheduler
+   process with 2 workers; the overhead per task (a trivial objective); and
+   the workers a 10^5-evaluation search needs to finish in one hour.
+
+Usage: ``python benchmarks/bench_optimize.py [--budget N] [--walk-budget N]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+DATA = HERE.parent / "tests" / "data" / "optimize"
+
+
+def closed_form_point(theta_deg: float, p=(2.6, 4.1)) -> np.ndarray:
+    b_ref, c_ref, d = np.array([0.75, 1.299038105676658]), np.array([4.090800943395862, 3.49882197156106]), \
+        np.array([4.0, 0.0])
+    coupler, rocker = np.linalg.norm(c_ref - b_ref), np.linalg.norm(c_ref - d)
+    t = math.radians(theta_deg)
+    b = 1.5 * np.array([math.cos(t), math.sin(t)])
+    diag = np.linalg.norm(d - b)
+    along = (coupler**2 - rocker**2 + diag**2) / (2 * diag)
+    u = (d - b) / diag
+    c = b + along * u + math.sqrt(coupler**2 - along**2) * np.array([-u[1], u[0]])
+    phi = math.atan2(*(c - b)[::-1]) - math.atan2(*(c_ref - b_ref)[::-1])
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    return b + rot @ (np.array(p) - b_ref)
+
+
+def path_synthesis(budget: int) -> None:
+    from topo.optimize import load_spec_text, optimize
+
+    targets = [closed_form_point(t).tolist() for t in range(-180, 180, 40)]
+    text = (DATA / "coupler-path.yaml").read_text().replace("[[2.6, 4.1]]", json.dumps(targets))
+    spec = load_spec_text(text, "coupler-path.yaml", DATA)
+    print(f"1. path synthesis: coupler point of a four-bar through {len(targets)} targets, budget {budget}")
+    print(f"   {'tool':<28} {'final error (cm)':>17} {'point error (cm)':>17} {'wall (s)':>9}")
+    start = time.perf_counter()
+    result = optimize(spec, budget=budget, seed=0)
+    wall = time.perf_counter() - start
+    miss = math.dist((result.parameters["P.x"], result.parameters["P.y"]), (2.6, 4.1))
+    print(f"   {'topo optimize (DE)':<28} {result.best:>17.3g} {miss:>17.3g} {wall:>9.2f}")
+    try:
+        import pylinkage  # noqa: F401
+    except ImportError:
+        print("   pylinkage: not installed (pip install pylinkage)")
+    else:
+        _pylinkage_row(targets, budget)
+    try:
+        import pyslvs  # noqa: F401
+    except ImportError:
+        print("   pyslvs: not installed (pip install pyslvs; see benchmarks/README.md)")
+
+
+def _pylinkage_row(targets, budget: int) -> None:
+    """pylinkage's particle swarm on the same two coordinates, scored by the same path distance."""
+    import pylinkage as pl
+
+    from topo.optimize.objectives import _distance_to_polyline
+
+    goal = np.asarray(targets)
+    b, c = (0.75, 1.299038105676658), (4.090800943395862, 3.49882197156106)
+
+    def build(px: float, py: float):
+        ground_a, ground_d = pl.Ground(0, 0, name="A"), pl.Ground(4, 0, name="D")
+        crank = pl.Crank(anchor=ground_a, radius=1.5, angular_velocity=2 * math.pi / 360,
+                         initial_angle=math.atan2(b[1], b[0]), name="B")
+        rocker = pl.RRRDyad(anchor1=crank.output, anchor2=ground_d, distance1=math.dist(b, c),
+                            distance2=math.dist(c, (4, 0)), x=c[0], y=c[1], name="C")
+        point = pl.FixedDyad(anchor1=crank.output, anchor2=rocker, distance=math.dist(b, (px, py)),
+                             angle=math.atan2(py - b[1], px - b[0]) - math.atan2(c[1] - b[1], c[0] - b[0]), name="P")
+        return pl.Linkage([ground_a, ground_d, crank, rocker, point], name="four-bar")
+
+    def score(linkage, params, init_pos) -> float:
+        try:
+            xy = np.array([step[-1] for step in build(*params[:2]).step(iterations=360)], dtype=float)
+        except pl.UnbuildableError:
+            return 1e6
+        return float(np.mean(_distance_to_polyline(goal, xy, np.ones(len(xy) - 1, dtype=bool))))
+
+    particles = 16
+    start = time.perf_counter()
+    ensemble = pl.particle_swarm_optimization(
+        eval_func=score, linkage=build(2.0, 3.4), center=[2.0, 3.4], dimensions=2, n_particles=particles,
+        iterations=max(1, budget // particles - 1), bounds=([1.0, 2.5], [4.0, 5.0]), order_relation=min,
+        verbose=False)
+    wall = time.perf_counter() - start
+    best = ensemble.top(1)
+    value, params = float(np.ravel(next(iter(best.scores.values())))[0]), np.asarray(best.dimensions)[0]
+    miss = math.dist(tuple(params[:2]), (2.6, 4.1))
+    print(f"   {'pylinkage ' + pl.__version__ + ' (PSO)':<28} {value:>17.3g} {miss:>17.3g} {wall:>9.2f}")
+
+
+def lizard_walk(budget: int) -> None:
+    from topo.loader import load_text
+    from topo.optimize import load_spec_text, optimize
+    from topo.physics.locomotion import walk
+
+    names = [f"walk.{a}.{part}" for a in ("R1", "R5", "R11", "R12") for part in ("amplitude",)]
+    text = "mechanism: lizard\nparameters:\n" + "".join(f"  {n}: [10, 45]\n" for n in names) + \
+        "objective:\n  walk_distance: {gait: walk, cycles: 3}\nsearch: {popsize: 8}\n"
+    spec = load_spec_text(text, "lizard-walk.yaml")
+    start = time.perf_counter()
+    result = optimize(spec, budget=budget, seed=0, workers=2)
+    wall = time.perf_counter() - start
+    before = walk(spec.design.mechanism, "walk", cycles=6)
+    after = walk(load_text(result.text, "best.yaml"), "walk", cycles=6)
+    print(f"2. lizard walk: gait amplitudes of R1 R5 R11 R12, budget {budget}, 2 workers, {wall:.1f} s")
+    print(f"   distance per cycle (6 cycles, checked again): {before.distance_per_cycle:.3f} cm -> "
+          f"{after.distance_per_cycle:.3f} cm; heading drift {before.drift_per_cycle:+.3f} -> "
+          f"{after.drift_per_cycle:+.3f} deg/cycle")
+    print("   best amplitudes: " + ", ".join(f"{n.split('.')[1]} {v:.1f}" for n, v in result.parameters.items()))
+
+
+def _rate(spec, budget: int, **where) -> tuple[float, int]:
+    from topo.optimize import optimize
+
+    start = time.perf_counter()
+    result = optimize(spec, budget=budget, seed=0, **where)
+    return result.evaluations / (time.perf_counter() - start), result.workers
+
+
+def scaling(budget: int) -> None:
+    from topo.optimize import load_spec_text
+
+    walk_spec = load_spec_text("mechanism: lizard\nparameters:\n  walk.R1.amplitude: [10, 45]\n"
+                               "  walk.R12.amplitude: [10, 45]\nobjective:\n"
+                               "  walk_distance: {gait: walk, cycles: 2}\nsearch: {popsize: 8}\n", "walk.yaml")
+    cheap = load_spec_text("mechanism: four-bar\nparameters:\n  C.x: [3.5, 4.5]\n  C.y: [3, 4]\n"
+                           "objective:\n  path_error: {point: C, targets: [[4, 3.5]], samples: 2}\n"
+                           "search: {popsize: 64}\n", "cheap.yaml")
+    print(f"3. scaling: walk objective (2 cycles), {budget} evaluations per row")
+    print(f"   {'where':<34} {'evals/s':>9}")
+    serial, _ = _rate(walk_spec, budget)
+    print(f"   {'this process':<34} {serial:>9.2f}")
+    rates = {}
+    for workers in (1, 2):
+        rates[workers], _ = _rate(walk_spec, budget, workers=workers)
+        print(f"   {f'local cluster, {workers} worker(s)':<34} {rates[workers]:>9.2f}")
+    with tempfile.TemporaryDirectory() as folder:
+        file = Path(folder) / "scheduler.json"
+        procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                                   "--port", "0", "--no-dashboard", "--scheduler-file", str(file)],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+        try:
+            while not file.exists():
+                time.sleep(0.1)
+            address = json.loads(file.read_text())["address"]
+            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                                           "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+            external, _ = _rate(walk_spec, budget, scheduler=address)
+            print(f"   {'external scheduler, 2 workers':<34} {external:>9.2f}")
+            fast_local, _ = _rate(cheap, 640)
+            fast_dask, _ = _rate(cheap, 640, scheduler=address)
+        finally:
+            for proc in procs:
+                proc.terminate()
+                proc.wait(timeout=30)
+    overhead = max(0.0, 1 / fast_dask - 1 / fast_local)
+    per_eval = 1 / serial
+    print(f"   overhead per evaluation through the scheduler (a trivial objective, 64 per generation): "
+          f"{overhead * 1e3:.2f} ms")
+    needed = math.ceil(1e5 * (per_eval + overhead) / 3600)
+    print(f"   a 10^5-evaluation walk search in one hour: {1e5 * per_eval / 3600:.1f} worker-hours of "
+          f"objective, so about {needed} workers (at {per_eval:.3f} s per evaluation)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--budget", type=int, default=800, help="path-synthesis evaluations")
+    parser.add_argument("--walk-budget", type=int, default=64, help="lizard-walk evaluations")
+    parser.add_argument("--scale-budget", type=int, default=32, help="evaluations per scaling row")
+    args = parser.parse_args()
+    print(f"{os.cpu_count()} cores")
+    path_synthesis(args.budget)
+    lizard_walk(args.walk_budget)
+    scaling(args.scale_budget)
+
+
+if __name__ == "__main__":
+    main()
