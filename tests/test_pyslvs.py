@@ -17,7 +17,7 @@ from tests.conftest import BUNDLED
 from topo.analysis import analyze
 from topo.errors import MechanismFileError
 from topo.interchange.pyslvs import export_expression, import_expression, parse_expression
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.loader import load, load_text
 from topo.model import JointKind
 

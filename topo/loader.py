@@ -46,7 +46,7 @@ from topo.model import (
 )
 from topo.yamlsource import Node, is_number, parse_text
 
-__all__ = ["load", "load_file", "load_text", "resolve"]
+__all__ = ["load", "load_file", "load_text", "load_node", "resolve"]
 
 TOP_KEYS = ("name", "description", "units", "ground", "output", "include", "links", "joints",
             "points", "actuators", "hardware", "gaits")
@@ -145,7 +145,11 @@ def load_text(text: str, file: str = "<string>", _including: frozenset[str] = fr
     ``include:`` paths are relative to the directory of ``file`` (the
     working directory for ``<string>``).
     """
-    root = parse_text(text, file)
+    return load_node(parse_text(text, file), file, _including)
+
+
+def load_node(root: Node, file: str = "<string>", _including: frozenset[str] = frozenset()) -> Mechanism:
+    """Validate a parsed document (:func:`topo.yamlsource.parse_text`) into a mechanism."""
     mechanism = _Checker(file, _including).mechanism(root)
     if any(link.length is not None for link in mechanism.links):  # the reference pose is re-assembled
         drawn = Analysis(mechanism)
@@ -542,7 +546,7 @@ class _Checker:
         fields = self.mapping(node, f"set of {what}")
         if fields is None:
             return None
-        from topo.kinematics.assembly import assembly_plan
+        from topo.analysis import assembly_plan
 
         plan = assembly_plan(leg)
         values = {}
