@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import BUNDLED
-from topo.kinematics.assembly import solve_pose
+from topo.analysis import solve_pose
 from topo.loader import load
 from topo.model import JointKind
 
