@@ -21,7 +21,10 @@ Built in:
     position at that value instead (path generation with prescribed timing).
 ``walk_distance`` (max)
     Distance per cycle walked by ``gait`` on the floor of
-    :mod:`topo.physics.locomotion`, over ``cycles`` cycles.
+    :mod:`topo.physics.locomotion`, over ``cycles`` cycles. A walk whose
+    heading drifts more than ``max_drift`` degrees per cycle (default 5, the
+    criterion of ``topo simulate --walk``) is infeasible: a gait that walks
+    in circles does not count.
 ``workspace_area`` (max)
     Area swept by ``point`` over the grid of every actuator range
     (``grid`` values per actuator), counted on square cells of 1/100 of the
@@ -50,8 +53,16 @@ import numpy as np
 from topo.errors import TopoError, UnreachableError
 from topo.model import JointKind, Mechanism
 
-__all__ = ["Objective", "OBJECTIVES", "OptionError", "register_objective", "objective",
+__all__ = ["Objective", "OBJECTIVES", "OptionError", "Infeasible", "register_objective", "objective",
            "path_error", "walk_distance", "workspace_area"]
+
+
+class Infeasible(TopoError, ValueError):
+    """A candidate that can be scored but misses a criterion of its objective (``violation`` > 0 says how far)."""
+
+    def __init__(self, message: str, violation: float):
+        super().__init__(message)
+        self.violation = violation
 
 
 class OptionError(TopoError, ValueError):
@@ -219,7 +230,8 @@ def path_error(mechanism: Mechanism, *, point: str, targets: Sequence[Sequence[f
 
 
 @register_objective("walk_distance", sense="max")
-def walk_distance(mechanism: Mechanism, *, gait: str, view: str = "top", cycles: int = 4) -> float:
+def walk_distance(mechanism: Mechanism, *, gait: str, view: str = "top", cycles: int = 4,
+                  max_drift: float = 5.0) -> float:
     """Distance per cycle that ``gait`` walks (cycles 2 to ``cycles`` averaged)."""
     from topo.physics.locomotion import walk
 
@@ -229,7 +241,14 @@ def walk_distance(mechanism: Mechanism, *, gait: str, view: str = "top", cycles:
         raise OptionError("view", f"view: {view!r} is not available (top)")
     if not isinstance(cycles, int) or isinstance(cycles, bool) or not 2 <= cycles <= 100:
         raise OptionError("cycles", "cycles: expected a whole number from 2 to 100")
-    return float(walk(mechanism, gait, cycles=cycles).distance_per_cycle)
+    if not isinstance(max_drift, (int, float)) or isinstance(max_drift, bool) or not max_drift > 0:
+        raise OptionError("max_drift", "max_drift: expected a positive number of degrees per cycle")
+    run = walk(mechanism, gait, cycles=cycles)
+    drift = abs(run.drift_per_cycle)
+    if drift > max_drift:
+        raise Infeasible(f"the heading drifts {drift:.3g} degrees per cycle, over {max_drift:g}",
+                         (drift - max_drift) / max_drift)
+    return float(run.distance_per_cycle)
 
 
 @register_objective("workspace_area", sense="max")

@@ -11,7 +11,8 @@ of the first generation.
 
 A candidate's *score* (smaller is better) is the objective's value (negated
 when it is maximized); one that breaks a constraint scores
-``PENALTY * (1 + violation)`` with the violation capped at 1, one whose
+``PENALTY * (1 + violation)`` with the violation capped at 1 (so does one
+that misses its objective's own criterion, such as a walk's heading drift), one whose
 objective cannot be computed (it cannot be moved through its motion)
 ``3 * PENALTY``, one whose file cannot be built ``4 * PENALTY``. The
 random numbers come from one generator seeded by ``seed`` and the scores of
@@ -41,7 +42,7 @@ import numpy as np
 from topo.errors import TopoError, UsageError
 from topo.optimize.constraints import violation
 from topo.optimize.design import Design
-from topo.optimize.objectives import objective
+from topo.optimize.objectives import Infeasible, objective
 from topo.optimize.spec import OptimizeSpec
 
 __all__ = ["PENALTY", "Task", "OptimizeResult", "optimize", "default_popsize"]
@@ -94,6 +95,8 @@ class Task:
             if broken > 0:
                 return PENALTY * (1.0 + min(broken, 1.0)), None
             value = float(objective(self.objective).function(mechanism, **self.options))
+        except Infeasible as missed:
+            return PENALTY * (1.0 + min(missed.violation, 1.0)), None
         except TopoError:
             return 3.0 * PENALTY, None
         if not math.isfinite(value):
