@@ -12,6 +12,7 @@ reports each loop's margin to singularity (:mod:`topo.kinematics.margins`).
 
 from __future__ import annotations
 
+from topo.analysis import assembly_plan
 from topo.commands import Output, add_mechanism_argument, to_json
 
 
@@ -26,14 +27,17 @@ def configure(parser) -> None:
     parser.add_argument("--accel", dest="accels", action="append", default=[], metavar="J=A",
                         help="an actuator acceleration (deg/s^2 for R, units/s^2 for P): adds accelerations")
     parser.add_argument("--json", action="store_true", help="print the solution object as JSON")
+    parser.add_argument("--gait", metavar="NAME", help="solve one cycle of this gait (needs --trace)")
+    parser.add_argument("--trace", metavar="OUT.csv",
+                        help="with --gait: write t, actuator values and positions per time step (CSV)")
+    parser.add_argument("--trace-rate", type=float, default=50.0, metavar="HZ",
+                        help="with --gait: time steps per second between key frames (default 50)")
 
 
 def plan_for(mechanism, solver: str):
     """The assembly plan with ``solver``, an unknown solver name being a usage error."""
     import solvers
     from topo.errors import UsageError
-    from topo.kinematics.assembly import assembly_plan
-
     if solver != "auto" and solver not in solvers.available():
         raise UsageError(f"--solver {solver!r}: no such solver; available: auto, {', '.join(solvers.available())}")
     return assembly_plan(mechanism, solver)
@@ -54,13 +58,15 @@ def format_motion(motion: dict, title: str, units: str, per: str) -> list[str]:
 
 def run(args) -> Output:
     from topo.errors import UnreachableError, UsageError
-    from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.actuation import parse_settings, wrap
     from topo.kinematics.assembly import format_pose
     from topo.kinematics.margins import loop_margins
     from topo.kinematics.motion import differential
     from topo.loader import load
 
     mechanism = load(args.file)
+    if args.gait is not None or args.trace is not None:
+        return _trace(mechanism, args)
     values = parse_settings(args.settings)
     rates = parse_settings(args.rates, "--rate")
     accels = parse_settings(args.accels, "--accel")
@@ -75,6 +81,9 @@ def run(args) -> Output:
     if error is not None:
         raise error
     pose = solution.pose(0)
+    for drive in plan.drives:  # a full-turn value is taken modulo 360 and reported in its window
+        if drive.full_turn and drive.name in pose["inputs"]:
+            pose["inputs"][drive.name] = wrap(pose["inputs"][drive.name], drive.window)
     diff = differential(plan, solution)
     pose["margins"] = {k: float(v[0]) for k, v in loop_margins(plan, solution, diff.constraints).items()}
     if (rates or accels) and diff.singular[0]:
@@ -99,3 +108,31 @@ def run(args) -> Output:
     if defaulted:
         lines.append(f"  not set, kept at the reference value: {', '.join(defaulted)}")
     return Output("\n".join(lines))
+
+
+def _trace(mechanism, args) -> Output:
+    from topo.errors import UsageError
+    from topo.interchange.curves import write_gait_trace
+    from topo.interchange.output import check_folder, write_atomically
+
+    if args.gait is None or args.trace is None:
+        raise UsageError("--gait NAME and --trace OUT.csv go together: the trace of a gait is written to a file")
+    for option, given in (("--set", args.settings), ("--rate", args.rates), ("--accel", args.accels)):
+        if given:
+            raise UsageError(f"{option} does not apply along a gait: the gait gives every actuator's value")
+    check_folder(args.trace, "--trace")
+    plan = plan_for(mechanism, args.solver)
+    rows = {}
+
+    def write(temp: str) -> None:
+        with open(temp, "w", encoding="utf-8", newline="") as stream:
+            rows["count"] = write_gait_trace(plan, args.gait, args.trace_rate, stream)
+
+    write_atomically(args.trace, write, "--trace")
+    gait = mechanism.gait(args.gait)
+    summary = {"gait": gait.name, "period": gait.period, "rate": args.trace_rate, "rows": rows["count"],
+               "trace": str(args.trace)}
+    if args.json:
+        return Output(to_json(summary))
+    return Output(f"{mechanism.name}: gait {gait.name!r} traced over one cycle ({gait.period:g} s): "
+                  f"{rows['count']} time steps at {args.trace_rate:g} Hz and every key frame, written to {args.trace}")

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import UnreachableError, UsageError
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import Gait, JointKind, Mechanism
@@ -131,6 +132,11 @@ def _ranges(mechanism: Mechanism, plan: Any, scale: float) -> dict[str, tuple[fl
     return out
 
 
+def _full_turn(mechanism: Mechanism, name: str, span: tuple[float, float]) -> bool:
+    """True when the R actuator ``name`` sweeps a whole turn over ``span``."""
+    return mechanism.joint(name).kind is JointKind.R and span[1] - span[0] >= 360.0 - 1e-9
+
+
 def _halton(count: int, dims: int) -> np.ndarray:
     """The first ``count`` points of the Halton sequence in ``[0, 1)^dims`` (deterministic)."""
     primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53][:dims]
@@ -171,17 +177,28 @@ def spread_poses(mechanism: Mechanism, plan: Any, count: int, scale: float,
     ok = np.asarray(sol.reachable, bool).reshape(candidates, samples)
     kept = box[ok.all(axis=1)]
     width = np.where(hi > lo, hi - lo, 1.0)
+    # On a full turn -179.3 and 178.6 degrees are nearly the same pose: measure around the circle.
+    circular = np.array([_full_turn(mechanism, a, ranges[a]) for a in names], bool)
+
+    def distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        d = np.abs(a - b)
+        return np.linalg.norm(np.where(circular, np.minimum(d, 1.0 - d), d), axis=-1)
+
     chosen = [ref]
     left = (kept - ref) / width
-    dist = np.linalg.norm(left, axis=1)
+    dist = distance(left, 0.0)
     order = []
     remaining = np.ones(len(kept), bool)
     while remaining.any():
         i = int(np.argmax(np.where(remaining, dist, -1.0)))
         order.append(i)
         remaining[i] = False
-        dist = np.minimum(dist, np.linalg.norm(left - left[i], axis=1))
+        dist = np.minimum(dist, distance(left, left[i]))
     chosen += [kept[i] for i in order]
+    # A full-turn value is reported in its window, like every R value ([-180, 180) without a range).
+    turn = np.array([d.full_turn for d in plan.drives], bool)
+    lows = np.array([d.window[0] if d.full_turn else 0.0 for d in plan.drives])
+    chosen = [np.where(turn, lows + np.mod(v - lows, 360.0), v) for v in chosen]
     return [{a: float(v[i]) for i, a in enumerate(names)} for v in chosen]
 
 
@@ -230,8 +247,6 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
     if not (tolerance > 0 and math.isfinite(tolerance)):
         raise UsageError(f"--tolerance must be a positive number, not {tolerance}")
     if plan is None:
-        from topo.kinematics.assembly import assembly_plan
-
         plan = assembly_plan(mechanism)
     answer = plan.solve if answer is None else answer
     sim = Simulation(mechanism, plan, driver=driver, dt=dt)
@@ -336,7 +351,7 @@ def gait_solution(mechanism: Mechanism, plan: Any, name: str, times: np.ndarray)
     gait = gait_named(mechanism, name)
     times = np.asarray(times, float)
     rate = 1.0 / float(np.min(np.diff(times))) if times.size > 1 else 50.0
-    check_assembles(mechanism, gait, rate=max(rate, 50.0))
+    check_assembles(plan, gait, rate=max(rate, 50.0))
     inputs = interpolate(gait, plan.actuators, times)
     sol = plan.solve(inputs)
     bad = np.flatnonzero(~np.asarray(sol.reachable, bool))
@@ -360,8 +375,6 @@ def play_gait(mechanism: Mechanism, name: str, *, cycles: int = 1, driver: str =
     if cycles < 1:
         raise UsageError(f"--cycles must be at least 1, not {cycles}")
     if plan is None:
-        from topo.kinematics.assembly import assembly_plan
-
         plan = assembly_plan(mechanism)
     sim = Simulation(mechanism, plan, driver=driver, dt=dt) if sim is None else sim
     gait = gait_named(mechanism, name)
