@@ -15,7 +15,7 @@ import numpy as np
 import yaml
 from corpus import independent_mobility
 
-from topo.kinematics.assembly import solve_pose
+from topo.analysis import solve_pose
 from topo.loader import load
 
 DATA = Path(__file__).parent / "data"
