@@ -3,7 +3,7 @@
 Each of these crashed ``topo analyze`` with an internal error (exit 1): a
 standard tag on a scalar that cannot hold it, nesting deep enough to exhaust
 PyYAML's recursive composer, an unpaired surrogate that breaks the output
-encoding, and a link whose two pins are drawn at one point.
+encoding, and a link whose two pins are drawn at one point (now analyzed).
 """
 
 from __future__ import annotations
@@ -71,12 +71,19 @@ def test_unpaired_surrogate_is_refused(tmp_path, run_cli):
     _refused(run_cli, path, "unpaired surrogate")
 
 
-def test_zero_length_link_is_refused_at_its_second_pin(tmp_path, run_cli):
+def test_zero_length_link_is_a_normal_analysis(tmp_path, run_cli):
+    """A coupler drawn with both pins at one point: crank and rocker meet there (a rigid
+    triangle with the ground) and the coupler only spins about that point (F = 1)."""
     path = tmp_path / "zero.yaml"
     path.write_text(FOUR_BAR.replace("NAME", "zero").replace("at: [4, 3]", "at: [1, 2]")
                     + "actuators: {A: {}}\n")
-    (line,) = _refused(run_cli, path, "joints 'B' and 'C' of link 'coupler' are both at (1, 2)", "zero length")
-    assert LOCATED.match(line).groups() == ("6", "3")
+    status, out, err = run_cli("analyze", path, "--json")
+    assert status == 0, err
+    report = json.loads(out)
+    assert report["dof"] == {"grubler": 1, "poc": 1, "numeric": 1}
+    assert not report["driving"]["valid"] and "inactive pair A" in report["driving"]["reason"]
+    status, out, err = run_cli("solve", path, "--set", "A=10")
+    assert status == 3 and "loop L1" in err and out == ""
 
 
 def test_r_and_p_pairs_at_one_point_of_a_slider_are_fine(run_cli):

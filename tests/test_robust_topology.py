@@ -57,3 +57,56 @@ def test_two_bars_on_one_ground_pin_turn_together(run_cli):
     (l1, l2) = report["loops"]
     assert l2["joints"] == ["E", "F"] and l2["xi"] == 2
     assert any("Grübler-Kutzbach gives F = 1" in w for w in report["warnings"])
+
+
+def test_redundant_coaxial_bearing_is_one_dof_with_a_redundant_pair(run_cli):
+    report = _analyze(run_cli, "redundant-bearing")
+    assert report["dof"] == {"grubler": -1, "poc": 1, "numeric": 1}
+    assert report["loops"][0]["joints"] == ["A", "A2"] and report["loops"][0]["xi"] == 1  # coaxial
+    assert report["driving"]["valid"] and report["solution"]["solved"]
+    status, out, err = run_cli("solve", DATA / "redundant-bearing.yaml", "--set", "A=100", "--json")
+    assert status == 0, err
+    pose = json.loads(out)
+    assert pose["joints"]["A"] == pose["joints"]["A2"] == [0.0, 0.0]
+    b = np.array(pose["joints"]["B"])
+    assert abs(np.hypot(*b) - np.hypot(1, 2)) < 1e-9
+
+
+def test_crank_pinned_twice_is_locked(run_cli):
+    report = _analyze(run_cli, "locked-crank")
+    assert report["dof"]["numeric"] == 0 and report["dof"]["poc"] == 0
+    assert not report["driving"]["valid"] and "inactive pair A" in report["driving"]["reason"]
+    status, out, err = run_cli("solve", DATA / "locked-crank.yaml", "--set", "A=30")
+    assert status == 3 and "loop L1 (two-bar: A A2) cannot be assembled" in err
+    status, out, err = run_cli("workspace", DATA / "locked-crank.yaml", "--grid", "5", "--json")
+    assert status == 0, err
+    sweep = json.loads(out)
+    assert (sweep["samples"], sweep["reachable"], sweep["loops"]) == (5, 0, {"L1": 0})  # it never turns
+
+
+def test_plate_held_by_a_pin_and_a_slide_moves_with_its_coupler(run_cli):
+    report = _analyze(run_cli, "plate-on-coupler")
+    assert report["dof"] == {"grubler": 0, "poc": 1, "numeric": 1}
+    assert "S" in report["inactive"]
+    for value in ("10", "60", "110"):
+        status, out, err = run_cli("solve", DATA / "plate-on-coupler.yaml", "--set", f"A={value}", "--json")
+        assert status == 0, err
+        pose = json.loads(out)
+        e, s, b = (np.array(pose["joints"][n]) for n in ("E", "S", "B"))
+        assert abs(np.hypot(*(s - e)) - np.hypot(1, 0.5)) < 1e-9  # the plate keeps its shape on the coupler
+        assert abs(np.hypot(*(e - b)) - np.hypot(1, 1)) < 1e-9
+
+
+def test_a_declared_crank_left_free_is_a_finding_not_a_crash(tmp_path, run_cli):
+    path = tmp_path / "free-crank.yaml"
+    path.write_text((DATA / "redundant-bearing.yaml").read_text().replace(
+        "  D: {links: [rocker, ground], at: [4, 0]}\n",
+        "  D: {links: [rocker, ground], at: [4, 0]}\n  F: {links: [ground, flag], at: [6, 0]}\n").replace(
+        "rocker: {}}", "rocker: {}, flag: {}}"))
+    status, out, err = run_cli("analyze", path, "--json")
+    assert status == 0, err
+    report = json.loads(out)
+    assert report["dof"]["numeric"] == 2 and not report["driving"]["valid"]
+    assert any("leave links flag free to move" in w for w in report["warnings"])
+    status, out, err = run_cli("solve", path, "--set", "A=30")
+    assert status == 2 and "leave links flag free to move" in err

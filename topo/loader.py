@@ -699,18 +699,6 @@ class _Checker:
             elif link.length is not None and len(degree[link.name]) != 2:
                 self.error(key, f"length is only for binary links; link {link.name!r} has "
                                 f"{len(degree[link.name])} joints")
-        at_link: dict[tuple[str, tuple[float, float]], str] = {}
-        for joint in joints:  # a binary link drawn with both R pins at one point has no length
-            if joint.kind is not JointKind.R:
-                continue
-            for member in joint.links:
-                first = at_link.setdefault((member, joint.at), joint.pin)
-                if first != joint.pin:
-                    self.error(self.joint_keys[joint.pin],
-                               f"joints {first!r} and {joint.pin!r} of link {member!r} are both at "
-                               f"({_fmt(joint.at[0])}, {_fmt(joint.at[1])}): a link of zero length; draw one "
-                               f"pin through the links it joins instead (links: [a, b, c])")
-                    at_link[(member, joint.at)] = joint.pin
         if ground not in degree or not joints:
             return
         adjacency: dict[str, set[str]] = {name: set() for name in degree}

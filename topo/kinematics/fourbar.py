@@ -111,6 +111,9 @@ def four_bars(mechanism: Mechanism, loops: tuple[Loop, ...] | None = None) -> li
         links = list(loop.links)
         # link i runs from joint i-1 to joint i
         length = {links[i]: _length(mechanism, loop.joints[i - 1], loop.joints[i]) for i in range(4)}
+        if min(length.values()) == 0.0:  # a link of zero length (two pins drawn at one point): no four-bar
+            earlier |= set(loop.links)
+            continue
         frame = mechanism.ground if mechanism.ground in links else min(
             links, key=lambda l: (l not in earlier, order[l]))
         i = links.index(frame)

@@ -354,6 +354,9 @@ class Planner:
                 offset = f"c{number}"
                 offsets.append((offset, tuple(known)))
             out_cycles.append(Cycle(tuple(terms), offset))
+        for link in links:  # a link on no cycle (a dangling crank) still has its rotation to find
+            if self.group[link] not in self.known_groups:
+                group_index(link)
         relations, relation_values = [], []
         group_set = set(groups)
         for i, d in enumerate(self.drives):

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from topo.errors import UsageError
-from topo.kinematics.assembly import AssemblyPlan
+from topo.kinematics.assembly import RESIDUAL_TOLERANCE, AssemblyPlan
 from topo.model import JointKind
 
 __all__ = ["Sweep", "sweep", "grid_values", "CHUNK"]
@@ -187,7 +187,10 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
         every = np.ones(chunk_shape, dtype=bool)
         loop_ok = {}
         for loop in plan.loops:
-            ok = state.loops[loop.id][0] if loop.id in state.loops else np.bool_(True)  # booleans: detail=False
+            if loop.id in state.loops:
+                ok = state.loops[loop.id][0]  # booleans: detail=False
+            else:  # completed by placements alone (a crank pinned twice): closed only if its joints meet
+                ok = np.asarray(plan._loop_residual(state, loop) <= RESIDUAL_TOLERANCE * plan.scale)
             loop_ok[loop.id] = ok
             loop_counts[loop.id] += _count(ok, chunk_shape)
             every &= ok

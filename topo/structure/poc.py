@@ -379,9 +379,14 @@ def pair_sets(mechanism: Mechanism, rigid: Iterable[str] = ()) -> dict[str, PocS
     """POC set of every pair (:data:`ZERO` for ``rigid`` ones)."""
     rigid = set(rigid)
     classes = parallel_classes(mechanism, rigid)
+    # two R pins drawn at one point between the same two links (a redundant bearing) turn
+    # about one axis for good: one axis key, so the rules see them coaxial
+    axis: dict[tuple[frozenset, tuple[float, float]], str] = {}
+    keys = {j.name: axis.setdefault((frozenset(j.links), j.at), j.pin)
+            for j in mechanism.joints if j.kind is JointKind.R}
     return {
         j.name: ZERO if j.name in rigid
-        else revolute(j.pin) if j.kind is JointKind.R else prismatic(classes[j.name])
+        else revolute(keys[j.name]) if j.kind is JointKind.R else prismatic(classes[j.name])
         for j in mechanism.joints
     }
 
