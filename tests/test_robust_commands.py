@@ -37,3 +37,27 @@ def test_animate_walk_takes_the_body_length_it_asks_for(tmp_path, run_cli):
     assert gif.stat().st_size > 0 and "walking on the floor" in out
     status, _, err = run_cli("animate", source, "--gait", "sway", "--out", gif, "--body-length", "4")
     assert status == 2 and "--body-length goes with --walk" in err
+
+
+def test_workspace_reports_the_margin_to_singularity(run_cli):
+    """The grid keeps the drawing's mode, so a region past a singularity counts
+    reachable; the per-loop margin shows how close the sweep comes to one."""
+    import json
+
+    import numpy as np
+
+    from topo.analysis import assembly_plan
+    from topo.kinematics.margins import loop_margins
+    from topo.loader import load
+
+    status, out, err = run_cli("workspace", "five-bar", "--grid", "30", "--json")
+    assert status == 0, err
+    sweep = json.loads(out)
+    entry = sweep["margins"]["L1"]
+    assert entry["samples"] == sweep["reachable"] and 0.0 <= entry["min"] <= 1.0
+    plan = assembly_plan(load("five-bar"))  # the same figure from the margins module on the grid itself
+    a, e = np.meshgrid(*[np.linspace(*d.sweep(), 30) for d in plan.drives], indexing="ij")
+    sol = plan.solve({"A": a.ravel(), "E": e.ravel()})
+    assert abs(loop_margins(plan, sol)["L1"][sol.reachable].min() - entry["min"]) < 1e-12
+    status, out, err = run_cli("workspace", "five-bar", "--grid", "30")
+    assert "margin to singularity per loop" in out and "L1  min 0.0836" in out

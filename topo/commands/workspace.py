@@ -119,9 +119,18 @@ def run(args) -> Output:
                 write_sweep_curves(plan, args.grid, stream)
 
         write_atomically(args.curves, write, "--curves")
+    from topo.kinematics.workspace import singularity_margins
+
+    margins = singularity_margins(plan, args.grid)
     if args.json:
-        return Output(to_json(result.to_json()))
+        return Output(to_json({**result.to_json(), "margins": margins}))
     lines = _text(plan, result, seconds, args.plot)
+    lines.append("  margin to singularity per loop (0 at a singular pose, 1 far from one; "
+                 f"on {max((v['samples'] for v in margins.values()), default=0):,} samples):")
+    for loop_id, entry in margins.items():
+        low = "never closes" if entry["min"] is None else (
+            f"min {entry['min']:.3g}, {100 * entry['near_singular']:.1f} % of its poses below 0.05")
+        lines.append(f"    {loop_id}  {low}")
     if args.curves:
         lines.append(f"  curves: {args.curves} ({result.samples:,} rows, --grid {args.grid})")
     return Output("\n".join(lines))

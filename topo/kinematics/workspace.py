@@ -103,6 +103,52 @@ class Sweep:
                 "actuators": self.actuators, "bounds": dict(self.bounds)}
 
 
+#: Most samples on which :func:`singularity_margins` evaluates the margins (a sub-grid).
+MARGIN_SAMPLES = 4096
+
+#: A reachable sample whose margin is below this counts as near a singularity.
+NEAR_SINGULAR = 0.05
+
+
+def singularity_margins(plan: AssemblyPlan, grid: int, limit: int = MARGIN_SAMPLES) -> dict[str, dict[str, Any]]:
+    """Per loop, the margin to singularity over the reachable samples of a sub-grid of the sweep.
+
+    A grid keeps the assembly mode of the drawing (spec section 5), so a region
+    where a loop passes a singularity (two branches meet, as a five-bar's knees
+    coincide) is counted reachable on either side; its margin shows it. The
+    margin is :func:`topo.kinematics.margins.loop_margins` (in [0, 1], 0 at a
+    singular pose), taken on at most ``limit`` samples: every actuator's grid
+    values thinned evenly, ends kept.
+
+    Returns ``{loop: {"min": m or None, "near_singular": fraction, "samples": n}}``:
+    the smallest margin over the reachable samples, the fraction of them below
+    :data:`NEAR_SINGULAR`, and their number.
+
+    >>> from topo.loader import load
+    >>> from topo.analysis import assembly_plan
+    >>> m = singularity_margins(assembly_plan(load("five-bar")), 30)["L1"]
+    >>> m["samples"], round(m["min"], 3), m["near_singular"]
+    (636, 0.084, 0.0)
+    """
+    from topo.kinematics.margins import loop_margins
+
+    values = grid_values(plan, grid)
+    k = len(values)
+    per_axis = max(1, int(math.floor(limit ** (1.0 / k) + 1e-9))) if k else 1
+    thinned = [v[np.unique(np.linspace(0, len(v) - 1, min(len(v), per_axis)).round().astype(int))] for v in values]
+    mesh = np.meshgrid(*thinned, indexing="ij") if k else []
+    sol = plan.solve({d.name: axis.reshape(-1) for d, axis in zip(plan.drives, mesh, strict=True)})
+    margins = loop_margins(plan, sol)
+    out: dict[str, dict[str, Any]] = {}
+    ok = np.asarray(sol.reachable, bool)  # the margins are defined on assembled poses
+    for loop in plan.loops:
+        vals = np.asarray(margins[loop.id], float)[ok]
+        out[loop.id] = {"min": float(vals.min()) if vals.size else None,
+                        "near_singular": float(np.mean(vals < NEAR_SINGULAR)) if vals.size else 0.0,
+                        "samples": int(vals.size)}
+    return out
+
+
 def _chunks(sizes: list[int], limit: int):
     """Sub-grids covering the grid: (per-axis slices), each at most ~limit samples."""
     k = len(sizes)
