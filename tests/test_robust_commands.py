@@ -61,3 +61,34 @@ def test_workspace_reports_the_margin_to_singularity(run_cli):
     assert abs(loop_margins(plan, sol)["L1"][sol.reachable].min() - entry["min"]) < 1e-12
     status, out, err = run_cli("workspace", "five-bar", "--grid", "30")
     assert "margin to singularity per loop" in out and "L1  min 0.0836" in out
+
+
+def test_workspace_plot_of_unreachable_inputs_and_of_an_open_chain(tmp_path, run_cli):
+    """A one-actuator sweep with unreachable values (NaN in its curves) and a
+    serial arm (no loop) both draw: finite axis limits, the arm's region drawn."""
+    from pathlib import Path
+
+    import matplotlib.image as mpimg
+
+    from topo.analysis import assembly_plan
+    from topo.kinematics.workspace import OPEN_CHAIN, sweep
+    from topo.loader import load
+
+    rocker = Path(__file__).parent / "data" / "rocker-driven-four-bar.yaml"
+    out = tmp_path / "rocker.png"
+    status, text, err = run_cli("workspace", rocker, "--grid", "40", "--plot", out)
+    assert status == 0, err
+    assert out.stat().st_size > 0 and "%" in text
+    assert 0 < sweep(assembly_plan(load(rocker)), 40).reachable < 40  # some inputs are unreachable
+    arm = tmp_path / "arm.yaml"
+    arm.write_text("name: arm\nlinks: {ground: {}, upper: {}, fore: {}}\njoints:\n"
+                   "  S: {links: [ground, upper], at: [0, 0]}\n  E: {links: [upper, fore], at: [2, 0]}\n"
+                   "points:\n  hand: {link: fore, at: [3, 1]}\n")
+    swept = sweep(assembly_plan(load(arm)), 12, keep=1000)
+    assert set(swept.regions[OPEN_CHAIN]) == {"E", "hand"}
+    assert len(swept.regions[OPEN_CHAIN]["hand"]) == 144
+    png = tmp_path / "arm.png"
+    status, _, err = run_cli("workspace", arm, "--grid", "12", "--plot", png)
+    assert status == 0, err
+    image = mpimg.imread(png)
+    assert image.shape[0] > 100 and image[..., :3].std() > 0.05  # a drawing, not a blank panel

@@ -103,6 +103,9 @@ class Sweep:
                 "actuators": self.actuators, "bounds": dict(self.bounds)}
 
 
+#: The key of the one panel of a mechanism without loops (``Sweep.regions``).
+OPEN_CHAIN = "open chain"
+
 #: Most samples on which :func:`singularity_margins` evaluates the margins (a sub-grid).
 MARGIN_SAMPLES = 4096
 
@@ -265,7 +268,8 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
                 lows[name] = np.minimum(lows[name], box[:2])
                 highs[name] = np.maximum(highs[name], box[2:])
         for loop, names in panels.items():
-            ok = np.broadcast_to(loop_ok[loop], chunk_shape) if np.ndim(loop_ok[loop]) == 0 else loop_ok[loop]
+            mask = loop_ok.get(loop, every)  # the open-chain panel: every reachable sample
+            ok = np.broadcast_to(mask, chunk_shape) if np.ndim(mask) == 0 else mask
             for name in names:
                 x, y = positions[name]
                 shape = np.broadcast_shapes(x.shape, y.shape, (1,) * k)
@@ -352,4 +356,7 @@ def _panels(plan: AssemblyPlan) -> dict[str, list[str]]:
         names = [p for p in loop.joints if m.ground not in m.pin_links(p)]
         names += [p.name for p in m.points if p.link in moving]
         panels[loop.id] = names
+    if not plan.loops:  # an open chain (a serial arm): one panel of every moving joint and point
+        panels[OPEN_CHAIN] = [p for p in m.pins if m.ground not in m.pin_links(p)] + \
+            [p.name for p in m.points if p.link != m.ground]
     return panels

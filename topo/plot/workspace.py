@@ -12,7 +12,7 @@ import numpy as np
 
 from topo.geometry import convex_hull
 from topo.kinematics.assembly import AssemblyPlan
-from topo.kinematics.workspace import Sweep
+from topo.kinematics.workspace import OPEN_CHAIN, Sweep
 
 __all__ = ["plot_workspace"]
 
@@ -51,6 +51,7 @@ def plot_workspace(plan: AssemblyPlan, result: Sweep, out: str) -> None:
     reference.update({p.name: p.at for p in m.points})
     all_xy = [np.array(list(reference.values()))] + [a for t in result.regions.values() for a in t.values() if a.size]
     stacked = np.concatenate(all_xy)
+    stacked = stacked[np.isfinite(stacked).all(axis=1)]  # curves hold NaN where an input is not reached
     lo, hi = stacked.min(0), stacked.max(0)
     pad = 0.05 * float(np.hypot(*(hi - lo)) or 1.0)
     span = hi - lo + 2 * pad
@@ -62,7 +63,7 @@ def plot_workspace(plan: AssemblyPlan, result: Sweep, out: str) -> None:
             ax.set_visible(False)
             continue
         loop = loops[index] if loops else None
-        names = _merge_coincident(m, dict(result.regions.get(loop.id, {}) if loop else {}), plan.scale)
+        names = _merge_coincident(m, dict(result.regions.get(loop.id if loop else OPEN_CHAIN, {})), plan.scale)
         for c, (name, xy) in enumerate(names.items()):
             if xy.size and loop is not None and (loop.id, name.split(" = ")[0]) in result.curves:
                 ax.plot(xy[:, 0], xy[:, 1], "-", color=colours(c % 10), lw=2.2, alpha=0.75, zorder=1)
