@@ -77,7 +77,7 @@ def test_crank_pinned_twice_is_locked(run_cli):
     assert report["dof"]["numeric"] == 0 and report["dof"]["poc"] == 0
     assert not report["driving"]["valid"] and "inactive pair A" in report["driving"]["reason"]
     status, out, err = run_cli("solve", DATA / "locked-crank.yaml", "--set", "A=30")
-    assert status == 3 and "loop L1 (two-bar: A A2) cannot be assembled" in err
+    assert status == 3 and "loop L1 (two-bar: A A2) cannot be assembled" in err  # the loop, and why
     status, out, err = run_cli("workspace", DATA / "locked-crank.yaml", "--grid", "5", "--json")
     assert status == 0, err
     sweep = json.loads(out)
@@ -110,3 +110,11 @@ def test_a_declared_crank_left_free_is_a_finding_not_a_crash(tmp_path, run_cli):
     assert any("leave links flag free to move" in w for w in report["warnings"])
     status, out, err = run_cli("solve", path, "--set", "A=30")
     assert status == 2 and "leave links flag free to move" in err
+
+
+def test_solve_with_an_inactive_driving_pair_says_the_pair_cannot_move(run_cli):
+    status, out, err = run_cli("solve", DATA / "locked-crank.yaml", "--set", "A=30")
+    assert status == 3 and out == ""
+    assert "actuator A cannot move: it is an inactive pair" in err and "26.5651" in err
+    status, out, err = run_cli("solve", DATA / "locked-crank.yaml", "--set", "A=26.56505117707799", "--json")
+    assert status == 0, err  # its reference value still assembles

@@ -56,6 +56,27 @@ def format_motion(motion: dict, title: str, units: str, per: str) -> list[str]:
     return lines
 
 
+def _inactive_cause(plan, values, error):
+    """The error to report for a pose that does not assemble: when an actuator set away
+    from its reference value is an inactive pair (its rate is zero in every motion), that
+    pair cannot move, which says more than the loop it leaves open."""
+    from topo.errors import UnreachableError
+    from topo.structure.mobility import analyze_mobility
+
+    moved = [n for n, v in values.items() if abs(float(v) - float(plan.reference_inputs[n])) > 1e-9]
+    if not moved:
+        return error
+    inactive = set(analyze_mobility(plan.mechanism).inactive())
+    stuck = [n for n in moved if n in inactive]
+    if not stuck:
+        return error
+    name = stuck[0]
+    return UnreachableError(f"actuator {name} cannot move: it is an inactive pair (its rate is zero in every "
+                            f"motion of the mechanism), so only its reference value "
+                            f"{float(plan.reference_inputs[name]):g} assembles ({error})", loop=error.loop,
+                            gap=error.gap)
+
+
 def run(args) -> Output:
     from topo.errors import UnreachableError, UsageError
     from topo.kinematics.actuation import parse_settings, wrap
@@ -79,7 +100,7 @@ def run(args) -> Output:
     solution = plan.solve(values)
     error = plan.failure(solution, 0)
     if error is not None:
-        raise error
+        raise _inactive_cause(plan, values, error)
     pose = solution.pose(0)
     for drive in plan.drives:  # a full-turn value is taken modulo 360 and reported in its window
         if drive.full_turn and drive.name in pose["inputs"]:
