@@ -397,8 +397,10 @@ def independent_mobility(doc: dict, tries: int = 8, seed: int = 0):
     _, s, vt = np.linalg.svd(jac, full_matrices=True) if jac.size else (None, np.zeros(0), np.eye(n))
     null = vt[r0:].T
     rng = np.random.default_rng(seed)
-    best, found = r0, False
+    best, found = r0, 0
     for _ in range(tries):
+        if found == 2:  # two distinct poses give the generic rank
+            break
         d = null @ rng.standard_normal(null.shape[1])
         d /= np.max(np.abs(d))
         for h in (0.1, 0.03, 0.01):
@@ -410,7 +412,7 @@ def independent_mobility(doc: dict, tries: int = 8, seed: int = 0):
                 x = x - np.linalg.lstsq(j, f, rcond=1e-6)[0]  # truncated: redundant pairs stay stable
             f, j = con.equations(x)
             if np.max(np.abs(f), initial=0.0) < 1e-11 and np.max(np.abs(x - x0)) > 0.2 * h:
-                found = True
+                found += 1
                 best = max(best, _rank(j))
                 break
     if not found:

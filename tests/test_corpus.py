@@ -1,0 +1,172 @@
+"""The corpus: random valid planar mechanisms never meet an internal error.
+
+:mod:`corpus` draws mechanisms no one here wrote (Assur-group builds, random
+link-pin graphs with R and P pairs and pins of three links, single loops,
+parallelograms and stretched or folded poses). For each one:
+
+* ``analyze`` succeeds or raises a :class:`~topo.errors.TopoError` with a
+  status of the spec (2 or 3), never anything else;
+* its numeric DOF equals the independent body-twist rank of
+  :func:`corpus.independent_mobility` (undecided, null, exactly where that
+  rank finds no distinct assembled pose near a singular drawing);
+* ``solve`` at the reference inputs and at perturbed ones closes every pair
+  to 1e-9 of the size wherever it says the pose is reachable, checked on the
+  solution's link angles and joint positions, not on topo's residuals; the
+  one exception is a pose clamped onto a singularity (a stretched dyad a
+  hair too short), accepted within the file tolerance of 1e-6 of the size
+  (spec section 1), whose mismatch topo must then report as its residual;
+* ``workspace`` at a small grid and (for every 30th case, every 20th in the
+  slow run) the physics check run without an internal error.
+
+The normal suite runs :data:`FAST` cases; ``pytest -m slow`` runs
+:data:`SLOW` more. Each run prints its counts.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+import pytest
+from corpus import case, independent_mobility
+
+from topo.analysis import analyze, assembly_plan
+from topo.errors import TopoError
+from topo.kinematics.assembly import RESIDUAL_TOLERANCE
+from topo.kinematics.workspace import sweep
+from topo.loader import load_text
+from topo.model import JointKind
+
+FAST = 60
+SLOW = 2000
+CLOSE = 1e-9  # of the size
+
+
+@pytest.fixture(scope="module")
+def tally(request):
+    counts: Counter = Counter()
+    yield counts
+    reporter = request.config.pluginmanager.get_plugin("terminalreporter")
+    line = ("corpus: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    if reporter is not None:
+        reporter.write_line(line)
+    else:  # pragma: no cover - without the terminal plugin
+        print(line)
+
+
+def _size(m) -> float:
+    xy = np.array([j.at for j in m.joints] + [p.at for p in m.points], float)
+    return float(np.hypot(*(xy.max(axis=0) - xy.min(axis=0)))) or 1.0
+
+
+def _closure_error(m, sol, i: int) -> float:
+    """Largest failure of sample ``i`` to keep every link rigid and every pair closed."""
+    worst = 0.0
+    shift: dict[str, list[np.ndarray]] = {}
+
+    def rot(link):
+        a = float(sol.angles[link][i])
+        return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+    def world(name):
+        src = sol.joints if name in sol.joints else sol.points
+        return np.asarray(src[name][i], float)
+
+    for j in m.joints:
+        at = np.asarray(j.at, float)
+        w = world(j.pin if j.kind is JointKind.R else j.name)
+        if j.kind is JointKind.R:
+            for link in j.links:
+                shift.setdefault(link, []).append(w - rot(link) @ at)
+        else:
+            shift.setdefault(j.links[1], []).append(w - rot(j.links[1]) @ at)
+            worst = max(worst, abs(float(sol.angles[j.links[0]][i] - sol.angles[j.links[1]][i])) * _size(m))
+    for p in m.points:
+        shift.setdefault(p.link, []).append(world(p.name) - rot(p.link) @ np.asarray(p.at, float))
+    for values in shift.values():
+        spread = np.ptp(np.array(values), axis=0) if len(values) > 1 else np.zeros(2)
+        worst = max(worst, float(np.max(spread)))
+    for j in m.joints:  # the slider's point stays on the slot's line
+        if j.kind is JointKind.P and shift.get(j.links[0]):
+            slot = j.links[0]
+            base = rot(slot) @ np.asarray(j.at, float) + shift[slot][0]
+            axis = rot(slot) @ np.asarray(j.axis, float)
+            off = world(j.name) - base
+            worst = max(worst, abs(float(off[0] * axis[1] - off[1] * axis[0])))
+    return worst
+
+
+def _allowed(exc: TopoError) -> bool:
+    return exc.exit_status in (2, 3)
+
+
+def _check(seed: int, tally: Counter, physics: bool) -> None:
+    c = case(seed)
+    tally["cases"] += 1
+    try:
+        m = load_text(c.text, f"{c.doc['name']}.yaml")
+    except TopoError as exc:
+        assert exc.exit_status == 2, exc
+        tally["refused at load"] += 1
+        return
+    report = analyze(m)  # never raises for a loadable file: findings are warnings
+    tally["analyzed"] += 1
+    dof, decided, _ = independent_mobility(c.doc)
+    expected = dof if decided else None
+    assert report["dof"]["numeric"] == expected, (c.text, report["dof"], report["warnings"])
+    tally["DOF agree"] += 1
+    if not decided:
+        tally["DOF undecided (rigid singular)"] += 1
+    try:
+        plan = assembly_plan(m)
+    except TopoError as exc:
+        assert _allowed(exc), exc
+        tally["actuators do not determine it"] += 1
+        return
+    size = _size(m)
+    ref = {a: float(v) for a, v in plan.reference_inputs.items()}
+    rng = np.random.default_rng(seed)
+    inputs = {}
+    for name in plan.actuators:
+        step = 3.0 if m.joint(name).kind is JointKind.R else 0.03 * size
+        inputs[name] = ref[name] + np.concatenate([[0.0], rng.uniform(-step, step, 4)])
+    sol = plan.solve(inputs)
+    assert bool(sol.reachable[0]) == report["solution"]["solved"]  # the reference pose, as analyze said
+    for i in np.flatnonzero(sol.reachable):
+        error = _closure_error(m, sol, int(i))
+        if error >= CLOSE * size:  # only a pose clamped onto a singularity, within the file tolerance
+            assert float(sol.residual[i]) <= RESIDUAL_TOLERANCE * size, (c.text, i, error)
+            assert error <= float(sol.residual[i]) + CLOSE * size, (c.text, i, error)  # and it says so
+            tally["poses clamped at a singularity (residual reported)"] += 1
+        tally["poses solved and closed"] += 1
+    tally["poses unreachable"] += int(np.count_nonzero(~sol.reachable))
+    if sol.reachable[0]:
+        error = plan.failure(sol, 0)
+        assert error is None
+    if len(plan.drives) <= 3:
+        try:
+            swept = sweep(plan, 3)
+            assert swept.samples == 3 ** len(plan.drives) and 0 <= swept.reachable <= swept.samples
+            tally["workspaces"] += 1
+        except TopoError as exc:
+            assert _allowed(exc), exc
+    if physics and plan.drives and sol.reachable[0]:
+        from topo.physics.check import check
+
+        try:
+            checked = check(m, poses=2, plan=plan)
+            tally["physics checks"] += 1
+            tally["physics passed"] += int(checked.passed)
+        except TopoError as exc:
+            assert _allowed(exc), exc
+
+
+@pytest.mark.parametrize("seed", range(FAST))
+def test_random_mechanism(seed, tally):
+    _check(seed, tally, physics=seed % 30 == 0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(FAST, FAST + SLOW))
+def test_random_mechanism_slow(seed, tally):
+    _check(seed, tally, physics=seed % 20 == 0)
