@@ -73,3 +73,12 @@ def board(request):
     yield make
     for made in started:
         made.close()
+
+
+def pytest_terminal_summary(terminalreporter):
+    """Print the counts of the generated-mechanism corpus when its tests ran."""
+    import sys
+
+    corpus = sys.modules.get("corpus")
+    if corpus is not None and corpus.TALLY:
+        terminalreporter.write_line("corpus: " + ", ".join(f"{k} {v}" for k, v in sorted(corpus.TALLY.items())))

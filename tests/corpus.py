@@ -27,11 +27,15 @@ along its null space and a Gauss-Newton projection back.
 from __future__ import annotations
 
 import json
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
 
 FAMILIES = ("assur", "graph", "loop", "special")
+
+#: Counts of what the corpus tests checked in this run (printed at its end).
+TALLY: Counter = Counter()
 
 
 @dataclass(frozen=True)

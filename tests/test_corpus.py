@@ -24,11 +24,9 @@ The normal suite runs :data:`FAST` cases; ``pytest -m slow`` runs
 
 from __future__ import annotations
 
-from collections import Counter
-
 import numpy as np
 import pytest
-from corpus import case, independent_mobility
+from corpus import TALLY, case, independent_mobility
 
 from topo.analysis import analyze, assembly_plan
 from topo.errors import TopoError
@@ -42,16 +40,10 @@ SLOW = 2000
 CLOSE = 1e-9  # of the size
 
 
-@pytest.fixture(scope="module")
-def tally(request):
-    counts: Counter = Counter()
-    yield counts
-    reporter = request.config.pluginmanager.get_plugin("terminalreporter")
-    line = ("corpus: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
-    if reporter is not None:
-        reporter.write_line(line)
-    else:  # pragma: no cover - without the terminal plugin
-        print(line)
+@pytest.fixture
+def tally():
+    """The run's counts (printed by ``pytest_terminal_summary`` in conftest)."""
+    return TALLY
 
 
 def _size(m) -> float:
@@ -100,7 +92,7 @@ def _allowed(exc: TopoError) -> bool:
     return exc.exit_status in (2, 3)
 
 
-def _check(seed: int, tally: Counter, physics: bool) -> None:
+def _check(seed: int, tally, physics: bool) -> None:
     c = case(seed)
     tally["cases"] += 1
     try:
