@@ -16,7 +16,7 @@
    process with 2 workers; the overhead per task (a trivial objective); and
    the workers a 10^5-evaluation search needs to finish in one hour.
 
-Usage: ``python benchmarks/bench_optimize.py [--budget N] [--walk-budget N]``
+Usage: ``python benchmarks/bench_optimize.py [--budget N] [--walk-budget N] [--rounds R]``
 """
 
 from __future__ import annotations
@@ -123,7 +123,7 @@ def lizard_walk(budget: int) -> None:
 
     names = [f"walk.{a}.{part}" for a in ("R1", "R5", "R11", "R12") for part in ("amplitude",)]
     text = "mechanism: lizard\nparameters:\n" + "".join(f"  {n}: [10, 45]\n" for n in names) + \
-        "objective:\n  walk_distance: {gait: walk, cycles: 3}\nsearch: {popsize: 8}\n"
+        "objective:\n  walk_distance: {gait: walk, cycles: 3, max_drift: 1}\nsearch: {popsize: 8}\n"
     spec = load_spec_text(text, "lizard-walk.yaml")
     start = time.perf_counter()
     result = optimize(spec, budget=budget, seed=0, workers=2)
@@ -137,31 +137,39 @@ def lizard_walk(budget: int) -> None:
     print("   best amplitudes: " + ", ".join(f"{n.split('.')[1]} {v:.1f}" for n, v in result.parameters.items()))
 
 
-def _rate(spec, budget: int, **where) -> tuple[float, int]:
-    from topo.optimize import optimize
-
+def _rate(evaluate, task, rounds: int = 2) -> float:
+    """Evaluations per second of ``evaluate`` on batches of 16 candidates, after one warm-up batch."""
+    rng = np.random.default_rng(0)
+    batch = [rng.uniform(0, 1, len(task.names)) for _ in range(16)]
+    evaluate(batch[:2])
     start = time.perf_counter()
-    result = optimize(spec, budget=budget, seed=0, **where)
-    return result.evaluations / (time.perf_counter() - start), result.workers
+    for _ in range(rounds):
+        evaluate(batch)
+    return rounds * len(batch) / (time.perf_counter() - start)
 
 
-def scaling(budget: int) -> None:
+def scaling(rounds: int) -> None:
     from topo.optimize import load_spec_text
+    from topo.optimize.cluster import DaskEvaluator, LocalEvaluator
+    from topo.optimize.search import Task
 
-    walk_spec = load_spec_text("mechanism: lizard\nparameters:\n  walk.R1.amplitude: [10, 45]\n"
-                               "  walk.R12.amplitude: [10, 45]\nobjective:\n"
-                               "  walk_distance: {gait: walk, cycles: 2}\nsearch: {popsize: 8}\n", "walk.yaml")
-    cheap = load_spec_text("mechanism: four-bar\nparameters:\n  C.x: [3.5, 4.5]\n  C.y: [3, 4]\n"
-                           "objective:\n  path_error: {point: C, targets: [[4, 3.5]], samples: 2}\n"
-                           "search: {popsize: 64}\n", "cheap.yaml")
-    print(f"3. scaling: walk objective (2 cycles), {budget} evaluations per row")
-    print(f"   {'where':<34} {'evals/s':>9}")
-    serial, _ = _rate(walk_spec, budget)
-    print(f"   {'this process':<34} {serial:>9.2f}")
-    rates = {}
+    walk_task = Task.from_spec(load_spec_text(
+        "mechanism: lizard\nparameters:\n  walk.R1.amplitude: [10, 45]\n  walk.R12.amplitude: [10, 45]\n"
+        "objective:\n  walk_distance: {gait: walk, cycles: 2}\n", "walk.yaml"))
+    cheap_task = Task.from_spec(load_spec_text(
+        "mechanism: four-bar\nparameters:\n  C.x: [3.5, 4.5]\n  C.y: [3, 4]\n"
+        "objective:\n  path_error: {point: C, targets: [[4, 3.5]], samples: 2}\n", "cheap.yaml"))
+    print(f"3. scaling: the walk objective (lizard, 2 cycles), {rounds} batches of 16 after a warm-up; "
+          "cluster start-up apart")
+    print(f"   {'where':<34} {'evals/s':>9} {'start-up (s)':>13}")
+    serial = _rate(LocalEvaluator(walk_task), walk_task, rounds)
+    print(f"   {'this process':<34} {serial:>9.2f} {'':>13}")
     for workers in (1, 2):
-        rates[workers], _ = _rate(walk_spec, budget, workers=workers)
-        print(f"   {f'local cluster, {workers} worker(s)':<34} {rates[workers]:>9.2f}")
+        start = time.perf_counter()
+        with DaskEvaluator(walk_task, workers=workers, timeout=300) as evaluate:
+            up = time.perf_counter() - start
+            print(f"   {f'local cluster, {workers} worker(s)':<34} {_rate(evaluate, walk_task, rounds):>9.2f} "
+                  f"{up:>13.1f}")
     with tempfile.TemporaryDirectory() as folder:
         file = Path(folder) / "scheduler.json"
         procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
@@ -174,33 +182,37 @@ def scaling(budget: int) -> None:
             procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
                                            "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-            external, _ = _rate(walk_spec, budget, scheduler=address)
-            print(f"   {'external scheduler, 2 workers':<34} {external:>9.2f}")
-            fast_local, _ = _rate(cheap, 640)
-            fast_dask, _ = _rate(cheap, 640, scheduler=address)
+            with DaskEvaluator(walk_task, scheduler=address, timeout=300) as evaluate:
+                external = _rate(evaluate, walk_task, rounds)
+                print(f"   {'external scheduler, 2 workers':<34} {external:>9.2f}")
+                fast_dask = _rate(evaluate, cheap_task, 20)
+            fast_local = _rate(LocalEvaluator(cheap_task), cheap_task, 20)
         finally:
-            for proc in procs:
+            for proc in reversed(procs):
                 proc.terminate()
-                proc.wait(timeout=30)
+                try:
+                    proc.wait(timeout=60)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
     overhead = max(0.0, 1 / fast_dask - 1 / fast_local)
     per_eval = 1 / serial
-    print(f"   overhead per evaluation through the scheduler (a trivial objective, 64 per generation): "
+    print(f"   overhead per evaluation through the scheduler (a trivial objective, batches of 16): "
           f"{overhead * 1e3:.2f} ms")
     needed = math.ceil(1e5 * (per_eval + overhead) / 3600)
     print(f"   a 10^5-evaluation walk search in one hour: {1e5 * per_eval / 3600:.1f} worker-hours of "
-          f"objective, so about {needed} workers (at {per_eval:.3f} s per evaluation)")
+          f"objective at {per_eval:.3f} s per evaluation, so about {needed} workers")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--budget", type=int, default=800, help="path-synthesis evaluations")
     parser.add_argument("--walk-budget", type=int, default=64, help="lizard-walk evaluations")
-    parser.add_argument("--scale-budget", type=int, default=32, help="evaluations per scaling row")
+    parser.add_argument("--rounds", type=int, default=3, help="batches of 16 per scaling row")
     args = parser.parse_args()
     print(f"{os.cpu_count()} cores")
     path_synthesis(args.budget)
     lizard_walk(args.walk_budget)
-    scaling(args.scale_budget)
+    scaling(args.rounds)
 
 
 if __name__ == "__main__":
