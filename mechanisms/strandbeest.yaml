@@ -16,13 +16,13 @@ links:
 
 include:             # each leg: the leg's ground is the frame, its crank this crank, its axle O this O
   - {file: jansen-leg.yaml, prefix: r0., links: {ground: frame, crank: crank}, pins: {O: O}}
-  - {file: jansen-leg.yaml, prefix: r1., links: {ground: frame, crank: crank}, pins: {O: O}, set: {O: 120}}
-  - {file: jansen-leg.yaml, prefix: r2., links: {ground: frame, crank: crank}, pins: {O: O}, set: {O: -120}}
+  - {file: jansen-leg.yaml, prefix: r1., links: {ground: frame, crank: crank}, pins: {O: O, B: r0.B}, set: {O: 120}}
+  - {file: jansen-leg.yaml, prefix: r2., links: {ground: frame, crank: crank}, pins: {O: O, B: r0.B}, set: {O: -120}}
   - {file: jansen-leg.yaml, prefix: f0., links: {ground: frame, crank: crank}, pins: {O: O, A: r0.A},
      mirror: x, set: {O: 180}}
-  - {file: jansen-leg.yaml, prefix: f1., links: {ground: frame, crank: crank}, pins: {O: O, A: r1.A},
+  - {file: jansen-leg.yaml, prefix: f1., links: {ground: frame, crank: crank}, pins: {O: O, A: r1.A, B: f0.B},
      mirror: x, set: {O: 60}}
-  - {file: jansen-leg.yaml, prefix: f2., links: {ground: frame, crank: crank}, pins: {O: O, A: r2.A},
+  - {file: jansen-leg.yaml, prefix: f2., links: {ground: frame, crank: crank}, pins: {O: O, A: r2.A, B: f0.B},
      mirror: x, set: {O: -60}}
 
 joints:

@@ -706,7 +706,7 @@ class _Checker:
             for member in joint.links:
                 first = at_link.setdefault((member, joint.at), joint.pin)
                 if first != joint.pin:
-                    self.error(self.joint_keys[joint.pin],
+                    self.error(self.joint_keys.get(joint.pin) or self.included_at[joint.pin],
                                f"joints {first!r} and {joint.pin!r} of link {member!r} are both at "
                                f"({_fmt(joint.at[0])}, {_fmt(joint.at[1])}): a link of zero length; draw one "
                                f"pin through the links it joins instead (links: [a, b, c])")
