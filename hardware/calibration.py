@@ -36,7 +36,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from topo.errors import MechanismFileError, Problem
+from topo.errors import MechanismFileError, Problem, UnknownNameError
 from topo.model import Mechanism, ServoCalibration
 
 __all__ = [
@@ -162,7 +162,7 @@ def value_problems(mechanism: Mechanism, calibration: ServoCalibration,
     name = calibration.actuator
     try:
         span = mechanism.actuator(name).range
-    except KeyError:
+    except UnknownNameError:
         span = None
     problems = []
     for value in values:

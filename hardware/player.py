@@ -149,11 +149,7 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
     """
     if int(cycles) != cycles or cycles < 1:
         raise UsageError(f"--cycles must be a whole number of at least 1, got {cycles!r}")
-    try:
-        chosen = mechanism.gait(gait)
-    except KeyError:
-        names = ", ".join(g.name for g in mechanism.gaits) or "none"
-        raise UsageError(f"{mechanism.name} has no gait {gait!r} (gaits: {names})") from None
+    chosen = mechanism.gait(gait)
     actuators = list(chosen.frames[0])
     calibrations = calibrations_for(mechanism, actuators)
     _check_slew(mechanism, chosen, calibrations)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 
 import pytest
 
@@ -76,7 +77,10 @@ def test_the_chosen_actuators_are_the_reported_driving_pairs():
 def test_one_analysis_per_mechanism_and_it_is_read_only():
     mechanism = load("five-bar")
     analysis = Analysis.of(mechanism)
-    assert Analysis.of(mechanism) is analysis and Analysis.of(load("five-bar")) is not analysis
+    assert Analysis.of(mechanism) is analysis
+    # equal mechanisms (the same file loaded twice) are one value, with one analysis; another is another
+    assert Analysis.of(load("five-bar")) is analysis
+    assert Analysis.of(replace(mechanism, name="other")) is not analysis
     assert analysis.plan() is assembly_plan(mechanism) and analysis.plan("newton") is not analysis.plan()
     with pytest.raises(AttributeError, match="read-only"):
         analysis.loops = ()
@@ -94,3 +98,11 @@ def test_the_report_agrees_with_the_derived_objects():
     assert report["dof"]["poc"] == analysis.poc.dof == 4
     assert report["kappa"]["value"] == analysis.coupling.kappa == 0
     assert report["driving"]["joints"] == list(analysis.driving.joints) == ["R1", "R5", "R11", "R12"]
+
+
+def test_mechanisms_with_gaits_are_hashable_values():
+    lizard = load("lizard")
+    assert lizard.gaits and hash(lizard) == hash(load("lizard")) and lizard == load("lizard")
+    walk = lizard.gait("walk")
+    assert replace(lizard, gaits=(replace(walk, period=3.0),)) != lizard
+    assert {lizard: 1}[load("lizard")] == 1

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
+from topo.analysis import Analysis, analyze, assembly_plan, solve_pose
 from topo.errors import (
     CheckFailedError,
     HardwareError,
@@ -28,7 +29,6 @@ from topo.errors import (
     UnreachableError,
     UsageError,
 )
-from topo.analysis import Analysis, analyze, assembly_plan, solve_pose
 from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.solution import Solution
 from topo.loader import load, load_file, load_text

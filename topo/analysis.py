@@ -75,14 +75,18 @@ class Analysis:
 
     @classmethod
     def of(cls, mechanism: Mechanism) -> Analysis:
-        """The shared analysis of ``mechanism`` (cached: the same object for the same mechanism)."""
-        key = id(mechanism)
-        hit = _CACHE.get(key)
-        if hit is not None and hit.mechanism is mechanism:
-            _CACHE.move_to_end(key)
+        """The shared analysis of ``mechanism`` (cached: the same object for equal mechanisms).
+
+        Mechanisms are immutable values, so equal ones share their derived
+        facts; the source locations (not part of a mechanism's value) must
+        agree too, since messages about the file quote them.
+        """
+        hit = _CACHE.get(mechanism)
+        if hit is not None and hit.mechanism.locations == mechanism.locations:
+            _CACHE.move_to_end(mechanism)
             return hit
         analysis = cls(mechanism)
-        _CACHE[key] = analysis
+        _CACHE[mechanism] = analysis
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
         return analysis
@@ -210,7 +214,7 @@ class Analysis:
         return report
 
 
-_CACHE: OrderedDict[int, Analysis] = OrderedDict()
+_CACHE: OrderedDict[Mechanism, Analysis] = OrderedDict()
 _CACHE_SIZE = 32
 
 

@@ -6,6 +6,7 @@ the exit status the command line uses for it (see the CLI contract)::
     TopoError
     ├── MechanismFileError (ValueError)   status 2: invalid file
     ├── UsageError (ValueError)           status 2: invalid argument
+    │   └── UnknownNameError (LookupError)    no link, pair, point, gait... of that name
     ├── UnreachableError (ValueError)     status 3: cannot be assembled
     ├── HardwareError (OSError)           status 4: port, handshake, timeout
     └── CheckFailedError                  status 5: a check did not pass
@@ -23,6 +24,7 @@ __all__ = [
     "Problem",
     "MechanismFileError",
     "UsageError",
+    "UnknownNameError",
     "UnreachableError",
     "HardwareError",
     "CheckFailedError",
@@ -76,6 +78,39 @@ class UsageError(TopoError, ValueError):
     """A command-line argument is invalid."""
 
     exit_status = 2
+
+
+class UnknownNameError(UsageError, LookupError):
+    """A name that is not one of the things of that kind (a gait, a pair, a solver...).
+
+    Parameters
+    ----------
+    kind : str
+        What was looked up (``"gait"``).
+    name : str
+        The name asked for.
+    known : iterable of str
+        The names there are, listed in the message.
+    owner : str, optional
+        Whose things they are (a mechanism's name).
+
+    Examples
+    --------
+    >>> err = UnknownNameError("gait", "run", ["walk", "trot"], owner="lizard")
+    >>> print(err)
+    lizard has no gait 'run' (gaits: walk, trot)
+    >>> isinstance(err, LookupError), err.exit_status
+    (True, 2)
+    """
+
+    def __init__(self, kind: str, name: str, known: Iterable[str] = (), owner: str = ""):
+        self.kind, self.name, self.known = kind, name, tuple(known)
+        listing = ", ".join(self.known) or "none"
+        subject = f"{owner} has no" if owner else "no"
+        super().__init__(f"{subject} {kind} {name!r} ({kind}s: {listing})")
+
+    def __str__(self) -> str:
+        return str(self.args[0])
 
 
 class UnreachableError(TopoError, ValueError):

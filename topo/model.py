@@ -38,9 +38,12 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass, field
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field, fields
 from types import MappingProxyType
+from typing import Any
+
+from topo.errors import UnknownNameError
 
 __all__ = [
     "JointKind",
@@ -51,6 +54,7 @@ __all__ = [
     "ServoCalibration",
     "Gait",
     "Mechanism",
+    "Frame",
     "UNIT_SCALE",
 ]
 
@@ -192,6 +196,41 @@ class ServoCalibration:
         return self.min_deg <= deg <= self.max_deg
 
 
+class Frame(Mapping[str, float]):
+    """An immutable, hashable key frame: actuator name to value, in the order given.
+
+    >>> f = Frame({"A": 10.0, "E": 20.0})
+    >>> f["A"], list(f), f == {"A": 10.0, "E": 20.0}, hash(f) == hash(Frame(f))
+    (10.0, ['A', 'E'], True, True)
+    """
+
+    __slots__ = ("_items", "_hash")
+
+    def __init__(self, values: Mapping[str, float]):
+        self._items = dict(values)
+        self._hash = hash(tuple(self._items.items()))
+
+    def __getitem__(self, key: str) -> float:
+        return self._items[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Frame):
+            return self._hash == other._hash and self._items == other._items
+        return isinstance(other, Mapping) and self._items == dict(other.items())
+
+    def __repr__(self) -> str:
+        return f"Frame({self._items!r})"
+
+
 @dataclass(frozen=True, slots=True)
 class Gait:
     """A cyclic sequence of actuator key frames.
@@ -203,8 +242,14 @@ class Gait:
 
     name: str
     period: float
-    frames: tuple[Mapping[str, float], ...]
+    frames: tuple[Frame, ...]
     contacts: tuple[tuple[str, ...], ...] | None = None
+
+    def __post_init__(self) -> None:
+        # frames of any mapping are kept as Frame: immutable, so a mechanism with gaits is hashable
+        object.__setattr__(self, "frames", tuple(f if isinstance(f, Frame) else Frame(f) for f in self.frames))
+        if self.contacts is not None:
+            object.__setattr__(self, "contacts", tuple(tuple(c) for c in self.contacts))
 
 
 @dataclass(frozen=True, slots=True)
@@ -240,25 +285,62 @@ class Mechanism:
         # with hundreds of loops ask for pins and links many thousands of times.
         object.__setattr__(self, "_index", _Index(self))
 
+    def __hash__(self) -> int:
+        return self._index.hash
+
     def link(self, name: str) -> Link:
-        """Return the link called ``name`` (KeyError if none)."""
-        return self._index.links[name]
+        """Return the link called ``name`` (:class:`~topo.errors.UnknownNameError` if none)."""
+        return self._find("link", self._index.links, name)
 
     def joint(self, name: str) -> Joint:
-        """Return the pair called ``name`` (KeyError if none)."""
-        return self._index.joints[name]
+        """Return the pair called ``name`` (:class:`~topo.errors.UnknownNameError` if none)."""
+        return self._find("pair", self._index.joints, name)
 
     def point(self, name: str) -> Point:
-        """Return the point called ``name`` (KeyError if none)."""
-        return self._index.points[name]
+        """Return the point called ``name`` (:class:`~topo.errors.UnknownNameError` if none)."""
+        return self._find("point", self._index.points, name)
 
     def actuator(self, name: str) -> Actuator:
-        """Return the actuator on pair ``name`` (KeyError if none)."""
-        return self._index.actuators[name]
+        """Return the actuator on pair ``name`` (:class:`~topo.errors.UnknownNameError` if none)."""
+        return self._find("actuator", self._index.actuators, name)
 
     def gait(self, name: str) -> Gait:
-        """Return the gait called ``name`` (KeyError if none)."""
-        return self._index.gaits[name]
+        """Return the gait called ``name`` (:class:`~topo.errors.UnknownNameError` if none)."""
+        return self._find("gait", self._index.gaits, name)
+
+    def _find(self, kind: str, table: Mapping[str, Any], name: str) -> Any:
+        try:
+            return table[name]
+        except (KeyError, TypeError):
+            raise UnknownNameError(kind, name, table, owner=self.name) from None
+
+    @property
+    def size(self) -> float:
+        """Size of the drawing: the diagonal of the bounding box of every joint and point.
+
+        Tolerances, simulation scales and plot margins are relative to it (1
+        for a drawing without extent).
+
+        >>> from topo.loader import load
+        >>> round(load("four-bar").size, 6)
+        5.382974
+        """
+        return self._index.size
+
+    def position(self, name: str) -> Vec:
+        """Reference position of a pin or a point (:class:`~topo.errors.UnknownNameError` if neither).
+
+        >>> from topo.loader import load
+        >>> load("four-bar").position("D")
+        (4.0, 0.0)
+        """
+        at = self._index.pin_at.get(name)
+        if at is not None:
+            return at
+        point = self._index.points.get(name)
+        if point is None:
+            raise UnknownNameError("pin or point", name, [*self._index.pins, *self._index.points], owner=self.name)
+        return point.at
 
     @property
     def pins(self) -> tuple[str, ...]:
@@ -266,12 +348,12 @@ class Mechanism:
         return self._index.pins
 
     def pin_position(self, pin: str) -> Vec:
-        """Reference position of a pin."""
-        return self._index.pin_at[pin]
+        """Reference position of a pin (:class:`~topo.errors.UnknownNameError` if none)."""
+        return self._find("pin", self._index.pin_at, pin)
 
     def pin_links(self, pin: str) -> tuple[str, ...]:
-        """The links a pin passes through, in the order written."""
-        return self._index.pin_links[pin]
+        """The links a pin passes through, in the order written (:class:`~topo.errors.UnknownNameError` if none)."""
+        return self._find("pin", self._index.pin_links, pin)
 
     def link_pins(self, link: str) -> tuple[str, ...]:
         """Pins on a link, in file order."""
@@ -298,7 +380,7 @@ class _Index:
     """Name lookups of one mechanism (derived data, never part of the model's value)."""
 
     __slots__ = ("links", "joints", "points", "actuators", "gaits", "hardware", "pins", "pin_at",
-                 "pin_links", "link_pins", "link_points")
+                 "pin_links", "link_pins", "link_points", "size", "hash")
 
     def __init__(self, m: Mechanism):
         self.links = {item.name: item for item in m.links}
@@ -325,3 +407,11 @@ class _Index:
         for point in m.points:
             points.setdefault(point.link, []).append(point.name)
         self.link_points = {link: tuple(names) for link, names in points.items()}
+        xy = [j.at for j in m.joints] + [p.at for p in m.points]
+        if xy:
+            xs, ys = [p[0] for p in xy], [p[1] for p in xy]
+            self.size = math.hypot(max(xs) - min(xs), max(ys) - min(ys)) or 1.0
+        else:
+            self.size = 1.0
+        # the hash of the compared fields, once (it agrees with the generated __eq__)
+        self.hash = hash(tuple(getattr(m, f.name) for f in fields(m) if f.compare))

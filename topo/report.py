@@ -50,9 +50,7 @@ def _special_geometry(mechanism: Mechanism, loops: Sequence[Loop], ids: Sequence
     """Name the metric special geometry of loops ``ids`` (empty when none is recognised)."""
     joints = {j.name: j for j in mechanism.joints}
     at = {j.pin: j.at for j in mechanism.joints}
-    xs = [p[0] for p in at.values()] + [0.0]
-    ys = [p[1] for p in at.values()] + [0.0]
-    size = max(1e-12, max(xs) - min(xs), max(ys) - min(ys))
+    size = mechanism.size
     tol = _TOL * size
     kind_of_pin = {j.pin: j.kind for j in mechanism.joints}
     by_id = {loop.id: loop for loop in loops}

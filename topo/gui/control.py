@@ -286,11 +286,7 @@ class Controller:
 
     # -- gaits ---------------------------------------------------------------
     def _known_gait(self, name: str):
-        try:
-            return self.mechanism.gait(name)
-        except KeyError:
-            known = ", ".join(g.name for g in self.mechanism.gaits) or "none"
-            raise UsageError(f"unknown gait {name!r} (gaits: {known})") from None
+        return self.mechanism.gait(name)
 
     def gait(self, action: str, name: str | None = None, speed: float | None = None) -> dict[str, Any]:
         """``play``, ``pause``, ``stop`` or set the ``speed`` of a gait; returns :meth:`state`."""

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.errors import UnknownNameError
 from topo.loops import find_loops
 from topo.model import JointKind, Mechanism
 
@@ -43,17 +44,10 @@ def link_outline(mechanism: Mechanism, link: str) -> list[str]:
     names = list(mechanism.link_pins(link)) + list(mechanism.link_points(link))
     if len(names) < 3:
         return names
-    xy = np.array([_reference_position(mechanism, n) for n in names])
+    xy = np.array([mechanism.position(n) for n in names])
     centre = xy.mean(axis=0)
     order = np.argsort(np.arctan2(xy[:, 1] - centre[1], xy[:, 0] - centre[0]), kind="stable")
     return [names[i] for i in order]
-
-
-def _reference_position(mechanism: Mechanism, name: str) -> tuple[float, float]:
-    try:
-        return mechanism.pin_position(name)
-    except KeyError:
-        return mechanism.point(name).at
 
 
 def moving_pins(mechanism: Mechanism) -> list[str]:
@@ -64,12 +58,6 @@ def moving_pins(mechanism: Mechanism) -> list[str]:
     ['B', 'C']
     """
     return [p for p in mechanism.pins if mechanism.ground not in mechanism.pin_links(p)]
-
-
-def _size(mechanism: Mechanism) -> float:
-    """Diagonal of the bounding box of the drawn joints and points."""
-    xy = np.array([j.at for j in mechanism.joints] + [p.at for p in mechanism.points])
-    return float(np.hypot(*(xy.max(axis=0) - xy.min(axis=0)))) or 1.0
 
 
 def slider_specs(mechanism: Mechanism, actuators: Sequence[str],
@@ -85,7 +73,7 @@ def slider_specs(mechanism: Mechanism, actuators: Sequence[str],
         joint = mechanism.joint(name)
         try:
             declared = mechanism.actuator(name).range
-        except KeyError:
+        except UnknownNameError:  # a pair topo chose: no declared range
             declared = None
         revolute = joint.kind is JointKind.R
         if declared is not None:
@@ -93,7 +81,7 @@ def slider_specs(mechanism: Mechanism, actuators: Sequence[str],
         elif revolute:
             lo, hi = -180.0, 180.0
         else:
-            half = 0.25 * _size(mechanism)
+            half = 0.25 * mechanism.size
             lo, hi = -half, half
         start = float(reference.get(name, 0.5 * (lo + hi)))
         calibration = mechanism.hardware_for(name)
@@ -120,7 +108,7 @@ def _region(mechanism: Mechanism, plan, specs: list[dict[str, Any]], samples: in
     ok = np.asarray(solution.reachable, dtype=bool) & ~np.asarray(solution.branch, dtype=bool)
     tracked = {n: solution.points[n] for n in solution.points} or \
         {n: solution.joints[n] for n in moving_pins(mechanism)}
-    quantum = _size(mechanism) / 400.0
+    quantum = mechanism.size / 400.0
     region = {}
     for name, xy in tracked.items():
         # One dot per ~1/400 of the drawing: the cloud stays light to send.

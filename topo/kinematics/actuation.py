@@ -48,14 +48,6 @@ __all__ = [
 ]
 
 
-def _place(mechanism: Mechanism, name: str) -> tuple[float, float]:
-    """Reference position of a pin or a point."""
-    try:
-        return mechanism.pin_position(name)
-    except KeyError:
-        return mechanism.point(name).at
-
-
 def wrap(value: float, window: tuple[float, float]) -> float:
     """``value`` moved by whole turns into ``[lo, lo + 360)``.
 
@@ -72,10 +64,10 @@ def reference_value(mechanism: Mechanism, actuator: Actuator) -> float:
     if joint.kind is JointKind.P:
         return 0.0
     jx, jy = joint.at
-    tx, ty = _place(mechanism, actuator.toward)
+    tx, ty = mechanism.position(actuator.toward)
     arm = math.degrees(math.atan2(ty - jy, tx - jx))
     if isinstance(actuator.origin, str):
-        fx, fy = _place(mechanism, actuator.origin)
+        fx, fy = mechanism.position(actuator.origin)
         base = math.degrees(math.atan2(fy - jy, fx - jx))
     else:
         base = float(actuator.origin or 0.0)

@@ -51,16 +51,6 @@ __all__ = ["AssemblyPlan", "Solution", "Step", "format_pose", "RESIDUAL_TOLERANC
 RESIDUAL_TOLERANCE = 1e-6
 
 
-def _scale(mechanism: Mechanism) -> float:
-    """Diagonal of the bounding box of every joint and point in the reference pose."""
-    xy = [j.at for j in mechanism.joints] + [p.at for p in mechanism.points]
-    if not xy:
-        return 1.0
-    arr = np.array(xy, dtype=float)
-    size = float(np.hypot(*(arr.max(axis=0) - arr.min(axis=0))))
-    return size if size > 0 else 1.0
-
-
 class _State:
     """Rotations, translations and validity while a plan runs (arrays broadcast)."""
 
@@ -135,7 +125,7 @@ class AssemblyPlan:
         self.drives = drives(mechanism, actuators, declared=source == "declared")
         self.actuators = tuple(d.name for d in self.drives)
         self.reference_inputs = {d.name: d.reference for d in self.drives}
-        self.scale = _scale(mechanism)
+        self.scale = mechanism.size
         self._local = dict(sites) if sites is not None else body_sites(mechanism)
         planner = Planner(mechanism, self.drives, self._local, self.loops, self.scale, solver).run()
         self.steps = tuple(planner.steps)

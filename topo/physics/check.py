@@ -312,12 +312,8 @@ class GaitRun:
 
 
 def gait_named(mechanism: Mechanism, name: str) -> Gait:
-    """The gait called ``name``; a UsageError listing the gaits if there is none."""
-    try:
-        return mechanism.gait(name)
-    except KeyError:
-        names = ", ".join(g.name for g in mechanism.gaits) or "none"
-        raise UsageError(f"{mechanism.name} has no gait {name!r} (gaits: {names})") from None
+    """The gait called ``name`` (:class:`~topo.errors.UnknownNameError`, listing the gaits, if none)."""
+    return mechanism.gait(name)
 
 
 def gait_solution(mechanism: Mechanism, plan: Any, name: str, times: np.ndarray) -> tuple[Gait, dict, Any]:

@@ -269,11 +269,7 @@ def criteria_failures(run: WalkRun, min_distance: float | None = None, max_drift
 def _gait(mechanism: Mechanism, gait: Gait | str) -> Gait:
     if isinstance(gait, Gait):
         return gait
-    try:
-        return mechanism.gait(gait)
-    except KeyError:
-        names = ", ".join(g.name for g in mechanism.gaits) or "none"
-        raise UsageError(f"{mechanism.name} has no gait {gait!r} (gaits: {names})") from None
+    return mechanism.gait(gait)
 
 
 def walk(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 6, dt: float = 1.0 / 240.0,

@@ -294,8 +294,7 @@ class Simulation:
         self.reference_inputs = {a: float(plan.reference_inputs[a]) for a in self.actuators}
         pins, points = reference_geometry(mechanism)
         self.reference = {**pins, **points}
-        every = np.array(list(self.reference.values()), float).reshape(-1, 2)
-        self.scale = float(np.hypot(*(every.max(axis=0) - every.min(axis=0)))) or 1.0
+        self.scale = mechanism.size
         self.steps, self.time = 0, 0.0
         self._targets = dict(self.reference_inputs)
 

@@ -17,9 +17,9 @@ an R pair at ``(x, y)`` is ``(1, y, -x)``, a P pair along ``u`` is
 a step along a random null-space direction and a Gauss-Newton projection back
 onto the closure equations; the largest rank is the generic one.
 
-Lengths are divided by the size of the drawing (the diagonal of the bounding
-box of the pairs), so that R and P columns are both of order one and the rank
-tolerance is a plain relative one (:data:`RANK_RTOL`).
+Lengths are divided by the size of the drawing
+(:attr:`topo.model.Mechanism.size`), so that R and P columns are both of
+order one and the rank tolerance is a plain relative one (:data:`RANK_RTOL`).
 
 The null space of the Jacobian does not depend on which cycle basis supplies
 the loops, so callers that need only the constraint space can use
@@ -260,7 +260,7 @@ class Kinematics:
         index = {name: i for i, name in enumerate(pairs)}
         at = np.array([j.at for j in mechanism.joints], dtype=float).reshape(-1, 2)
         lo, hi = (at.min(axis=0), at.max(axis=0)) if len(at) else (np.zeros(2), np.zeros(2))
-        scale = float(np.hypot(*(hi - lo))) or 1.0
+        scale = mechanism.size
         origin = 0.5 * (lo + hi)
         axis = np.array([j.axis if j.kind is JointKind.P else (0.0, 0.0) for j in mechanism.joints],
                         dtype=float).reshape(-1, 2)
