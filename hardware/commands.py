@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from topo.errors import MechanismFileError, Problem, UsageError
+from topo.errors import MechanismFileError, Problem, UnknownNameError, UsageError
 from topo.model import Mechanism, ServoCalibration, command_problems
 
 __all__ = ["Motion", "Refusal", "Check", "CHECKS", "servo_commands", "value_check", "slew_check"]
@@ -106,7 +106,7 @@ def value_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], 
         try:
             act = mechanism.actuator(calib.actuator)
             span = None if act.full_turn else act.range  # a full turn takes any value modulo 360
-        except KeyError:
+        except UnknownNameError:
             span = None
         for index, text in command_problems(calib.actuator, motion.values[calib.actuator], span, calib):
             refusals.append(Refusal(text, motion.locate(index)))

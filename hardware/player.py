@@ -240,11 +240,7 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
         raise UsageError(f"--cycles must be a whole number of at least 1, got {cycles!r}")
     if not (math.isfinite(rate) and 0 < rate <= MAX_RATE_HZ):
         raise UsageError(f"--rate must be a number of poses per second in (0, {MAX_RATE_HZ:g}], got {rate:g}")
-    try:
-        chosen = mechanism.gait(gait)
-    except KeyError:
-        names = ", ".join(g.name for g in mechanism.gaits) or "none"
-        raise UsageError(f"{mechanism.name} has no gait {gait!r} (gaits: {names})") from None
+    chosen = mechanism.gait(gait)
     actuators = list(chosen.frames[0])
     calibrations = calibrations_for(mechanism, actuators)
     servo_commands(mechanism, calibrations, gait_motion(mechanism, chosen))      # slew, before solving

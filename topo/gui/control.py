@@ -57,7 +57,7 @@ from hardware.commands import Motion, servo_commands
 from hardware.player import gait_motion
 from solvers.base import Status
 from topo.analysis import assembly_plan
-from topo.errors import HardwareError, MechanismFileError, TopoError, UnreachableError, UsageError
+from topo.errors import HardwareError, MechanismFileError, TopoError, UnknownNameError, UnreachableError, UsageError
 from topo.gui.scene import describe, slider_specs
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import Mechanism
@@ -332,7 +332,7 @@ class Controller:
     def _known_gait(self, name: str):
         try:
             return self.mechanism.gait(name)
-        except KeyError:
+        except UnknownNameError:
             known = ", ".join(g.name for g in self.mechanism.gaits) or "none"
             raise UsageError(f"unknown gait {_short(name)} (gaits: {known})") from None
 
