@@ -131,3 +131,96 @@ def test_gait_command_refuses_a_gait_the_file_would_not_load(run_cli, tmp_path):
     assert err == ("topo: error: gait 'trot' is refused and nothing was written: R1 = 155 in frame 1 of gait "
                    "'trot' gives servo angle 185, outside the servo's [0, 180] (and 7 more)\n")
     assert path.read_bytes() == before
+
+
+# -- writing files as editors do --------------------------------------------------------
+
+def lizard_copy(tmp_path, name="lizard.yaml"):
+    path = tmp_path / name
+    shutil.copy(bundled_path("lizard"), path)
+    return path
+
+
+def test_a_read_only_target_is_refused_and_kept(run_cli, tmp_path):
+    import os
+
+    path = lizard_copy(tmp_path)
+    os.chmod(path, 0o444)
+    before = path.read_bytes()
+    status, out, err = run_cli("gait", path, "--name", "trot")
+    assert (status, out) == (2, "")
+    assert f"cannot write {path}: it is read-only (mode 0444); nothing was written" in err
+    assert path.read_bytes() == before and oct(path.stat().st_mode & 0o777) == "0o444"
+    out_file = lizard_copy(tmp_path, "copy.yaml")
+    os.chmod(out_file, 0o400)
+    status, _, err = run_cli("gait", path, "--name", "trot", "--out", out_file)
+    assert status == 2 and "mode 0400" in err
+
+
+def test_an_in_place_edit_of_a_symlink_writes_through_to_its_target(run_cli, tmp_path):
+    (tmp_path / "robots").mkdir()
+    real = lizard_copy(tmp_path / "robots")
+    link = tmp_path / "current.yaml"
+    link.symlink_to(real)
+    status, out, err = run_cli("gait", link, "--name", "trot")
+    assert status == 0, err
+    assert link.is_symlink() and link.resolve() == real.resolve()
+    assert load_file(real).gait("trot").frames == load_file(link).gait("trot").frames
+    assert sorted(p.name for p in real.parent.iterdir()) == ["lizard.yaml"]     # no temporary file left
+
+
+def test_a_new_out_file_follows_the_umask_and_an_existing_one_keeps_its_mode(run_cli, tmp_path):
+    import os
+
+    old = os.umask(0o027)
+    try:
+        status, _, err = run_cli("gait", "lizard", "--name", "trot", "--out", tmp_path / "new.yaml")
+    finally:
+        os.umask(old)
+    assert status == 0, err
+    assert oct((tmp_path / "new.yaml").stat().st_mode & 0o777) == "0o640"
+    kept = lizard_copy(tmp_path, "kept.yaml")
+    os.chmod(kept, 0o604)
+    status, _, err = run_cli("gait", kept, "--name", "trot")
+    assert status == 0, err
+    assert oct(kept.stat().st_mode & 0o777) == "0o604" and load_file(kept).gait("trot")
+
+
+def test_temporary_files_left_by_a_killed_writer_are_removed_on_the_next_write(tmp_path):
+    import os
+    import time
+
+    path = lizard_copy(tmp_path)
+    stale = tmp_path / ".lizard.yaml.k1ll3d.topo-tmp"
+    fresh = tmp_path / ".lizard.yaml.wr1t1ng.topo-tmp"     # another writer, now: left alone
+    other = tmp_path / ".other.yaml.k1ll3d.topo-tmp"        # another file's: left alone
+    for leftover in (stale, fresh, other):
+        leftover.write_text("half a file")
+    an_hour_ago = time.time() - 3600
+    os.utime(stale, (an_hour_ago, an_hour_ago))
+    os.utime(other, (an_hour_ago, an_hour_ago))
+    write_gait(load_file(path), generate(load_file(path), "trot"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([path.name, fresh.name, other.name])
+
+
+def test_written_numbers_read_back_as_numbers(tmp_path):
+    """``1e-05`` is text to YAML 1.1 (PyYAML): topo writes ``1.0e-05``."""
+    import yaml
+
+    path = lizard_copy(tmp_path)
+    frames = ({"R1": 110.00001, "R5": 70.0, "R11": 1e-05, "R12": 110.0},
+              {"R1": 110.0, "R5": 70.0, "R11": 1.5e-07, "R12": 110.0})
+    write_gait(load_file(path), Gait("tiny", 2.0, frames))
+    text = path.read_text()
+    assert "R11: 1.0e-05" in text and "R11: 1.5e-07" in text
+    raw = yaml.safe_load(text)["gaits"]["tiny"]["frames"]
+    assert [f["R11"] for f in raw] == [1e-05, 1.5e-07] and all(isinstance(f["R11"], float) for f in raw)
+    assert load_file(path).gait("tiny").frames == frames
+
+
+def test_a_path_too_long_for_the_file_system_exits_2(run_cli, tmp_path):
+    long_name = "a" * 300 + ".yaml"
+    status, out, err = run_cli("analyze", tmp_path / long_name)
+    assert (status, out) == (2, "") and "File name too long" in err and "(" in err
+    status, out, err = run_cli("gait", "lizard", "--name", "trot", "--out", tmp_path / long_name)
+    assert (status, out) == (2, "") and "File name too long" in err

@@ -381,3 +381,29 @@ def test_names_may_use_letters_digits_underscore_dash_and_dot():
     text = FOUR_BAR.replace("coupler", "Kopp-el_2.b").replace("  C: {", "  C.1-x_é: {")
     m = load_text(text, "ok.yaml")
     assert "Kopp-el_2.b" in [link.name for link in m.links] and m.joint("C.1-x_é").pin == "C.1-x_é"
+
+
+def test_a_nul_byte_is_reported_where_it_is(tmp_path):
+    path = tmp_path / "nul.yaml"
+    path.write_bytes(FOUR_BAR.replace("  coupler: {}", "  coup\x00ler: {}").encode())
+    with pytest.raises(MechanismFileError) as info:
+        load_file(path)
+    line, col = where(FOUR_BAR, "coupler: {}")
+    assert str(info.value) == f"{path}:{line}:{col + 4}: the character U+0000 is not allowed in YAML"
+
+
+def test_files_over_the_size_limit_are_refused_at_once(tmp_path):
+    from topo.loader import MAX_FILE_BYTES
+
+    path = tmp_path / "huge.yaml"
+    path.write_text(FOUR_BAR.replace("name: four-bar", "name: " + "x" * MAX_FILE_BYTES))
+    with pytest.raises(MechanismFileError) as info:
+        load_file(path)
+    (problem,) = info.value.problems
+    assert (problem.line, problem.column) == (1, MAX_FILE_BYTES + 1)
+    assert problem.message == "the file is larger than 1,000,000 bytes (the limit of a mechanism file); refused"
+    with pytest.raises(MechanismFileError, match="longer than 1,000,000 characters"):
+        load_text(path.read_text(), "huge.yaml")
+    # A file just under the limit still loads.
+    path.write_text(FOUR_BAR.replace("name: four-bar", "name: " + "x" * (MAX_FILE_BYTES - len(FOUR_BAR))))
+    assert len(load_file(path).name) == MAX_FILE_BYTES - len(FOUR_BAR)

@@ -9,7 +9,15 @@ library would re-emit (and re-align) the whole document.
 
 The result is checked by loading it with :func:`topo.loader.load_text`
 before anything is written, and written atomically (a temporary file in the
-same folder, then a rename), so a failure leaves the old file intact.
+same folder, then a rename), so a failure leaves the old file intact. As
+editors do, a read-only target is refused, a symbolic link is written
+through (its target changes, the link stays), an existing file keeps its
+mode and a new one gets the mode the umask gives. Temporary files that a
+killed writer left behind (``.NAME.*.topo-tmp``, older than a minute) are
+removed on the next write.
+
+Numbers are written so that YAML 1.1 (PyYAML) reads them back as numbers:
+``1e-05`` would be text there, so it is written ``1.0e-05``.
 
 Examples
 --------
@@ -29,8 +37,12 @@ gaits:
 
 from __future__ import annotations
 
+import errno
+import glob
 import os
+import stat
 import tempfile
+import time
 from pathlib import Path
 
 import yaml
@@ -41,8 +53,22 @@ from topo.model import Gait, Mechanism
 __all__ = ["gait_block", "insert_gait", "write_gait"]
 
 
+#: A temporary file of a write older than this (seconds) was left by a killed writer.
+STALE_TEMP_S = 60.0
+_TEMP_SUFFIX = ".topo-tmp"
+
+
 def _number(value: float) -> str:
-    return format(float(value), ".10g")
+    """``value`` in 10 significant digits, as YAML 1.1 reads numbers (a dot before any exponent).
+
+    >>> [_number(v) for v in (0.5, 2.0, 1e-05, -2.5e+20, 123456.0)]
+    ['0.5', '2', '1.0e-05', '-2.5e+20', '123456']
+    """
+    text = format(float(value), ".10g")
+    mantissa, e, exponent = text.partition("e")
+    if e and "." not in mantissa:
+        text = f"{mantissa}.0e{exponent}"
+    return text
 
 
 def gait_block(gait: Gait, indent: str = "  ", comment: str | None = None) -> str:
@@ -113,21 +139,51 @@ def write_gait(source: Mechanism, gait: Gait, out: str | os.PathLike | None = No
 
     The new text is validated by the loader first; on any problem nothing is
     written and the loader's error is raised.
+
+    Raises
+    ------
+    PermissionError
+        The target exists and is read-only (nothing written).
     """
     path = Path(source.source)
     target = Path(out) if out is not None else path
+    if target.is_symlink():         # edit the file the link points to; the link stays a link
+        target = Path(os.path.realpath(target))
     text = insert_gait(path.read_text(encoding="utf-8"), gait, comment)
     load_text(text, str(target))
+    mode = None
+    if target.exists():
+        mode = stat.S_IMODE(target.stat().st_mode)
+        if not mode & 0o222 or not os.access(target, os.W_OK):
+            raise PermissionError(errno.EACCES, f"it is read-only (mode {mode:04o}); nothing was written",
+                                  str(target))
     target.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    _remove_stale_temps(target)
+    handle, temp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=_TEMP_SUFFIX, dir=target.parent)
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as stream:
             stream.write(text)
-        if target.exists():
-            os.chmod(temp, target.stat().st_mode & 0o7777)
+        os.chmod(temp, mode if mode is not None else 0o666 & ~_umask())
         os.replace(temp, target)
     except BaseException:
         if os.path.exists(temp):
             os.unlink(temp)
         raise
     return target
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _remove_stale_temps(target: Path) -> None:
+    """Remove the temporary files of earlier writes of ``target`` that were killed (SIGKILL, power)."""
+    now = time.time()
+    for leftover in target.parent.glob(f".{glob.escape(target.name)}.*{_TEMP_SUFFIX}"):
+        try:
+            if now - leftover.stat().st_mtime > STALE_TEMP_S:
+                leftover.unlink()
+        except OSError:
+            pass    # gone already, or not ours to remove

@@ -56,6 +56,9 @@ HARDWARE_KEYS = ("channel", "pin", "min_us", "max_us", "min_deg", "max_deg", "of
                  "direction", "slew_deg_per_s")
 GAIT_KEYS = ("period", "frames", "contacts")
 
+#: Largest mechanism file read (bytes): the lizard is 4 kB; parsing a megabyte takes seconds.
+MAX_FILE_BYTES = 1_000_000
+
 #: A pulse width outside this band is not a hobby servo's; refuse it as a typo.
 PULSE_BAND_US = (1, 10_000)
 
@@ -95,12 +98,16 @@ def resolve(name_or_path: str | os.PathLike) -> Path:
     from mechanisms import bundled_names, bundled_path
 
     path = Path(name_or_path)
-    if path.is_file():
-        return path
     text = str(name_or_path)
+    try:
+        if path.is_file():
+            return path
+        exists = path.exists()
+    except OSError as exc:   # a name too long for the file system, a loop of links...
+        raise UsageError(f"{_shown(text)}: cannot read: {exc.strerror or exc}") from None
     if text in bundled_names():
         return bundled_path(text)
-    if path.exists():
+    if exists:
         raise UsageError(f"{text}: not a file")
     close = difflib.get_close_matches(text, bundled_names(), n=1)
     hint = f" (did you mean {close[0]!r}?)" if close else "; 'topo list' shows the bundled ones"
@@ -110,6 +117,11 @@ def resolve(name_or_path: str | os.PathLike) -> Path:
 def load(name_or_path: str | os.PathLike) -> Mechanism:
     """Load a mechanism from a file path or a bundled mechanism name."""
     return load_file(resolve(name_or_path))
+
+
+def _shown(path: str, limit: int = 120) -> str:
+    """A path for a message, its middle cut out when it is very long."""
+    return path if len(path) <= limit else f"{path[:40]}...{path[-60:]} ({len(path)} characters)"
 
 
 def load_file(path: str | os.PathLike) -> Mechanism:
@@ -124,9 +136,15 @@ def load_file(path: str | os.PathLike) -> Mechanism:
     """
     display = str(path)
     try:
-        raw = Path(path).read_bytes()
+        with open(path, "rb") as stream:
+            raw = stream.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
-        raise UsageError(f"{display}: cannot read: {exc.strerror or exc}") from None
+        raise UsageError(f"{_shown(display)}: cannot read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        line = raw.count(b"\n", 0, MAX_FILE_BYTES) + 1
+        col = MAX_FILE_BYTES - (raw.rfind(b"\n", 0, MAX_FILE_BYTES) + 1) + 1
+        raise MechanismFileError([Problem(display, line, col, f"the file is larger than {MAX_FILE_BYTES:,} bytes "
+                                                              "(the limit of a mechanism file); refused")])
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -138,6 +156,12 @@ def load_file(path: str | os.PathLike) -> Mechanism:
 
 def load_text(text: str, file: str = "<string>") -> Mechanism:
     """Load and validate a mechanism from YAML text (``file`` names it in messages)."""
+    if len(text) > MAX_FILE_BYTES:
+        offset = MAX_FILE_BYTES
+        line = text.count("\n", 0, offset) + 1
+        col = offset - (text.rfind("\n", 0, offset) + 1) + 1
+        raise MechanismFileError([Problem(file, line, col, f"the text is longer than {MAX_FILE_BYTES:,} characters "
+                                                           "(the limit of a mechanism file); refused")])
     root = parse_text(text, file)
     mechanism = _Checker(file).mechanism(root)
     if any(link.length is not None for link in mechanism.links):

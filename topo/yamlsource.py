@@ -136,6 +136,12 @@ def parse_text(text: str, file: str = "<string>", max_nodes: int = MAX_NODES) ->
         line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
         what = ", ".join(x for x in (exc.context, exc.problem) if x) or "invalid YAML"
         raise MechanismFileError([Problem(file, line, column, f"YAML syntax error: {what}")]) from None
+    except yaml.reader.ReaderError as exc:   # a character YAML does not allow (NUL, other controls)
+        at = exc.position
+        line, column = text.count("\n", 0, at) + 1, at - (text.rfind("\n", 0, at) + 1) + 1
+        what = f"U+{exc.character:04X}" if isinstance(exc.character, int) else repr(exc.character)
+        raise MechanismFileError([Problem(file, line, column,
+                                          f"the character {what} is not allowed in YAML")]) from None
     except yaml.YAMLError as exc:
         raise MechanismFileError([Problem(file, 1, 1, f"YAML error: {exc}")]) from None
     if root is None:
