@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import threading
 import time
+import urllib.error
 import urllib.request
 
 import pytest
@@ -173,3 +174,87 @@ def test_a_speed_change_to_a_refused_speed_pauses_the_gait_and_sends_nothing_mor
     state = controller.gait("speed", speed=2)
     assert state["gait"]["speed"] == 2.0 and state["gait"]["state"] == "playing"
 
+
+
+# -- hostile request bodies, idle connections, clients that go away ------------------------
+
+def raw_post(server: ControlServer, path: str, raw: bytes) -> tuple[int, dict]:
+    request = urllib.request.Request(server.url_for(path), data=raw, method="POST",
+                                     headers={"Content-Type": "application/json"})
+    try:
+        with urllib.request.urlopen(request, timeout=30) as response:
+            return response.status, json.load(response)
+    except urllib.error.HTTPError as refused:
+        return refused.code, json.load(refused)
+
+
+@pytest.fixture
+def server():
+    with Recording() as backend, ControlServer(Controller(LIZARD, backend, backend_name="fake", plan=PLAN),
+                                               request_timeout=0.5, max_threads=8) as running:
+        yield running, backend
+
+
+@pytest.mark.parametrize("path, raw, message", [
+    ("/api/pose", b'{"inputs": {"R1": 1' + b"0" * 400 + b"}}", "R1=an integer of 401 digits is outside its range"),
+    ("/api/pose", b'{"inputs": {"R1": 1' + b"0" * 399 + b".5}}", "R1=inf is outside its range"),
+    ("/api/pose", b'{"inputs": {"R1": ' + b"7" * 5000 + b"}}", "invalid JSON: Exceeds the limit"),
+    ("/api/pose", b"[" * 20000 + b"]" * 20000, "invalid JSON: nested too deeply"),
+    ("/api/gait", b'{"action": "play", "name": ["walk"]}', "the gait name must be text, not ['walk']"),
+    ("/api/gait", b'{"action": "play", "speed": 1' + b"0" * 400 + b"}", "speed must be a number in [0.05, 10], "
+                                                                         "not an integer of 401 digits"),
+    ("/api/gait", b'{"action": ["play"]}', "unknown gait action"),
+])
+def test_hostile_bodies_are_400_with_a_message(server, path, raw, message):
+    running, backend = server
+    status, body = raw_post(running, path, raw)
+    assert status == 400 and message in body["error"], body
+    assert len(body["error"]) < 300                    # a 5000-digit value is not echoed back
+    assert backend.log == [] and running.controller.state()["gait"]["state"] == "stopped"
+    # The server is still there, and the e-stop answers.
+    assert post(running, "/api/estop", {})[1]["estop"] is True
+
+
+def test_idle_connections_time_out_and_never_hold_more_threads_than_the_bound(server):
+    import socket
+
+    running, backend = server
+    before = threading.active_count()
+    idle = [socket.create_connection(("127.0.0.1", running.port), timeout=30) for _ in range(40)]
+    try:
+        # The first 8 hold a thread each; the others are answered 503 at once and closed.
+        refused = 0
+        for sock in idle[8:]:
+            reply = sock.recv(200)
+            refused += reply.startswith(b"HTTP/1.1 503")
+        assert refused == 32
+        assert threading.active_count() - before <= 8
+        # The silent 8 are closed by the server after its timeout: the connection reads EOF.
+        for sock in idle[:8]:
+            assert sock.recv(200) == b""
+    finally:
+        for sock in idle:
+            sock.close()
+    # Their threads are gone, and requests are served again.
+    status, state = post(running, "/api/estop", {})
+    assert status == 200 and state["estop"] is True
+
+
+def test_a_client_that_goes_away_mid_response_is_one_log_line(server, caplog):
+    import logging
+    import socket
+
+    running, backend = server
+    request = (f"GET /api/scene?token={running.token} HTTP/1.1\r\nHost: 127.0.0.1:{running.port}\r\n\r\n").encode()
+    with caplog.at_level(logging.INFO, logger="topo.gui"):
+        for _ in range(20):
+            sock = socket.create_connection(("127.0.0.1", running.port), timeout=30)
+            # Linger 0: close() resets the connection while the server is still writing the scene.
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, b"\x01\x00\x00\x00\x00\x00\x00\x00")
+            sock.sendall(request)
+            sock.recv(1)
+            sock.close()
+        assert post(running, "/api/estop", {})[0] == 200
+    gone = [r for r in caplog.records if "went away" in r.getMessage()]
+    assert gone and all(r.exc_info is None for r in caplog.records)
+    assert not [r for r in caplog.records if "failed" in r.getMessage()]

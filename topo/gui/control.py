@@ -189,7 +189,8 @@ class Controller:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise UsageError(f"{name}: value must be a finite number, not {_short(value)}")
             lo, hi = specs[name]["min"], specs[name]["max"]
-            if not (math.isfinite(value) and lo <= value <= hi):   # a huge int is compared exactly
+            # An int is compared exactly (math.isfinite of a 400-digit int overflows).
+            if not ((isinstance(value, int) or math.isfinite(value)) and lo <= value <= hi):
                 raise UsageError(f"{name}={_short(value)} is outside its range [{lo:g}, {hi:g}]")
             merged[name] = float(value)
         return merged

@@ -33,6 +33,7 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import threading
@@ -46,12 +47,16 @@ from topo.errors import UsageError
 from topo.gui.control import Controller
 from topo.gui.guard import Guard, new_token
 
-__all__ = ["ControlServer", "Controller", "page_html", "MAX_BODY"]
+__all__ = ["ControlServer", "Controller", "page_html", "MAX_BODY", "MAX_THREADS"]
 
 log = logging.getLogger("topo.gui")
 
 #: Largest request body accepted, in bytes.
 MAX_BODY = 64 * 1024
+#: Connections served at once (one thread each); more are answered 503.
+MAX_THREADS = 32
+#: Seconds a connection may stay silent before it is closed.
+REQUEST_TIMEOUT_S = 10.0
 
 # No inline script or style at all: the page's script and style sheet are
 # files of this server, so markup that reached the page could not run.
@@ -82,8 +87,22 @@ class _Handler(BaseHTTPRequestHandler):
     server_version = "topo-gui"
     sys_version = ""
 
+    @property
+    def timeout(self) -> float:  # type: ignore[override]
+        """Seconds a connection may stay silent (a request not sent, a body not finished)."""
+        return self.server.request_timeout
+
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - base class API
         log.debug("%s %s", self.address_string(), format % args)
+
+    def handle(self) -> None:
+        # A client that goes away mid-request or mid-response (a closed tab, a
+        # timed-out poll) is one line in the log, not a traceback.
+        try:
+            super().handle()
+        except (ConnectionError, TimeoutError) as exc:
+            log.info("client %s went away: %s", self.address_string(), exc.strerror or type(exc).__name__)
+            self.close_connection = True
 
     def _send(self, status: int, body: bytes, content_type: str, extra: dict[str, str] | None = None) -> None:
         self.send_response(status)
@@ -130,6 +149,12 @@ class _Handler(BaseHTTPRequestHandler):
         try:
             data = json.loads(raw)
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            self._json(HTTPStatus.BAD_REQUEST, {"error": f"invalid JSON: {exc}"})
+            return None
+        except RecursionError:
+            self._json(HTTPStatus.BAD_REQUEST, {"error": "invalid JSON: nested too deeply"})
+            return None
+        except ValueError as exc:   # an integer of more digits than Python converts (sys.int_info)
             self._json(HTTPStatus.BAD_REQUEST, {"error": f"invalid JSON: {exc}"})
             return None
         if not isinstance(data, dict):
@@ -213,6 +238,38 @@ class _Server(ThreadingHTTPServer):
     page: bytes
     assets: dict[str, bytes]
 
+    def __init__(self, *args, max_threads: int = MAX_THREADS, request_timeout: float = REQUEST_TIMEOUT_S,
+                 **kwargs):
+        super().__init__(*args, **kwargs)
+        self.slots = threading.BoundedSemaphore(max_threads)
+        self.max_threads = max_threads
+        self.request_timeout = request_timeout
+
+    def process_request(self, request, client_address) -> None:
+        # One thread per connection, at most max_threads at once: beyond that
+        # a connection is answered 503 at once instead of holding a thread.
+        if not self.slots.acquire(blocking=False):
+            log.info("refused %s: %d connections open", client_address[0], self.max_threads)
+            with contextlib.suppress(OSError):
+                request.sendall(b"HTTP/1.1 503 Service Unavailable\r\nContent-Length: 0\r\n"
+                                b"Connection: close\r\nRetry-After: 1\r\n\r\n")
+            self.shutdown_request(request)
+            return
+        super().process_request(request, client_address)
+
+    def process_request_thread(self, request, client_address) -> None:
+        try:
+            super().process_request_thread(request, client_address)
+        finally:
+            self.slots.release()
+
+    def handle_error(self, request, client_address) -> None:
+        # Anything a handler did not answer itself: one line, never a traceback on the terminal.
+        import sys
+
+        kind, exc = sys.exc_info()[:2]
+        log.warning("request from %s failed: %s: %s", client_address[0], kind.__name__ if kind else "?", exc)
+
 
 class ControlServer:
     """The GUI server for one :class:`Controller`, bound to 127.0.0.1.
@@ -225,6 +282,12 @@ class ControlServer:
         TCP port; 0 picks a free one.
     token : str, optional
         The secret every request must carry (default: a fresh random one).
+    max_threads : int
+        Connections served at once, one thread each (default :data:`MAX_THREADS`);
+        more are answered 503 at once.
+    request_timeout : float
+        Seconds a connection may stay silent before it is closed (default
+        :data:`REQUEST_TIMEOUT_S`): idle connections do not hold threads.
 
     Use :meth:`start` (background thread) or :meth:`serve_forever`, and
     :meth:`close` (or a ``with`` block), which sends STOP.
@@ -232,9 +295,11 @@ class ControlServer:
 
     host = "127.0.0.1"
 
-    def __init__(self, controller: Controller, *, port: int = 0, token: str | None = None):
+    def __init__(self, controller: Controller, *, port: int = 0, token: str | None = None,
+                 max_threads: int = MAX_THREADS, request_timeout: float = REQUEST_TIMEOUT_S):
         self.controller = controller
-        self._server = _Server((self.host, port), _Handler, bind_and_activate=True)
+        self._server = _Server((self.host, port), _Handler, bind_and_activate=True, max_threads=max_threads,
+                               request_timeout=request_timeout)
         self.port = self._server.server_address[1]
         self.token = token or new_token()
         self._server.guard = Guard(self.port, self.token)
