@@ -134,6 +134,9 @@ def test_bad_grid_and_plot_folder(run_cli, tmp_path):
     assert run_cli("workspace", "five-bar", "--grid", "0")[0] == 2
     status, _, err = run_cli("workspace", "five-bar", "--plot", str(tmp_path / "nope" / "w.png"))
     assert status == 2 and "does not exist" in err
+    status, out, err = run_cli("workspace", "five-bar", "--grid", "5", "--plot", str(tmp_path / "x.txt"))
+    assert (status, out) == (2, "") and "x.txt: the file name must end in .png" in err
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("name", ["five-bar", "lizard"])

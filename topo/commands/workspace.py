@@ -60,7 +60,6 @@ def _duration(seconds: float) -> str:
 
 def run(args) -> Output:
     import time
-    from pathlib import Path
 
     from topo.commands.progress import Progress
     from topo.commands.solve import plan_for
@@ -72,10 +71,10 @@ def run(args) -> Output:
     mechanism = load(args.file)
     if args.grid < 1:
         raise UsageError(f"--grid must be at least 1, found {args.grid}")
-    if args.plot:
-        folder = Path(args.plot).resolve().parent
-        if not folder.is_dir():
-            raise UsageError(f"--plot {args.plot}: the folder {folder} does not exist")
+    if args.plot:   # a wrong suffix or a missing folder: exit 2 before any work
+        from topo.plot.animation import output_path
+
+        output_path(args.plot, ".png", "--plot")
     plan = plan_for(mechanism, args.solver)
     for drive in plan.drives:
         drive.sweep()  # a P actuator without range is an error before any work
