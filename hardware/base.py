@@ -46,7 +46,7 @@ import importlib
 from collections.abc import Iterable, Mapping
 from typing import Any, ClassVar
 
-from topo.errors import HardwareError, TopoError, UsageError
+from topo.errors import HardwareError, TopoError, UsageError, printable
 from topo.model import ServoCalibration
 
 from .calibration import avr_limit_problems
@@ -95,7 +95,7 @@ class Backend(abc.ABC):
     def open(self) -> Backend:
         """Connect to the device (handshake included); a no-op when connected."""
         if not self._connected:
-            self._device = self._guard(self._open)
+            self._device = printable(self._guard(self._open))   # the device's own words, escaped
             self._connected = True
         return self
 

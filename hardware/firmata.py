@@ -91,9 +91,13 @@ class FirmataBackend(Backend):
         try:
             major, minor = self._connect()
             firmware = self._ask(fp.firmware_query(), fp.REPORT_FIRMWARE, "firmware name")
-            fw_major, fw_minor, fw_name = fp.parse_firmware(firmware)
-            table = fp.parse_capabilities(self._ask(fp.capability_query(), fp.CAPABILITY_RESPONSE,
-                                                    "capability query (StandardFirmata 2.2 or later)"))
+            capabilities = self._ask(fp.capability_query(), fp.CAPABILITY_RESPONSE,
+                                     "capability query (StandardFirmata 2.2 or later)")
+            try:
+                fw_major, fw_minor, fw_name = fp.parse_firmware(firmware)
+                table = fp.parse_capabilities(capabilities)
+            except ValueError as exc:   # a board (or a line) that garbles its replies: a hardware failure
+                raise HardwareError(f"{self.port}: malformed reply from the board: {exc}") from None
         except BaseException:
             self._link.close()
             self._link = None

@@ -216,3 +216,44 @@ def test_unplugged(uno):
 def test_options_are_checked():
     with pytest.raises(UsageError, match="heartbeat must be positive"):
         hardware.open_backend("firmata:///dev/null", do_not_open=True, heartbeat=0)
+
+
+# -- a board that garbles its replies -----------------------------------------------------
+
+class _Garbled(FirmataEmulator):
+    """StandardFirmata whose capability reply is cut after one pin and a half, and whose name is hostile."""
+
+    def _report_firmware(self) -> None:
+        name = "Std\x1b[2J\u202e.ino"
+        self.send(bytes([0xF0, 0x79, *self.version]) + b"".join(bytes([ord(c) & 0x7F, ord(c) >> 7]) for c in name)
+                  + b"\xf7")
+
+    def _capabilities(self) -> None:
+        self.send(bytes([0xF0, 0x6C, 0x00, 0x01, 0x7F, 0x04]) + b"\xf7")
+
+
+def test_a_malformed_reply_is_a_hardware_error_with_the_reason(run_cli):
+    board = _Garbled().start()
+    try:
+        status, out, err = run_cli("drive", "lizard", "--backend", "firmata", "--port", board.port,
+                                   "--set", "R1=120", "--timeout", "0.3", "--connect-timeout", "3")
+    finally:
+        board.close()
+    assert (status, out) == (4, "")
+    assert err == f"topo: error: {board.port}: malformed reply from the board: truncated CAPABILITY_RESPONSE\n"
+    assert board.writes == []
+
+
+def test_device_text_is_escaped_before_it_is_printed(run_cli):
+    class Hostile(FirmataEmulator):
+        _report_firmware = _Garbled._report_firmware
+
+    board = Hostile().start()
+    try:
+        status, out, err = run_cli("drive", "lizard", "--backend", "firmata", "--port", board.port,
+                                   "--set", "R1=120", "--timeout", "0.3", "--connect-timeout", "3")
+    finally:
+        board.close()
+    assert status == 0, err
+    assert "\x1b" not in out and "\u202e" not in out
+    assert "Std\\u001b[2J\\u202e.ino" in out.splitlines()[0]

@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 from topo import __version__
 from topo.commands.signals import Stopped
-from topo.errors import TopoError, UsageError
+from topo.errors import TopoError, UsageError, printable
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -79,7 +79,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if debug:
             traceback.print_exc()
         for line in exc.messages():
-            print(f"topo: error: {line}", file=sys.stderr)
+            print(f"topo: error: {printable(line)}", file=sys.stderr)
         return exc.exit_status
     except Stopped as stopped:
         note = f"; {stopped.note}" if stopped.note else ""
@@ -91,12 +91,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # a bug: say so plainly, traceback on request
         if debug:
             traceback.print_exc()
-        print(f"topo: error: internal error ({type(exc).__name__}: {exc}); "
+        print(f"topo: error: internal error ({type(exc).__name__}: {printable(str(exc))}); "
               "this is a bug, please report it with the output of --debug", file=sys.stderr)
         return 1
     if output.text:
-        sys.stdout.write(output.text if output.text.endswith("\n") else output.text + "\n")
+        # Text from files and devices is shown escaped, never obeyed by the terminal.
+        text = "\n".join(printable(line) for line in output.text.split("\n"))
+        sys.stdout.write(text if text.endswith("\n") else text + "\n")
         sys.stdout.flush()
     for line in output.errors:
-        print(f"topo: error: {line}", file=sys.stderr)
+        print(f"topo: error: {printable(line)}", file=sys.stderr)
     return output.status

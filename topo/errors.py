@@ -26,7 +26,34 @@ __all__ = [
     "UnreachableError",
     "HardwareError",
     "CheckFailedError",
+    "printable",
 ]
+
+
+def printable(text: str) -> str:
+    r"""``text`` with every character a terminal would act on escaped (controls, bidi marks, surrogates).
+
+    Text from a device or a file is shown, never obeyed: an escape sequence
+    in a board's reply must not recolour or rewrite the user's terminal.
+
+    >>> printable("board \x1b[2Jv1\tok\u202e\ud800 é")
+    'board \\u001b[2Jv1\\tok\\u202e\\ud800 é'
+
+    The escapes are JSON's too, so a JSON document stays valid and means the same.
+    """
+    if text.isprintable():
+        return text
+    named = {"\t": "\\t", "\n": "\\n", "\r": "\\r"}
+    out = []
+    for char in text:
+        code = ord(char)
+        if char.isprintable():
+            out.append(char)
+        elif char in named:
+            out.append(named[char])
+        else:
+            out.append(f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}")
+    return "".join(out)
 
 
 class TopoError(Exception):

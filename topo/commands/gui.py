@@ -14,7 +14,7 @@ import sys
 
 from topo.commands import Output, add_mechanism_argument
 from topo.commands.signals import Stopped, stop_signals
-from topo.errors import UsageError
+from topo.errors import UsageError, printable
 
 
 def configure(parser) -> None:
@@ -58,7 +58,7 @@ def _serve(args, controller, backend) -> Output:
         raise UsageError(f"cannot serve on 127.0.0.1:{args.http_port}: {exc.strerror or exc}") from None
     # A server runs until interrupted, so its address is printed now, not at the end.
     what = "preview, nothing is sent" if backend is None else f"backend {controller.backend_name}"
-    print(f"topo gui: {controller.mechanism.name} ({what}) at\n    {server.url}\n"
+    print(f"topo gui: {printable(controller.mechanism.name)} ({what}) at\n    {server.url}\n"
           "Press Ctrl-C to stop (sends STOP).", flush=True)
     how = "stopped"
     with stop_signals():
