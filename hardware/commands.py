@@ -104,7 +104,8 @@ def value_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], 
     refusals = []
     for calib in calibrations:
         try:
-            span = mechanism.actuator(calib.actuator).range
+            act = mechanism.actuator(calib.actuator)
+            span = None if act.full_turn else act.range  # a full turn takes any value modulo 360
         except KeyError:
             span = None
         for index, text in command_problems(calib.actuator, motion.values[calib.actuator], span, calib):

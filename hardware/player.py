@@ -56,6 +56,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import HardwareError, UnreachableError, UsageError
 from topo.kinematics.gaits import frame_times, interpolate
 from topo.model import Gait, Mechanism, ServoCalibration
@@ -169,12 +170,6 @@ class Played:
     late_s: float
 
 
-def _assembly_plan(mechanism: Mechanism):
-    from topo.kinematics.assembly import assembly_plan
-
-    return assembly_plan(mechanism)
-
-
 def _cycle_times(gait: Gait, rate: float) -> np.ndarray:
     """The rate grid of one cycle and every key frame, sorted, once each, in [0, period)."""
     count = math.ceil(gait.period * rate - 1e-9)
@@ -276,7 +271,7 @@ def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None)
     UnreachableError
         The pose cannot be assembled (status 3).
     """
-    plan = plan if plan is not None else _assembly_plan(mechanism)
+    plan = plan if plan is not None else assembly_plan(mechanism)
     actuators = list(plan.actuators)
     unknown = [name for name in settings if name not in actuators]
     if unknown:
@@ -342,7 +337,7 @@ def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: 
     the assembly plan's own (:meth:`AssemblyPlan.failure`): the first loop at
     fault, unreachable, indeterminate or on another branch.
     """
-    plan = plan if plan is not None else _assembly_plan(mechanism)
+    plan = plan if plan is not None else assembly_plan(mechanism)
     solution = plan.solve(values, path=path)
     bad = np.flatnonzero(~np.asarray(solution.reachable, dtype=bool))
     if not bad.size:

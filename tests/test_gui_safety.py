@@ -19,7 +19,7 @@ from hardware.player import plan_gait
 from topo.errors import MechanismFileError
 from topo.gui.control import Controller
 from topo.gui.server import ControlServer
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.loader import load, resolve
 
 LIZARD = load("lizard")

@@ -25,7 +25,7 @@ from topo import __version__
 from topo.commands.signals import Stopped
 from topo.errors import TopoError, UsageError, printable
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["COMMANDS", "build_parser", "main"]
 
 #: Command name -> (module in topo.commands, one-line help).
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -39,14 +39,20 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "drive": ("drive", "drive the actuators: a gait or one pose, on fake, arduino or firmata"),
     "ports": ("ports", "list the serial ports present"),
     "gait": ("gait", "generate a periodic gait and write it into a mechanism file"),
+    "statics": ("statics", "static equilibrium: actuator efforts and pair forces for loads"),
+    "ik": ("ik", "inverse kinematics: actuator values that put joints or points at targets"),
+    "atlas": ("atlas", "enumerate planar kinematic chains (number and structural synthesis); design queries"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
+    "export": ("export", "links as plates for cutting (DXF, SVG), or a pyslvs expression or project"),
+    "import": ("import_", "a mechanism file from a pyslvs expression or Pyslvs-UI project file"),
+    "optimize": ("optimize", "search dimensions and gait for the best objective value, on Dask"),
 }
 
 
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser that raises UsageError instead of exiting."""
 
-    def error(self, message: str):  # noqa: D401 - argparse API
+    def error(self, message: str):
         raise UsageError(f"{message} (see 'topo {self.prog.partition(' ')[2] or ''} --help')".replace("  ", " "))
 
 
@@ -69,6 +75,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``topo`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    # "--forward -x" reads as an option to argparse; the direction is its value.
+    argv = [f"--forward={argv[i + 1]}" if a == "--forward" and i + 1 < len(argv) and argv[i + 1] in ("-x", "+x")
+            else a for i, a in enumerate(argv) if not (i > 0 and argv[i - 1] == "--forward" and a in ("-x", "+x"))]
     debug = "--debug" in argv
     try:
         args = build_parser().parse_args(argv)

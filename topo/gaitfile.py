@@ -50,7 +50,7 @@ import yaml
 from topo.loader import load_text
 from topo.model import Gait, Mechanism
 
-__all__ = ["gait_block", "insert_gait", "write_gait"]
+__all__ = ["gait_block", "insert_gait", "write_gait", "write_text_atomic"]
 
 
 #: A temporary file of a write older than this (seconds) was left by a killed writer.
@@ -147,17 +147,34 @@ def write_gait(source: Mechanism, gait: Gait, out: str | os.PathLike | None = No
     """
     path = Path(source.source)
     target = Path(out) if out is not None else path
-    if target.is_symlink():         # edit the file the link points to; the link stays a link
-        target = Path(os.path.realpath(target))
     text = insert_gait(path.read_text(encoding="utf-8"), gait, comment)
     load_text(text, str(target))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    return write_text_atomic(target, text)
+
+
+def write_text_atomic(target: Path, text: str) -> Path:
+    """Write ``text`` to ``target`` through a temporary file and a rename, as editors do.
+
+    A symbolic link is written through (the file it points to changes; the
+    returned path is that file), a read-only target is refused, an existing
+    file keeps its mode and a new one gets the umask's; stale temporary files
+    of killed writes of the same target are removed first.
+
+    Raises
+    ------
+    PermissionError
+        The target exists and is read-only (nothing written).
+    """
+    target = Path(target)
+    if target.is_symlink():         # edit the file the link points to; the link stays a link
+        target = Path(os.path.realpath(target))
     mode = None
     if target.exists():
         mode = stat.S_IMODE(target.stat().st_mode)
         if not mode & 0o222 or not os.access(target, os.W_OK):
             raise PermissionError(errno.EACCES, f"it is read-only (mode {mode:04o}); nothing was written",
                                   str(target))
-    target.parent.mkdir(parents=True, exist_ok=True)
     _remove_stale_temps(target)
     handle, temp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=_TEMP_SUFFIX, dir=target.parent)
     try:

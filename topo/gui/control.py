@@ -56,9 +56,9 @@ from hardware.calibration import calibrations_for
 from hardware.commands import Motion, servo_commands
 from hardware.player import gait_motion
 from solvers.base import Status
+from topo.analysis import assembly_plan
 from topo.errors import HardwareError, MechanismFileError, TopoError, UnreachableError, UsageError
 from topo.gui.scene import describe, slider_specs
-from topo.kinematics.assembly import assembly_plan
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import Mechanism
 
@@ -398,7 +398,7 @@ class Controller:
             try:
                 if chosen not in self._assembles:
                     # The whole cycle, key frames and steps, before anything is sent.
-                    check_assembles(self.mechanism, gait, rate=GAIT_CHECK_RATE)
+                    check_assembles(self.plan, gait, rate=GAIT_CHECK_RATE)
                     self._assembles.add(chosen)
             except UnreachableError as exc:
                 loops = [exc.loop] if exc.loop else []

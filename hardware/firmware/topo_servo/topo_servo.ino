@@ -32,6 +32,9 @@
 //   each a multiple of 4 away (else ERR,RANGE), so the host checks one rule
 //   for this sketch and for StandardFirmata.
 // - Pins 0 and 1 are the serial port: refused (ERR,PIN).
+// - DETACH, STOP, '!' and the watchdog let a pulse in progress end at its
+//   time (at most 2.9 ms) and send no more: a pulse cut short is a short
+//   pulse, which a servo would read as a position.
 //
 // Pulses: the sketch generates them itself, as the Servo library does but
 // without it (Debian's archive has no Servo library, and the sketch must
@@ -51,8 +54,11 @@
 
 #define TOPO_NAME "topo-servo"
 #define TOPO_VERSION 1
+#define TEXT_OF(x) #x
+#define TEXT(x) TEXT_OF(x)
 #define BAUDRATE 115200
 #define CHANNELS 12          // as the Servo library on one 16-bit timer
+#define BANNER TOPO_NAME "," TEXT(TOPO_VERSION) "," TEXT(CHANNELS)   // topo-servo,1,12
 #define MAX_LINE 120         // bytes from '$' to '\n' included; a '\r' before '\n' does not count
 #define MAX_BODY (MAX_LINE - 5)   // a reply's body: the line without '$', '*XX' and '\n'
 #define MIN_REFERENCE_US 544      // the Servo library's MIN_PULSE_WIDTH
@@ -60,7 +66,7 @@
 
 #define TICKS_PER_US 2                  // Timer1 with prescaler 8 at 16 MHz
 #define FRAME_TICKS (20000U * TICKS_PER_US)
-#define EARLY_TICKS (16 * TICKS_PER_US) // wake this long before an edge
+#define EARLY_TICKS (32 * TICKS_PER_US) // wake this long before an edge
 #define GAP_TICKS (50 * TICKS_PER_US)   // least time between a frame's last edge and the next frame
 
 struct Channel {
@@ -88,7 +94,9 @@ static volatile uint8_t *volatile pulsePort[CHANNELS];
 static volatile uint8_t pulseMask[CHANNELS];   // 0: not pulsing
 static volatile uint16_t pulseTicks[CHANNELS];
 // The interrupt's own state.
-static int8_t highChannel = -1;            // the channel whose pulse is high, -1 between frames
+static int8_t highChannel = -1;            // the channel whose slot this is, -1 between frames
+static volatile uint8_t *raisedPort;       // the pin this interrupt raised last, lowered at the next edge
+static uint8_t raisedMask;
 static uint16_t nextEdge;                  // Timer1 tick of the next edge
 static uint16_t frameStart;
 static uint32_t frameUsed;                 // ticks of pulses in this frame (12 long ones exceed 16 bits)
@@ -98,14 +106,15 @@ ISR(TIMER1_COMPA_vect) {
   int8_t low = highChannel;
   int8_t high = low + 1;
   while (high < CHANNELS && pulseMask[high] == 0) high++;
-  volatile uint8_t *lowPort = &noPort, *highPort = &noPort;
-  uint8_t lowMask = 0, highMask = 0;
-  if (low >= 0) { lowPort = pulsePort[low]; lowMask = pulseMask[low]; }
+  volatile uint8_t *lowPort = raisedPort, *highPort = &noPort;
+  uint8_t lowMask = raisedMask, highMask = 0;
   if (high < CHANNELS) { highPort = pulsePort[high]; highMask = pulseMask[high]; }
   uint16_t edge = nextEdge;
   while ((int16_t)(TCNT1 - edge) < 0) {}   // the exact tick, whatever delayed this interrupt
   *lowPort &= (uint8_t)~lowMask;
   *highPort |= highMask;
+  raisedPort = highPort;
+  raisedMask = highMask;
   if (low < 0) {
     frameStart = edge;
     frameUsed = 0;
@@ -126,6 +135,8 @@ ISR(TIMER1_COMPA_vect) {
 static void startPulses() {
   uint8_t oldSREG = SREG;
   cli();
+  raisedPort = &noPort;
+  raisedMask = 0;
   TCCR1A = 0;                              // normal mode, free running (init() set up PWM)
   TCCR1B = _BV(CS11);                      // prescaler 8
   nextEdge = TCNT1 + FRAME_TICKS / 4;
@@ -139,27 +150,32 @@ static void startPulses() {
 // a channel is at the commanded width, never at a default).
 static void setPulse(uint8_t ch, uint16_t width) {
   Channel &channel = channels[ch];
-  if (channel.port == NULL) {
-    digitalWrite(channel.pin, LOW);
-    pinMode(channel.pin, OUTPUT);
-    channel.port = portOutputRegister(digitalPinToPort(channel.pin));
-    channel.mask = digitalPinToBitMask(channel.pin);
-  }
   uint8_t oldSREG = SREG;
   cli();
+  if (channel.port == NULL) {
+    uint8_t port = digitalPinToPort(channel.pin);
+    volatile uint8_t *mode = portModeRegister(port);
+    channel.port = portOutputRegister(port);
+    channel.mask = digitalPinToBitMask(channel.pin);
+    if ((*mode & channel.mask) == 0) {     // an input until now: make it a low output
+      *channel.port &= (uint8_t)~channel.mask;
+      *mode |= channel.mask;
+    }                                      // (an output may be in a pulse: leave its level alone)
+  }
   pulsePort[ch] = channel.port;
   pulseTicks[ch] = width * TICKS_PER_US;
   pulseMask[ch] = channel.mask;
   SREG = oldSREG;
 }
 
+// No pulse after this one. A pulse in progress ends at its time: a pulse cut
+// short would be a short pulse, which a servo reads as a position.
 static void stopPulse(uint8_t ch) {
   Channel &channel = channels[ch];
   if (channel.port == NULL) return;
   uint8_t oldSREG = SREG;
   cli();
   pulseMask[ch] = 0;
-  *channel.port &= (uint8_t)~channel.mask; // cut a pulse in progress: the servo goes limp now
   SREG = oldSREG;
   channel.port = NULL;
 }
@@ -190,20 +206,26 @@ static void sendBody(const char *body, char *copy) {
   }
 }
 
+// Every reply text is a literal kept in flash (PSTR): an UNO's 2 KiB of RAM
+// are for the line, the replay memory and the stack.
 // Answer a frame that was not executed (or an unsolicited frame, seq 0).
-static void reply(uint16_t seq, const char *rest) {
+static void reply(uint16_t seq, PGM_P rest) {
   char body[MAX_BODY + 1];
-  snprintf(body, sizeof body, "%u,%s", seq, rest);
+  snprintf_P(body, sizeof body, PSTR("%u,%S"), seq, rest);
   sendBody(body, NULL);
 }
 
 // Answer an executed frame, and remember it for a replay.
-static void answer(uint16_t seq, const char *rest) {
+static void answer(uint16_t seq, PGM_P rest) {
   char body[MAX_BODY + 1];
-  snprintf(body, sizeof body, "%u,%s", seq, rest);
+  snprintf_P(body, sizeof body, PSTR("%u,%S"), seq, rest);
   lastSeq = seq;
   sendBody(body, lastReply);
 }
+
+#define REPLY(seq, text) reply(seq, PSTR(text))
+#define ANSWER(seq, text) answer(seq, PSTR(text))
+#define IS(word, name) (strcmp_P(word, PSTR(name)) == 0)
 
 // ---------------------------------------------------------------- servos
 static bool anyAttached() {
@@ -264,82 +286,80 @@ static int hexValue(char c) {
 static void execute(uint16_t seq, char **args, uint8_t count) {
   const char *word = args[0];
   long a, b, c, d;
-  char text[MAX_BODY + 1];
 
-  if (strcmp(word, "HELLO") == 0) {
-    snprintf(text, sizeof text, "OK,%s,%d,%d", TOPO_NAME, TOPO_VERSION, CHANNELS);
-    answer(seq, text);
+  if (IS(word, "HELLO")) {
+    ANSWER(seq, "OK," BANNER);
     return;
   }
-  if (strcmp(word, "ATTACH") == 0) {
+  if (IS(word, "ATTACH")) {
     if (count != 5 || !parseNumber(args[1], 0, 255, &a) || !parseNumber(args[2], 0, 255, &b) ||
         !parseNumber(args[3], 0, 65535, &c) || !parseNumber(args[4], 0, 65535, &d)) {
-      answer(seq, "ERR,SYNTAX,ATTACH needs ch pin min max");
+      ANSWER(seq, "ERR,SYNTAX,ATTACH needs ch pin min max");
       return;
     }
-    if (a >= CHANNELS) { answer(seq, "ERR,CHANNEL,no such channel"); return; }
-    if (b < 2 || b >= NUM_DIGITAL_PINS) { answer(seq, "ERR,PIN,not a servo pin"); return; }
+    if (a >= CHANNELS) { ANSWER(seq, "ERR,CHANNEL,no such channel"); return; }
+    if (b < 2 || b >= NUM_DIGITAL_PINS) { ANSWER(seq, "ERR,PIN,not a servo pin"); return; }
     for (uint8_t ch = 0; ch < CHANNELS; ch++) {
-      if (ch != a && channels[ch].pin == b) { answer(seq, "ERR,PIN,pin in use"); return; }
+      if (ch != a && channels[ch].pin == b) { ANSWER(seq, "ERR,PIN,pin in use"); return; }
     }
     if (!(c < d) || !storable(c, MIN_REFERENCE_US) || !storable(d, MAX_REFERENCE_US)) {
-      answer(seq, "ERR,RANGE,limits must be min 36..1056 and max 1892..2912 in steps of 4 us");
+      ANSWER(seq, "ERR,RANGE,limits must be min 36..1056 and max 1892..2912 in steps of 4 us");
       return;
     }
     detachChannel(a);
     channels[a].pin = (int8_t)b;
     channels[a].minUs = (uint16_t)c;
     channels[a].maxUs = (uint16_t)d;
-    answer(seq, "OK");
+    ANSWER(seq, "OK");
     return;
   }
-  if (strcmp(word, "DETACH") == 0) {
-    if (count != 2 || !parseNumber(args[1], 0, 255, &a)) { answer(seq, "ERR,SYNTAX,DETACH needs ch"); return; }
-    if (a >= CHANNELS || channels[a].pin < 0) { answer(seq, "ERR,CHANNEL,not attached"); return; }
+  if (IS(word, "DETACH")) {
+    if (count != 2 || !parseNumber(args[1], 0, 255, &a)) { ANSWER(seq, "ERR,SYNTAX,DETACH needs ch"); return; }
+    if (a >= CHANNELS || channels[a].pin < 0) { ANSWER(seq, "ERR,CHANNEL,not attached"); return; }
     detachChannel(a);
-    answer(seq, "OK");
+    ANSWER(seq, "OK");
     return;
   }
-  if (strcmp(word, "MOVE") == 0) {
+  if (IS(word, "MOVE")) {
     uint8_t chs[CHANNELS];
     uint16_t widths[CHANNELS];
     uint8_t n = 0;
-    if (count < 2 || count - 1 > CHANNELS) { answer(seq, "ERR,SYNTAX,MOVE needs ch:us"); return; }
+    if (count < 2 || count - 1 > CHANNELS) { ANSWER(seq, "ERR,SYNTAX,MOVE needs ch:us"); return; }
     for (uint8_t i = 1; i < count; i++) {
       char *colon = strchr(args[i], ':');
-      if (colon == NULL) { answer(seq, "ERR,SYNTAX,MOVE needs ch:us"); return; }
+      if (colon == NULL) { ANSWER(seq, "ERR,SYNTAX,MOVE needs ch:us"); return; }
       *colon = '\0';
       if (!parseNumber(args[i], 0, 255, &a) || !parseNumber(colon + 1, 0, 65535, &b)) {
-        answer(seq, "ERR,SYNTAX,MOVE needs ch:us");
+        ANSWER(seq, "ERR,SYNTAX,MOVE needs ch:us");
         return;
       }
-      if (a >= CHANNELS || channels[a].pin < 0) { answer(seq, "ERR,CHANNEL,not attached"); return; }
-      if (b < channels[a].minUs || b > channels[a].maxUs) { answer(seq, "ERR,RANGE,outside the limits"); return; }
+      if (a >= CHANNELS || channels[a].pin < 0) { ANSWER(seq, "ERR,CHANNEL,not attached"); return; }
+      if (b < channels[a].minUs || b > channels[a].maxUs) { ANSWER(seq, "ERR,RANGE,outside the limits"); return; }
       chs[n] = (uint8_t)a;
       widths[n] = (uint16_t)b;
       n++;
     }
     // Everything checked: now move all at once.
     for (uint8_t i = 0; i < n; i++) setPulse(chs[i], widths[i]);
-    answer(seq, "OK");
+    ANSWER(seq, "OK");
     return;
   }
-  if (strcmp(word, "WATCHDOG") == 0) {
-    if (count != 2 || !parseNumber(args[1], 0, 600000L, &a)) { answer(seq, "ERR,SYNTAX,WATCHDOG needs ms"); return; }
+  if (IS(word, "WATCHDOG")) {
+    if (count != 2 || !parseNumber(args[1], 0, 600000L, &a)) { ANSWER(seq, "ERR,SYNTAX,WATCHDOG needs ms"); return; }
     watchdogMs = (unsigned long)a;
-    answer(seq, "OK");
+    ANSWER(seq, "OK");
     return;
   }
-  if (strcmp(word, "PING") == 0) { answer(seq, "OK"); return; }
-  if (strcmp(word, "STOP") == 0) { detachAll(); answer(seq, "OK"); return; }
-  answer(seq, "ERR,UNKNOWN");
+  if (IS(word, "PING")) { ANSWER(seq, "OK"); return; }
+  if (IS(word, "STOP")) { detachAll(); ANSWER(seq, "OK"); return; }
+  ANSWER(seq, "ERR,UNKNOWN");
 }
 
 static void handleLine() {
   if (lineLength > 0 && line[lineLength - 1] == '\r') lineLength--;
   line[lineLength] = '\0';
   if (lineOverflow || lineLength < 4 || line[lineLength - 3] != '*') {
-    reply(0, "ERR,SYNTAX,not a frame");
+    REPLY(0, "ERR,SYNTAX,not a frame");
     return;
   }
   char *body = line;                     // '$' already dropped
@@ -359,17 +379,17 @@ static void handleLine() {
   }
   uint16_t seq = seqOk ? (uint16_t)seqValue : 0;
   if (high < 0 || low < 0 || xorOf(body, bodyLength) != (uint8_t)(high * 16 + low)) {
-    reply(seq, "ERR,CHECKSUM");
+    REPLY(seq, "ERR,CHECKSUM");
     return;
   }
   if (!seqOk || comma[1] == '\0') {
-    reply(0, "ERR,SYNTAX,no seq or word");
+    REPLY(0, "ERR,SYNTAX,no seq or word");
     return;
   }
   lastValidMs = millis();
   char *args[CHANNELS + 2];
   uint8_t count = splitFields(comma + 1, args, CHANNELS + 2);
-  if (strcmp(args[0], "HELLO") == 0) {
+  if (IS(args[0], "HELLO")) {
     lastSeq = 0;
   } else if (seq == lastSeq) {
     sendBody(lastReply, NULL);           // the host lost our reply: answer again, do nothing again
@@ -388,9 +408,7 @@ void setup() {
   TCCR2B = 0;
   startPulses();
   Serial.begin(BAUDRATE);
-  char text[MAX_BODY + 1];
-  snprintf(text, sizeof text, "READY,%s,%d,%d", TOPO_NAME, TOPO_VERSION, CHANNELS);
-  reply(0, text);
+  REPLY(0, "READY," BANNER);
   lastValidMs = millis();
 }
 
@@ -402,7 +420,7 @@ void loop() {
       inFrame = false;
       lineLength = 0;
       lineOverflow = false;
-      reply(0, "ESTOP");
+      REPLY(0, "ESTOP");
       continue;
     }
     if (c == '$') {                      // a new frame starts; drop any partial one
@@ -425,7 +443,7 @@ void loop() {
   }
   if (watchdogMs != 0 && anyAttached() && millis() - lastValidMs > watchdogMs) {
     detachAll();
-    reply(0, "WATCHDOG");
+    REPLY(0, "WATCHDOG");
   }
   // Nothing to do before the next interrupt (a byte, the millis() tick, a
   // pulse edge): idle until then. Timers and the UART keep running.
