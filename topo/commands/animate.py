@@ -39,6 +39,9 @@ def configure(parser) -> None:
     parser.add_argument("--view", choices=("top", "side"),
                         help="with --walk: seen from above (default) or from the side, the floor drawn")
     parser.add_argument("--forward", choices=("+x", "-x"), help="with --walk --view side: the direction of walking")
+    parser.add_argument("--body-length", type=float, metavar="L",
+                        help="body length with --walk (default: extent of the actuator pivots on the ground "
+                             "link along +y), as topo simulate --walk")
 
 
 def run(args) -> Output:
@@ -57,8 +60,9 @@ def run(args) -> Output:
         raise UsageError(f"--dt must be a positive number of seconds, not {args.dt}")
     if args.walk and args.physics:
         raise UsageError("--walk is already a pymunk simulation; drop --physics")
-    if args.cycles is not None and not args.walk:
-        raise UsageError("--cycles goes with --walk")
+    for option, value in (("--cycles", args.cycles), ("--body-length", args.body_length)):
+        if value is not None and not args.walk:
+            raise UsageError(f"{option} goes with --walk")
     if (args.view is not None or args.forward is not None) and not args.walk:
         raise UsageError(f"{'--view' if args.view is not None else '--forward'} goes with --walk")
     if args.forward is not None and args.view != "side":
@@ -121,7 +125,7 @@ def _walk(args, mechanism, out) -> Output:
         raise UsageError(f"{cycles} cycles of {args.frames} frames are {cycles * args.frames:,} frames, over the "
                          f"limit of {MAX_GIF_FRAMES:,} for one GIF; fewer --cycles or --frames")
     check_steps(gait, cycles, dt)
-    run = walk(mechanism, gait, cycles=cycles, dt=dt, poses_per_cycle=args.frames)
+    run = walk(mechanism, gait, cycles=cycles, dt=dt, poses_per_cycle=args.frames, body_length=args.body_length)
     rows = np.rint(run.pose_times / run.dt).astype(int)
     captions = [f"t = {t:5.2f} s, cycle {min(int(t // gait.period) + 1, cycles)}\nstance: {', '.join(s) or '-'}"
                 for t, s in zip(run.pose_times, run.stances)]
