@@ -105,8 +105,11 @@ def inverse(plan, targets: Mapping[str, Any], start: Mapping[str, Any] | None = 
     v = np.stack([np.broadcast_to(np.asarray(start.get(d.name, d.reference), float), (count,)) for d in drives], 1)
     # unknowns in radians (R) and mechanism sizes (P), so that damping and step sizes compare
     unit = np.array([np.pi / 180.0 if d.kind is JointKind.R else 1.0 / plan.scale for d in drives])
-    lo = np.array([d.range[0] if d.range else -np.inf for d in drives])
-    hi = np.array([d.range[1] if d.range else np.inf for d in drives])
+    # a range spanning a whole turn accepts any angle (modulo 360): no bound to clip at
+    bounded = [d.range is not None and not (d.kind is JointKind.R and d.range[1] - d.range[0] >= 360.0)
+               for d in drives]
+    lo = np.array([d.range[0] if b else -np.inf for d, b in zip(drives, bounded, strict=True)])
+    hi = np.array([d.range[1] if b else np.inf for d, b in zip(drives, bounded, strict=True)])
     limit = TOLERANCE * plan.scale
 
     def evaluate(values):
@@ -157,7 +160,7 @@ def inverse(plan, targets: Mapping[str, Any], start: Mapping[str, Any] | None = 
     inputs = {}
     for i, d in enumerate(drives):
         values = v[:, i]
-        if d.kind is JointKind.R and d.range is None:
+        if d.kind is JointKind.R and not bounded[i]:
             values = np.array([wrap(float(x), d.window) for x in values])
         inputs[d.name] = values
     return InverseResult(inputs, dist, dist <= limit, iterations, sol)
