@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import topo
+from topo.analysis import assembly_plan
 from topo.cli import main
 from topo.errors import UsageError
-from topo.kinematics.assembly import assembly_plan
 from topo.kinematics.footpaths import shape_points
 
 

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import topo
+from topo.analysis import assembly_plan
 from topo.cli import main
-from topo.kinematics.assembly import assembly_plan
 from topo.kinematics.fourbar import four_bars, grashof_class, transmission_range
 from topo.kinematics.margins import loop_margins
 

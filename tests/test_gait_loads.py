@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import topo
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.kinematics.gaitloads import frame_label, gait_efforts
 from topo.kinematics.motion import differential
 from topo.kinematics.statics import statics

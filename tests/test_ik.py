@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import topo
+from topo.analysis import assembly_plan
 from topo.cli import main
-from topo.kinematics.assembly import assembly_plan
 from topo.kinematics.ik import inverse
 from topo.kinematics.motion import differential
 from topo.model import JointKind

@@ -2,7 +2,8 @@
 
 ``main(argv)`` parses the arguments, runs one command and returns its exit
 status (the contract: 0 success, 2 invalid file or argument, 3 cannot be
-assembled, 4 hardware failure, 5 a check failed, 1 a bug). A command builds
+assembled, 4 hardware failure, 5 a check failed, 1 a bug; 130 after Ctrl-C,
+143 after SIGTERM, 129 after SIGHUP). A command builds
 all of its standard output before anything is printed, so on an error stdout
 stays empty and stderr carries one ``topo: error: ...`` line per problem.
 Tracebacks are shown only with ``--debug``.
@@ -21,9 +22,10 @@ import traceback
 from collections.abc import Sequence
 
 from topo import __version__
+from topo.commands.signals import Stopped
 from topo.errors import TopoError, UsageError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["COMMANDS", "build_parser", "main"]
 
 #: Command name -> (module in topo.commands, one-line help).
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -39,6 +41,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "gait": ("gait", "generate a periodic gait and write it into a mechanism file"),
     "statics": ("statics", "static equilibrium: actuator efforts and pair forces for loads"),
     "ik": ("ik", "inverse kinematics: actuator values that put joints or points at targets"),
+    "atlas": ("atlas", "enumerate planar kinematic chains (number and structural synthesis); design queries"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
 }
 
@@ -46,7 +49,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser that raises UsageError instead of exiting."""
 
-    def error(self, message: str):  # noqa: D401 - argparse API
+    def error(self, message: str):
         raise UsageError(f"{message} (see 'topo {self.prog.partition(' ')[2] or ''} --help')".replace("  ", " "))
 
 
@@ -69,6 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``topo`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    # "--forward -x" reads as an option to argparse; the direction is its value.
+    argv = [f"--forward={argv[i + 1]}" if a == "--forward" and i + 1 < len(argv) and argv[i + 1] in ("-x", "+x")
+            else a for i, a in enumerate(argv) if not (i > 0 and argv[i - 1] == "--forward" and a in ("-x", "+x"))]
     debug = "--debug" in argv
     try:
         args = build_parser().parse_args(argv)
@@ -81,6 +87,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         for line in exc.messages():
             print(f"topo: error: {line}", file=sys.stderr)
         return exc.exit_status
+    except Stopped as stopped:
+        note = f"; {stopped.note}" if stopped.note else ""
+        print(f"topo: error: stopped by {stopped.signal_name}{note}", file=sys.stderr)
+        return stopped.exit_status
     except KeyboardInterrupt:
         print("topo: error: interrupted", file=sys.stderr)
         return 130

@@ -129,7 +129,7 @@ def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, perio
         When a key frame's targets cannot be reached (the frame and the
         residual are named).
     """
-    from topo.kinematics.assembly import assembly_plan
+    from topo.analysis import assembly_plan
     from topo.kinematics.gaits import diagonal_contacts
     from topo.kinematics.ik import inverse
 

@@ -105,7 +105,7 @@ def gait_efforts(mechanism: Mechanism, gait: Gait, *, rate: float = 50.0,
     UnreachableError
         A pose that does not assemble, or a singular one (unbounded efforts).
     """
-    from topo.kinematics.assembly import assembly_plan
+    from topo.analysis import assembly_plan
     from topo.kinematics.statics import load_site
 
     if direction not in ("opposing", "worst"):

@@ -13,7 +13,7 @@ ranges. All targets are solved at once (arrays of targets, one row each).
 Examples
 --------
 >>> from topo.loader import load
->>> from topo.kinematics.assembly import assembly_plan
+>>> from topo.analysis import assembly_plan
 >>> plan = assembly_plan(load("five-bar"))
 >>> found = inverse(plan, {"C": [2.0, 3.0]})
 >>> bool(found.reached[0]), round(float(found.inputs["A"][0]), 6), round(float(found.inputs["E"][0]), 6)

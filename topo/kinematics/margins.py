@@ -26,7 +26,7 @@ the transmission angle at the dead points of the coupler and rocker.
 Examples
 --------
 >>> from topo.loader import load
->>> from topo.kinematics.assembly import assembly_plan
+>>> from topo.analysis import assembly_plan
 >>> plan = assembly_plan(load("five-bar"))
 >>> m = loop_margins(plan, plan.solve({"A": [75.0, 120.0, 130.0]}))
 >>> m["L1"].round(3).tolist()             # near a dead point, the dyad stiffens less
@@ -229,7 +229,7 @@ def gait_margin(mechanism, gait, rate: float = 50.0, plan=None) -> dict:
     >>> low["loop"], 0 < low["margin"] < 1
     ('L1', True)
     """
-    from topo.kinematics.assembly import assembly_plan
+    from topo.analysis import assembly_plan
     from topo.kinematics.gaitloads import frame_label
     from topo.kinematics.gaits import frame_times, interpolate, sample
 

@@ -24,7 +24,7 @@ acts on the pin's first moving link, a load on a P joint on its slider.
 Examples
 --------
 >>> from topo.loader import load
->>> from topo.kinematics.assembly import assembly_plan
+>>> from topo.analysis import assembly_plan
 >>> plan = assembly_plan(load("four-bar"))
 >>> held = statics(plan, plan.solve({}), loads={"B": (0.0, -10.0)})
 >>> round(float(held.efforts["A"][0]), 6)   # 10 N down on the crank pin, 0.75 cm out: 0.075 N*m
