@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from topo.errors import MechanismFileError
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.loader import load, load_text
 
 DATA = Path(__file__).parent / "data" / "include"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.kinematics.gaits import interpolate
 from topo.loader import load
 from topo.physics.sideview import feet_of, kinematic_stroke, side_frame

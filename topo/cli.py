@@ -43,6 +43,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ik": ("ik", "inverse kinematics: actuator values that put joints or points at targets"),
     "atlas": ("atlas", "enumerate planar kinematic chains (number and structural synthesis); design queries"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
+    "export": ("export", "links as plates for cutting (DXF, SVG), or a pyslvs expression or project"),
+    "import": ("import_", "a mechanism file from a pyslvs expression or Pyslvs-UI project file"),
+    "optimize": ("optimize", "search dimensions and gait for the best objective value, on Dask"),
 }
 
 
