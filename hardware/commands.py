@@ -11,12 +11,15 @@ only if none objects:
   applies to gait frames);
 * :func:`slew_check`: no servo asked to turn faster than its
   ``slew_deg_per_s`` between two consecutive poses of a timed motion (it
-  would lag, and the linkage would pass through poses nobody solved).
+  would lag, and the linkage would pass through poses nobody solved);
+* :func:`torque_check`: with loads on the motion (``topo drive --load``),
+  no servo asked for more than its ``torque_nm`` to hold them at any pose
+  (the statics of :mod:`topo.kinematics.statics`).
 
 The pulse widths come from :meth:`topo.model.ServoCalibration.pulses`, the
-one pulse formula. A further check (a torque limit, say) is one more
-function ``check(mechanism, calibrations, motion) -> list[Refusal]`` added
-to the ``checks`` given to :func:`servo_commands`.
+one pulse formula. A further check is one more function
+``check(mechanism, calibrations, motion) -> list[Refusal]`` added to the
+``checks`` given to :func:`servo_commands`.
 
 Examples
 --------
@@ -47,7 +50,8 @@ import numpy as np
 from topo.errors import MechanismFileError, Problem, UsageError
 from topo.model import Mechanism, ServoCalibration, command_problems
 
-__all__ = ["Motion", "Refusal", "Check", "CHECKS", "servo_commands", "value_check", "slew_check"]
+__all__ = ["Motion", "Refusal", "Check", "CHECKS", "servo_commands", "value_check", "slew_check",
+           "torque_check"]
 
 
 def _pose_segment(i: int, j: int) -> str:
@@ -77,6 +81,12 @@ class Motion:
     remedy : callable, optional
         ``remedy(k)`` says what would do when the motion must be k times
         slower (``"a period of 5.7 s or more would do"``).
+    loads : mapping, optional
+        Forces (N) at joints or points to hold at every pose, ``{NAME: (fx, fy)}``.
+    moments : mapping, optional
+        Moments (N*m) on links, ``{LINK: m}``.
+    pose : callable
+        ``pose(i)`` names pose i in messages (``"frame 3 of gait 'walk'"``).
     """
 
     values: Mapping[str, np.ndarray]
@@ -85,6 +95,9 @@ class Motion:
     segment: Callable[[int, int], str] = field(default=_pose_segment)
     locate: Callable[[int], tuple[int, int] | None] = field(default=lambda i: None)
     remedy: Callable[[float], str] | None = None
+    loads: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    moments: Mapping[str, float] = field(default_factory=dict)
+    pose: Callable[[int], str] = field(default=lambda i: f"pose {i + 1}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,8 +163,45 @@ def slew_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], m
     return refusals
 
 
+def torque_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion) -> list[Refusal]:
+    """No servo needs more than its ``torque_nm`` to hold the motion's loads at any pose.
+
+    Poses that do not assemble are left to the assembly check; a singular
+    pose (unbounded efforts) raises :class:`topo.errors.UnreachableError`.
+    """
+    rated = {c.actuator: c.torque_nm for c in calibrations if c.torque_nm is not None}
+    if not rated or not (motion.loads or motion.moments):
+        return []
+    from topo.analysis import assembly_plan
+    from topo.kinematics.statics import statics
+
+    plan = assembly_plan(mechanism)
+    values = {a: np.asarray(v, dtype=np.float64) for a, v in motion.values.items() if a in plan.actuators}
+    solution = plan.solve(values)
+    ok = np.flatnonzero(solution.reachable)
+    if not ok.size:
+        return []
+    held = statics(plan, plan.solve({a: v[ok] for a, v in values.items()}), motion.loads, motion.moments)
+    loads = ", ".join([f"{k} ({fx:g}, {fy:g}) N" for k, (fx, fy) in motion.loads.items()]
+                      + [f"{k} {m:g} N*m" for k, m in motion.moments.items()])
+    refusals = []
+    for calib in calibrations:
+        rating = rated.get(calib.actuator)
+        if rating is None or calib.actuator not in held.efforts:
+            continue
+        need = np.abs(held.efforts[calib.actuator])
+        worst = int(np.argmax(need))
+        if need[worst] > rating:
+            unit = held.units[calib.actuator]
+            i = int(ok[worst])
+            refusals.append(Refusal(
+                f"{calib.actuator} needs {need[worst]:.4g} {unit} at {motion.pose(i)} to hold the loads ({loads}), "
+                f"more than its servo's torque_nm {rating:g}", motion.locate(i)))
+    return refusals
+
+
 #: The checks every command passes, in order.
-CHECKS: tuple[Check, ...] = (value_check, slew_check)
+CHECKS: tuple[Check, ...] = (value_check, slew_check, torque_check)
 
 
 def servo_commands(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion,

@@ -212,7 +212,8 @@ def gait_motion(mechanism: Mechanism, gait: Gait, speed: float = 1.0) -> Motion:
 
 
 def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ, cycles: int = 1,
-              plan=None) -> Schedule:
+              plan=None, loads: Mapping[str, tuple[float, float]] | None = None,
+              moments: Mapping[str, float] | None = None) -> Schedule:
     """Plan and check every pose of a gait (nothing is sent).
 
     Parameters
@@ -226,13 +227,18 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
         Periods to play (default 1).
     plan : AssemblyPlan, optional
         The mechanism's assembly plan (built when not given).
+    loads, moments : mapping, optional
+        Forces (N) at joints or points and moments (N*m) on links to hold at
+        every pose: a servo that would need more than its ``torque_nm`` is
+        refused (:func:`hardware.commands.torque_check`).
 
     Raises
     ------
     UsageError
         Unknown gait, rate or cycles not positive or too large (status 2).
     MechanismFileError
-        An actuator without a servo, or a servo too slow for the gait (status 2).
+        An actuator without a servo, a servo too slow for the gait, or one
+        too weak for the loads (status 2).
     UnreachableError
         A pose, key frame or interpolated, cannot be assembled (status 3).
     """
@@ -255,11 +261,16 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
                     lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, times[i])}",
                     lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}"),
                     f"gait {chosen.name!r}", path=True)
-    pulses = servo_commands(mechanism, calibrations, Motion(values))
+    pulses = servo_commands(mechanism, calibrations, Motion(
+        values, loads=dict(loads or {}), moments=dict(moments or {}),
+        pose=lambda i: f"t = {times[i]:.6g} s, {_where(chosen, times[i])} of gait {chosen.name!r}",
+        locate=lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}")))
     return Schedule(mechanism.name, chosen.name, calibrations, times, values, pulses, int(cycles), chosen.period)
 
 
-def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None) -> Schedule:
+def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None,
+              loads: Mapping[str, tuple[float, float]] | None = None,
+              moments: Mapping[str, float] | None = None) -> Schedule:
     """Plan and check one pose (``topo drive --set J=V ...``); unset actuators keep their reference values.
 
     Raises
@@ -279,7 +290,8 @@ def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None)
                          f"an actuator; the actuators are {', '.join(actuators)}")
     calibrations = calibrations_for(mechanism, actuators)
     values = {a: np.array([float(settings.get(a, plan.reference_inputs[a]))]) for a in actuators}
-    pulses = servo_commands(mechanism, calibrations, Motion(values))
+    pulses = servo_commands(mechanism, calibrations, Motion(values, loads=dict(loads or {}),
+                                                            moments=dict(moments or {}), pose=lambda i: "the pose"))
     _check_assembly(mechanism, plan, values, lambda i: "", lambda i: None, "the pose")
     return Schedule(mechanism.name, None, calibrations, np.zeros(1), values, pulses)
 

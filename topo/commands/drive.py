@@ -35,6 +35,11 @@ def configure(parser) -> None:
                         help="seconds to wait for each reply of a serial board (default 0.5)")
     parser.add_argument("--connect-timeout", type=float, metavar="S",
                         help="seconds to wait for a serial board to answer after opening (default 5)")
+    parser.add_argument("--load", dest="loads", action="append", default=[], metavar="NAME=FX,FY",
+                        help="a force in newtons at a joint or point to hold at every pose: a servo whose "
+                             "torque_nm it exceeds is refused before anything is sent; repeatable")
+    parser.add_argument("--moment", dest="moments", action="append", default=[], metavar="LINK=M",
+                        help="a moment in N*m on a link, checked like --load; repeatable")
     parser.add_argument("--json", action="store_true", help="print the transcript as JSON")
 
 
@@ -44,6 +49,7 @@ def run(args) -> Output:
     from hardware.player import DEFAULT_RATE_HZ, plan_gait, plan_pose, play
     from topo.commands.progress import Progress
     from topo.commands.signals import Stopped, stop_signals
+    from topo.commands.statics import parse_loads, parse_moments
     from topo.errors import MechanismFileError, Problem, UsageError
     from topo.kinematics.actuation import parse_settings
     from topo.kinematics.margins import gait_margin
@@ -51,10 +57,11 @@ def run(args) -> Output:
 
     mechanism = load(args.file)
     low = None
+    loads, moments = parse_loads(args.loads, mechanism), parse_moments(args.moments, mechanism)
     if args.settings:
         if args.gait or args.cycles is not None or args.rate is not None:
             raise UsageError("--set sends one pose: it does not go with --gait, --cycles or --rate")
-        schedule = plan_pose(mechanism, parse_settings(args.settings))
+        schedule = plan_pose(mechanism, parse_settings(args.settings), loads=loads, moments=moments)
     else:
         gait = args.gait
         if gait is None:
@@ -65,7 +72,7 @@ def run(args) -> Output:
                                  "or send one pose with --set J=V")
             gait = mechanism.gaits[0].name
         schedule = plan_gait(mechanism, gait, rate=DEFAULT_RATE_HZ if args.rate is None else args.rate,
-                             cycles=1 if args.cycles is None else args.cycles)
+                             cycles=1 if args.cycles is None else args.cycles, loads=loads, moments=moments)
         low = gait_margin(mechanism, mechanism.gait(gait), DEFAULT_RATE_HZ if args.rate is None else args.rate)
 
     if args.json and len(schedule) > MAX_JSON_COMMANDS:

@@ -26,26 +26,33 @@ def configure(parser) -> None:
     parser.add_argument("--http-port", type=int, default=0, metavar="N",
                         help="TCP port of the page on 127.0.0.1 (default: any free port)")
     parser.add_argument("--no-browser", action="store_true", help="print the address, do not open a browser")
+    parser.add_argument("--load", dest="loads", action="append", default=[], metavar="NAME=FX,FY",
+                        help="a force in newtons at a joint or point to hold at every pose sent: a pose or "
+                             "gait needing more than a servo's torque_nm is refused; repeatable")
+    parser.add_argument("--moment", dest="moments", action="append", default=[], metavar="LINK=M",
+                        help="a moment in N*m on a link, checked like --load; repeatable")
 
 
 def run(args) -> Output:
+    from topo.commands.statics import parse_loads, parse_moments
     from topo.gui.control import Controller
     from topo.loader import load
 
     if not 0 <= args.http_port <= 65535:
         raise UsageError(f"--http-port must be in 0..65535, not {args.http_port}")
     mechanism = load(args.file)
+    held = {"loads": parse_loads(args.loads, mechanism), "moments": parse_moments(args.moments, mechanism)}
     name = args.backend or "fake"
     if not mechanism.hardware:
         if args.backend is not None:
             raise UsageError(f"{mechanism.source}: no 'hardware' section, so nothing can be sent "
                              f"to the {name} backend (leave out --backend for a preview)")
-        return _serve(args, Controller(mechanism), None)
+        return _serve(args, Controller(mechanism, **held), None)
     from hardware import open_backend
 
     with open_backend(name, port=args.port) as backend:
         label = name.partition(":")[0]
-        return _serve(args, Controller(mechanism, backend, backend_name=label), backend)
+        return _serve(args, Controller(mechanism, backend, backend_name=label, **held), backend)
 
 
 def _serve(args, controller, backend) -> Output:

@@ -44,6 +44,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 import time
@@ -101,8 +102,11 @@ class Controller:
     """
 
     def __init__(self, mechanism: Mechanism, backend=None, *, backend_name: str | None = None,
-                 plan=None, tick: float = GAIT_TICK):
+                 plan=None, tick: float = GAIT_TICK, loads: Mapping[str, tuple[float, float]] | None = None,
+                 moments: Mapping[str, float] | None = None):
         self.mechanism = mechanism
+        # loads to hold at every pose sent (topo gui --load): checked against each servo's torque_nm
+        self._loads, self._moments = dict(loads or {}), dict(moments or {})
         self.backend = backend
         self.backend_name = backend_name if backend is not None else None
         self.plan = plan if plan is not None else assembly_plan(mechanism)
@@ -212,8 +216,9 @@ class Controller:
         servos = [c for c in self._servos if c.actuator in values]
         try:
             pulses = servo_commands(self.mechanism, servos,
-                                    Motion({c.actuator: np.array([values[c.actuator]]) for c in servos}))
-        except (UsageError, MechanismFileError) as exc:
+                                    Motion({c.actuator: np.array([values[c.actuator]]) for c in servos},
+                                           loads=self._loads, moments=self._moments, pose=lambda i: "this pose"))
+        except (UsageError, MechanismFileError, UnreachableError) as exc:  # unreachable: a singular pose
             return {}, "; ".join(exc.messages())
         return {ch: int(us[0]) for ch, us in pulses.items()}, None
 
@@ -340,7 +345,10 @@ class Controller:
         """Why ``gait`` cannot be played at ``speed`` by its servos (the command checks), or None."""
         servos = [c for c in self._servos if c.actuator in gait.frames[0]]
         try:
-            servo_commands(self.mechanism, servos, gait_motion(self.mechanism, gait, speed))
+            motion = gait_motion(self.mechanism, gait, speed)
+            servo_commands(self.mechanism, servos,
+                           dataclasses.replace(motion, loads=self._loads, moments=self._moments,
+                                               pose=lambda i: f"frame {i + 1} of gait {gait.name!r}"))
         except (UsageError, MechanismFileError) as exc:
             return "; ".join(exc.messages())
         return None
