@@ -8,7 +8,8 @@ than ``--max-samples`` (default 10**8) is refused at once, with its size
 and the time it would take here. It prints the reachable fraction overall and
 per loop, and the bounding box of every joint and point over the reachable
 samples; ``--plot OUT.png`` draws the reachable region of every moving joint
-and point, one panel per loop, with the links at the reference pose.
+and point, one panel per loop, with the links at the reference pose
+(``--margin``: coloured by the loop's margin to singularity instead).
 ``--curves OUT.csv`` writes the path of every point and moving joint over
 the sweep, one row per sample (:mod:`topo.interchange.curves`); without
 ``--grid`` it then takes the largest grid of at most
@@ -32,6 +33,9 @@ def configure(parser) -> None:
                         help=f"values per actuator (default {DEFAULT_GRID}; with --curves at most what "
                              "keeps the file within its row limit)")
     parser.add_argument("--plot", metavar="OUT.png", help="draw the reachable regions into this PNG file")
+    parser.add_argument("--margin", action="store_true",
+                        help="with --plot: colour the reachable positions by each loop's margin to singularity "
+                             "(the grid coarsened to at most 40,000 poses)")
     parser.add_argument("--curves", metavar="OUT.csv",
                         help="write the path of every point and moving joint, one row per sample (CSV)")
     parser.add_argument("--solver", default="auto", help="'auto' or a solver name, e.g. 'newton'")
@@ -81,6 +85,8 @@ def run(args) -> Output:
     mechanism = load(args.file)
     if args.grid is not None and args.grid < 1:
         raise UsageError(f"--grid must be at least 1, found {args.grid}")
+    if args.margin and not args.plot:
+        raise UsageError("--margin colours the --plot: give --plot OUT.png too")
     if args.plot:
         folder = Path(args.plot).resolve().parent
         if not folder.is_dir():
@@ -110,7 +116,12 @@ def run(args) -> Output:
     seconds = time.perf_counter() - start
     if args.plot:
         try:
-            plot_workspace(plan, result, args.plot)
+            if args.margin:
+                from topo.plot.margins import plot_margin_map
+
+                plot_margin_map(plan, args.grid, args.plot)
+            else:
+                plot_workspace(plan, result, args.plot)
         except OSError as exc:
             raise UsageError(f"--plot {args.plot}: cannot write: {exc.strerror or exc}") from None
     if args.curves:
