@@ -41,10 +41,11 @@ def parse_targets(texts) -> dict[str, tuple[float, float]]:
 
 
 def run(args) -> Output:
+    from topo.analysis import assembly_plan
     from topo.errors import UnreachableError
     from topo.kinematics.actuation import parse_settings
-    from topo.analysis import assembly_plan, format_pose
     from topo.kinematics.ik import inverse
+    from topo.kinematics.solution import format_pose
     from topo.loader import load
 
     mechanism = load(args.file)
