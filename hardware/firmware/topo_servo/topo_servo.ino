@@ -20,7 +20,7 @@
 // CHANNEL, RANGE, PIN. A repeated seq is answered again without executing
 // again (the host resends after a lost reply); HELLO always executes and
 // clears that memory. A single '!' anywhere detaches every channel at once
-// ("$0,ESTOP"). Unsolicited: "$0,READY,topo-servo,1,<channels>" at boot,
+// ("$0,ESTOP"; a pulse in progress ends at its time, see below). Unsolicited: "$0,READY,topo-servo,1,<channels>" at boot,
 // "$0,WATCHDOG" when the watchdog fired.
 //
 // Safety choices:
@@ -42,9 +42,9 @@
 // at 2 ticks per microsecond; its compare-match interrupt raises the pulsing
 // channels one after the other, each for its width, and starts a new frame
 // every 20 ms (later when the widths of all channels do not fit in 20 ms, as
-// the Servo library). The interrupt wakes 16 us before each edge and waits
+// the Servo library). The interrupt wakes 32 us before each edge and waits
 // for the exact tick, so serial and millis() interrupts that delay it do not
-// shift the edges: widths are exact to the timer's 0.5 us.
+// shift the edges: widths are within a microsecond (the timer counts 0.5 us).
 
 #if !defined(__AVR__)
 #error "topo_servo generates servo pulses with the AVR's Timer1: build it for an AVR board (UNO, Nano, Mega)"
