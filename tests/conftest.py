@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import shutil
 import subprocess
+from dataclasses import dataclass
+from pathlib import Path
 
 import pytest
 from boards import EmulatorBoard, FirmwareBoard
 
+from hardware.firmware import __main__ as firmware_cli
+from hardware.firmware.build import BuildError, Sizes, find_core, sizes_of
 from mechanisms import bundled_names
 from topo.cli import main
 
@@ -27,8 +33,6 @@ def run_cli(capsys):
 
 
 def _avr_tools_missing() -> str | None:
-    from hardware.firmware.build import BuildError, find_core
-
     for tool, package in (("avr-g++", "gcc-avr"), ("avr-size", "binutils-avr"), ("gcc", "gcc"),
                           ("pkg-config", "pkg-config")):
         if shutil.which(tool) is None:
@@ -42,17 +46,33 @@ def _avr_tools_missing() -> str | None:
     return None
 
 
+@dataclass(frozen=True)
+class BuiltFirmware:
+    """What ``python -m hardware.firmware build`` wrote, and what it printed."""
+
+    elf: Path
+    hex: Path
+    harness: Path
+    sizes: Sizes
+    report: str
+
+
 @pytest.fixture(scope="session")
 def firmware_build(tmp_path_factory):
-    """The sketch and the simavr harness, built once per session (skips without the toolchain)."""
-    from hardware.firmware.build import build
+    """The sketch and the simavr harness, built once per session by the build command.
 
+    Skips without the toolchain; a build that fails with it is an error.
+    """
     missing = _avr_tools_missing()
     if missing:
         pytest.skip(f"the AVR firmware needs its toolchain: {missing}")
-    made = build(tmp_path_factory.mktemp("firmware"))
-    assert made.harness is not None
-    return made
+    out = tmp_path_factory.mktemp("firmware")
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        status = firmware_cli.main(["build", "--out", str(out)])
+    assert status == 0, "python -m hardware.firmware build failed (its message is in the captured stderr)"
+    elf = out / "topo_servo.elf"
+    return BuiltFirmware(elf, out / "topo_servo.hex", out / "topo_servo_sim", sizes_of(elf), printed.getvalue())
 
 
 @pytest.fixture(params=["python", "avr"])

@@ -73,16 +73,17 @@ def hex_data_bytes(text: str) -> int:
 
 
 # -- the build ---------------------------------------------------------------
-def test_build_command_writes_the_firmware_and_reports_what_the_hex_holds(firmware_build, tmp_path, capsys):
-    assert firmware_cli.main(["build", "--out", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
+def test_build_command_writes_the_firmware_and_reports_what_the_hex_holds(firmware_build):
+    # The session's build is the command's: python -m hardware.firmware build --out DIR.
+    out = firmware_build.report
+    assert out.splitlines()[0] == f"topo_servo.elf, topo_servo.hex in {firmware_build.elf.parent}"
     flash = int(re.search(r"^flash: (\d+) of 32256 bytes", out, re.M).group(1))
     ram = int(re.search(r"^RAM: (\d+) of 2048 bytes", out, re.M).group(1))
-    assert hex_data_bytes((tmp_path / "topo_servo.hex").read_text()) == flash   # code and initial data
-    assert (tmp_path / "topo_servo.elf").read_bytes()[:4] == b"\x7fELF"
-    assert (tmp_path / "topo_servo_sim").is_file()
-    assert 0 < flash < firmware.FLASH_BYTES and 0 < ram < 1536      # room for the stack on an UNO
-    assert (flash, ram) == (firmware_build.sizes.flash, firmware_build.sizes.ram)   # reproducible
+    assert hex_data_bytes(firmware_build.hex.read_text()) == flash   # code and initial data
+    assert firmware_build.elf.read_bytes()[:4] == b"\x7fELF"
+    assert f"simavr harness: {firmware_build.harness}" in out and firmware_build.harness.is_file()
+    assert 0 < flash < firmware.FLASH_BYTES and 0 < ram < 1024      # the rest is the stack's
+    assert (flash, ram) == (firmware_build.sizes.flash, firmware_build.sizes.ram)
 
 
 def test_build_without_the_core_or_with_a_broken_sketch_exits_2(firmware_build, tmp_path, capsys, monkeypatch):
