@@ -15,7 +15,7 @@ import pytest
 
 from topo import load
 from topo.errors import UnreachableError
-from topo.kinematics.assembly import assembly_plan, solve_pose
+from topo.analysis import assembly_plan, solve_pose
 
 #: mechanism-format.md: the geometry holds "to 1e-6 of its size" (the diagonal of the drawing).
 SPEC_TOLERANCE = 1e-6

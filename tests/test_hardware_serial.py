@@ -111,7 +111,7 @@ def test_handshake_after_the_boot_banner():
 def test_full_gait_exact_pulses_and_frame_order(board):
     b = board()
     with hardware.open_backend("arduino", b.port, **b.fast) as host:
-        assert play(walk(), host, ManualClock()) == 101
+        assert play(walk(), host, ManualClock()).sent == 101
     expected = [walk().command(i) for i in range(len(walk()))]
     sent = frames(b.received())
     assert after_hellos([f.word for f in sent]) == ["ATTACH"] * 4 + ["WATCHDOG"] + ["MOVE"] * 101 + ["STOP"]
