@@ -14,8 +14,9 @@ import math
 import pytest
 
 from topo import load
-from topo.errors import UnreachableError
 from topo.analysis import assembly_plan, solve_pose
+from topo.errors import UnreachableError
+from topo.kinematics.steps import StepKind
 
 #: mechanism-format.md: the geometry holds "to 1e-6 of its size" (the diagonal of the drawing).
 SPEC_TOLERANCE = 1e-6
@@ -53,7 +54,7 @@ def turn_for(mechanism, fraction: float) -> float:
 
 def test_the_loop_is_closed_by_placements_alone(triangle):
     plan = assembly_plan(triangle)
-    assert [step.kind for step in plan.steps if step.solver] == []   # no solver closes it
+    assert [step.kind for step in plan.steps] == [StepKind.TURN, StepKind.TURN, StepKind.PLACE, StepKind.PLACE]
     solution = solve_pose(triangle, {"A": 45, "C": 135})
     assert solution.reachable.tolist() == [True] and solution.residual[0] < 1e-12
 

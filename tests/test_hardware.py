@@ -53,10 +53,10 @@ def test_pulses_at_exact_halves_round_half_up():
     c = ServoCalibration("R1", 0, 3, min_us=1000, max_us=2000, min_deg=0, max_deg=250)
     values = [0.125, 0.375, 0.625, 0.875, 62.375]       # 1000.5, 1001.5, 1002.5, 1003.5, 1249.5 us
     assert [c.pulse_us(v) for v in values] == [1001, 1002, 1003, 1004, 1250]
-    assert calibration.pulses(c, values).tolist() == [1001, 1002, 1003, 1004, 1250]
+    assert c.pulses(values).tolist() == [1001, 1002, 1003, 1004, 1250]
     reversed_servo = ServoCalibration("R1", 0, 3, min_us=1000, max_us=2000, min_deg=0, max_deg=250,
                                       offset=250, direction=-1)
-    assert calibration.pulses(reversed_servo, [249.875, 249.375]).tolist() == [1001, 1003]
+    assert reversed_servo.pulses([249.875, 249.375]).tolist() == [1001, 1003]
 
 
 def test_degrees_of_pulse_inverts_the_calibration():
