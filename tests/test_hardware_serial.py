@@ -365,12 +365,12 @@ def test_emergency_stop_byte(board):
     if b.kind == "python":
         return
     trace = b.trace()
-    bang = next(t for t, byte in trace.rx if byte == ord("!"))
-    again = [t for t, line in trace.lines("rx") if b",MOVE,0:1400*" in line][0]
+    stopped = next(t for t, line in trace.lines("tx", start=True) if line == encode(0, "ESTOP"))
+    again = next(t for t, line in trace.lines("rx") if b",MOVE,0:1400*" in line)
     for pin in PINS.values():
         assert abs(trace.pulses(pin)[0][1] - 1500) <= TOLERANCE_US
-        assert [t for t in rises_after(trace, pin, bang) if t < again] == []     # no pulse after '!'
-        assert level_at(trace, pin, bang + FRAME_PS) == 0                        # low within one frame
+        assert [t for t in rises_after(trace, pin, stopped) if t < again] == []   # no pulse after '!'
+        assert level_at(trace, pin, stopped + FRAME_PS) == 0                      # low within one frame
     assert abs(trace.pulses(3)[-1][1] - 1400) <= TOLERANCE_US
 
 
