@@ -24,15 +24,16 @@ PUBLISHED = [(4, 1, 1), (6, 1, 2), (8, 1, 16), (10, 1, 230), (12, 1, 6856), (5, 
 def pyslvs_atlas(links: int, dof: int):
     """(count, seconds) of pyslvs's structural synthesis, or None when pyslvs is not installed."""
     try:
-        from pyslvs.graph import contracted_graph, conventional_graph, link_synthesis
+        from pyslvs.graph import contracted_graph, contracted_link_synthesis, conventional_graph, link_synthesis
     except ImportError:
         return None
     joints = (3 * (links - 1) - dof) // 2
     start = time.perf_counter()
     count = 0
-    for assortment in link_synthesis(links, joints, dof):
-        for contracted in contracted_graph(assortment[1:]):
-            count += len(conventional_graph(contracted, assortment, dof, no_degenerate=1))
+    for assortment in link_synthesis(links, joints):  # number synthesis
+        graphs = contracted_graph(assortment)
+        for contracted in contracted_link_synthesis(assortment):
+            count += len(conventional_graph(graphs, contracted, 1))  # 1: no degenerate chains
     return count, time.perf_counter() - start
 
 
@@ -51,6 +52,7 @@ def main() -> None:
         if links > args.max_links:
             continue
         contracted_graphs.cache_clear()  # each atlas timed from scratch
+        atlas.cache_clear()
         start = time.perf_counter()
         count = len(atlas(links, dof))
         seconds = time.perf_counter() - start

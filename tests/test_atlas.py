@@ -95,6 +95,7 @@ def test_no_two_chains_are_isomorphic_every_pair(links, dof):
         assert not nx.is_isomorphic(g, h)
 
 
+@pytest.mark.filterwarnings("ignore:The hashes produced for graphs without node or edge attributes")
 def test_no_two_ten_link_chains_are_isomorphic():
     # every pair with the same Weisfeiler-Lehman hash is compared (a different hash proves them apart)
     buckets: dict[str, list[nx.Graph]] = {}
@@ -197,6 +198,7 @@ def check_file(path: Path, dof: int) -> None:
     assert report["dof"] == {"grubler": dof, "poc": dof, "numeric": dof}, path.name
     assert report["driving"]["valid"], path.name
     assert report["solution"]["solved"], path.name
+    assert report["warnings"] == [], path.name  # no special geometry found in the drawing
     assert len(load(path).actuators) == dof
 
 
@@ -283,6 +285,7 @@ def test_output_poc_query_matches_the_links_pinned_to_the_ground(capsys):
 @pytest.mark.parametrize("argv, message", [
     (["--links", "5", "--dof", "1"], "is not a whole number"),
     (["--links", "40", "--dof", "1"], "the atlas goes up to"),
+    (["--links", "101", "--dof", "90"], "the atlas goes up to"),
     (["--links", "3", "--dof", "2"], "no closed chain"),
     (["--links", "6", "--dof", "1", "--kappa", "-1"], "--kappa"),
     (["--links", "6", "--dof", "1", "--output-poc", "q^7"], "--output-poc"),

@@ -12,8 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..errors import UsageError
-from . import Output, to_json
+from topo.commands import Output, to_json
+from topo.errors import UsageError
 
 LOOP_KINDS = ("four-bar", "five-bar", "six-bar", "seven-bar", "eight-bar", "nine-bar", "ten-bar")
 
@@ -36,13 +36,13 @@ def configure(parser) -> None:
 
 
 def _names(assortment: dict[int, int]) -> dict[str, int]:
-    from ..synthesis.atlas import degree_name
+    from topo.synthesis.atlas import degree_name
 
     return {degree_name(d): n for d, n in assortment.items()}
 
 
 def _chain_entry(chain) -> dict[str, Any]:
-    from ..loops import loop_kind
+    from topo.loops import loop_kind
 
     loops = chain.loops
     return {
@@ -95,9 +95,9 @@ def _text(report: dict[str, Any]) -> str:
 
 
 def run(args) -> Output:
-    from ..synthesis.atlas import atlas, joint_count, link_assortments
-    from ..synthesis.drawing import drawing
-    from ..synthesis.query import loop_kinds, query
+    from topo.synthesis.atlas import atlas, joint_count, link_assortments
+    from topo.synthesis.drawing import drawing
+    from topo.synthesis.query import loop_kinds, query
 
     joints = joint_count(args.links, args.dof)
     out = Path(args.out) if args.out else None

@@ -20,8 +20,8 @@ Examples
 
 from __future__ import annotations
 
-from .atlas import KinematicChain, atlas, link_assortments
-from .drawing import draw, drawing
-from .query import Inversion, query
+from topo.synthesis.atlas import KinematicChain, atlas, link_assortments
+from topo.synthesis.drawing import draw, drawing
+from topo.synthesis.query import Inversion, query
 
 __all__ = ["Inversion", "KinematicChain", "atlas", "draw", "drawing", "link_assortments", "query"]

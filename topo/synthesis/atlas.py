@@ -47,18 +47,22 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import pairwise
 
 import numpy as np
 
-from ..cycles import minimum_cycle_basis
-from ..errors import UsageError
-from .contracted import Contracted, contracted_graphs
+from topo.cycles import minimum_cycle_basis
+from topo.errors import UsageError
+from topo.synthesis.contracted import Contracted, contracted_graphs
 
 __all__ = ["MAX_LOOPS", "KinematicChain", "atlas", "degree_name", "joint_count", "link_assortments"]
 
 #: Largest number of independent loops enumerated (a 14-link one-DOF atlas).
 MAX_LOOPS = 6
+
+#: Largest number of links enumerated (the weightings grow combinatorially with them).
+MAX_LINKS = 16
 
 _DEGREE_NAMES = {2: "binary", 3: "ternary", 4: "quaternary", 5: "quinary", 6: "senary",
                  7: "septenary", 8: "octonary", 9: "nonary", 10: "denary"}
@@ -289,6 +293,7 @@ def _edges(graph: Contracted, slots, weights) -> tuple[tuple[int, int], ...]:
     return tuple(edges)
 
 
+@lru_cache(maxsize=16)
 def atlas(links: int, dof: int, *, fractionated: bool = False) -> tuple[KinematicChain, ...]:
     """Every non-degenerate planar chain of ``links`` links, ``dof`` DOF and simple revolute pairs.
 
@@ -303,13 +308,14 @@ def atlas(links: int, dof: int, *, fractionated: bool = False) -> tuple[Kinemati
     Raises
     ------
     UsageError
-        When no such chain can exist, or it has more than :data:`MAX_LOOPS` loops.
+        When no such chain can exist, or it has more than :data:`MAX_LINKS`
+        links or :data:`MAX_LOOPS` loops.
     """
     joints = joint_count(links, dof)
     loops = joints - links + 1
-    if loops > MAX_LOOPS:
+    if loops > MAX_LOOPS or links > MAX_LINKS:
         raise UsageError(f"{links} links and DOF {dof} make chains of {loops} loops; "
-                         f"the atlas goes up to {MAX_LOOPS} loops")
+                         f"the atlas goes up to {MAX_LINKS} links and {MAX_LOOPS} loops")
     if loops == 1:  # a single loop of n links
         return (KinematicChain("C1", links, tuple((i, (i + 1) % links) for i in range(links))),)
     found = []

@@ -32,7 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
-from .canonical import canonical_form
+from topo.synthesis.canonical import canonical_form
 
 __all__ = ["Contracted", "contracted_graphs"]
 

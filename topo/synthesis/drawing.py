@@ -29,10 +29,12 @@ from __future__ import annotations
 
 import math
 
-from ..loader import load_text
-from ..loops import loop_kind
-from ..model import Mechanism
-from .atlas import KinematicChain, degree_name
+from topo.loader import load_text
+from topo.loops import loop_kind
+from topo.model import Mechanism
+from topo.structure.driving import choose_driving_pairs
+from topo.structure.mobility import analyze_mobility
+from topo.synthesis.atlas import KinematicChain, degree_name
 
 __all__ = ["SEEDS", "DrawingError", "draw", "drawing", "mechanism_text"]
 
@@ -152,9 +154,6 @@ def drawing(chain: KinematicChain, ground: int = 0, *, seed: int = 0, name: str 
     DrawingError
         When none of :data:`SEEDS` seeds gives a generic drawing.
     """
-    from ..structure.driving import choose_driving_pairs
-    from ..structure.mobility import analyze_mobility
-
     for attempt in range(seed, seed + SEEDS):
         pins = _layout(chain, attempt)
         if not _generic(chain, pins):

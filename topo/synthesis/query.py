@@ -36,12 +36,14 @@ import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
-from ..errors import UsageError
-from ..loader import load_text
-from ..loops import loop_kind
-from ..model import Mechanism
-from .atlas import KinematicChain
-from .drawing import drawing
+from topo.errors import UsageError
+from topo.loader import load_text
+from topo.loops import find_loops, loop_kind
+from topo.model import Mechanism
+from topo.structure.coupling import coupling_degree
+from topo.structure.poc import analyze_poc
+from topo.synthesis.atlas import KinematicChain
+from topo.synthesis.drawing import drawing
 
 __all__ = ["Inversion", "ground_orbits", "loop_kinds", "poc_label", "query"]
 
@@ -126,9 +128,6 @@ def _outputs(mechanism: Mechanism, label: str) -> tuple[int, ...]:
     used: ``t^1 r^1`` (rotation about a fixed pivot, its translation derived)
     for a link pinned to the ground, ``t^2 r^1`` for any other.
     """
-    from ..loops import find_loops
-    from ..structure.poc import analyze_poc
-
     loops = find_loops(mechanism)
     pinned = {link for j in mechanism.joints if mechanism.ground in j.links for link in j.links}
     found = []
@@ -180,8 +179,6 @@ def query(chains: Iterable[KinematicChain], *, loops: str | None = None, drivers
             inversion = Inversion(chain, ground, mechanism, drivers, 0, text=text)
             if drivers_on_ground and not inversion.drivers_on_ground:
                 continue
-            from ..structure.coupling import coupling_degree
-
             value = coupling_degree(mechanism, drivers).kappa
             if kappa is not None and value != kappa:
                 continue
