@@ -83,9 +83,10 @@ def test_every_chain_is_a_valid_non_degenerate_chain(links, dof):
         assert 3 * (links - 1) - 2 * len(chain.edges) == dof
         assert least_subchain_dof(links, chain.edges) >= 1  # no rigid sub-chain
         assert nx.is_biconnected(g)  # not fractionated
-        # the loops are a cycle basis of least total length
+        # the loops are a cycle basis of least total length (networkx's is slow: up to 9 links)
         assert len(chain.loops) == len(chain.edges) - links + 1
-        assert sum(map(len, chain.loops)) == sum(map(len, nx.minimum_cycle_basis(g)))
+        if links <= 9:
+            assert sum(map(len, chain.loops)) == sum(map(len, nx.minimum_cycle_basis(g)))
 
 
 @pytest.mark.parametrize("links, dof", [(4, 1), (6, 1), (8, 1), (5, 2), (7, 2), (9, 2)])
@@ -304,3 +305,16 @@ def test_out_on_a_file_writes_nothing(capsys, tmp_path):
     status, out, err = run_cli(capsys, "atlas", "--links", "6", "--dof", "1", "--out", str(target))
     assert status == 2 and out == "" and "not a directory" in err
     assert target.read_text(encoding="utf-8") == "keep"
+
+
+def test_girth_and_loop_filter_agree_with_networkx():
+    from topo.synthesis.query import all_loops, girth
+
+    for chain in atlas(10, 1):
+        g = graph_of(chain)
+        assert girth(chain) == nx.girth(g)
+        basis = [len(c) for c in nx.minimum_cycle_basis(g)] if chain.id in ("C1", "C230") else None
+        if basis is not None:
+            assert all_loops(chain, "four-bar") == (set(basis) == {4})
+    assert sum(all_loops(c, "four-bar") for c in atlas(8, 1)) == sum(
+        {len(c) for c in nx.minimum_cycle_basis(graph_of(c))} == {4} for c in atlas(8, 1))

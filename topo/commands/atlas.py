@@ -97,7 +97,7 @@ def _text(report: dict[str, Any]) -> str:
 def run(args) -> Output:
     from topo.synthesis.atlas import atlas, joint_count, link_assortments
     from topo.synthesis.drawing import drawing
-    from topo.synthesis.query import loop_kinds, query
+    from topo.synthesis.query import all_loops, query
 
     joints = joint_count(args.links, args.dof)
     out = Path(args.out) if args.out else None
@@ -111,7 +111,7 @@ def run(args) -> Output:
         kappa = int(kappa) if kappa == int(kappa) else kappa
     inverted = args.drivers_on_ground or kappa is not None or args.output_poc is not None
     if args.loops:
-        chains = tuple(c for c in chains if all(k == args.loops for k in loop_kinds(c)))
+        chains = tuple(c for c in chains if all_loops(c, args.loops))
     inversions = None
     if inverted:
         inversions = query(chains, drivers_on_ground=args.drivers_on_ground, kappa=kappa,

@@ -31,7 +31,7 @@ import math
 
 from topo.loader import load_text
 from topo.loops import loop_kind
-from topo.model import Mechanism
+from topo.model import Joint, JointKind, Link, Mechanism
 from topo.structure.driving import choose_driving_pairs
 from topo.structure.mobility import analyze_mobility
 from topo.synthesis.atlas import KinematicChain, degree_name
@@ -92,6 +92,15 @@ def _generic(chain: KinematicChain, pins: dict[int, tuple[float, float]]) -> boo
                     if area < (MIN_GAP * size) ** 2:
                         return False
     return True
+
+
+def _bare(chain: KinematicChain, pins: dict[int, tuple[float, float]], ground: int) -> Mechanism:
+    """The drawing as a model without actuators, to choose them (the file is loaded once it has them)."""
+    joints = []
+    for k, (a, b) in enumerate(chain.edges):
+        first, second = (b, a) if b == ground else (a, b)
+        joints.append(Joint(f"R{k + 1}", JointKind.R, (f"l{first}", f"l{second}"), pins[k], f"R{k + 1}"))
+    return Mechanism(chain.id, tuple(Link(f"l{i}") for i in range(chain.links)), tuple(joints), f"l{ground}")
 
 
 def _yaml_number(x: float) -> str:
@@ -158,7 +167,7 @@ def drawing(chain: KinematicChain, ground: int = 0, *, seed: int = 0, name: str 
         pins = _layout(chain, attempt)
         if not _generic(chain, pins):
             continue
-        bare = load_text(mechanism_text(chain, pins, ground, name=name), f"<{chain.id}>")
+        bare = _bare(chain, pins, ground)
         mobility = analyze_mobility(bare)
         if mobility.dof != chain.dof:
             continue

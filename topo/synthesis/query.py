@@ -45,7 +45,7 @@ from topo.structure.poc import analyze_poc
 from topo.synthesis.atlas import KinematicChain
 from topo.synthesis.drawing import drawing
 
-__all__ = ["Inversion", "ground_orbits", "loop_kinds", "poc_label", "query"]
+__all__ = ["Inversion", "all_loops", "girth", "ground_orbits", "loop_kinds", "poc_label", "query"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,6 +82,48 @@ class Inversion:
     def drivers_on_ground(self) -> bool:
         """True when every driving pair is on the ground link."""
         return all(self.mechanism.ground in self.mechanism.joint(d).links for d in self.drivers)
+
+
+def girth(chain: KinematicChain, at_most: int | None = None) -> int:
+    """Links in the shortest loop of ``chain`` (a breadth-first search from every link).
+
+    With ``at_most``, loops longer than that are not looked for, and
+    ``at_most + 1`` means there is none that short.
+
+    >>> from topo.synthesis.atlas import atlas
+    >>> [girth(c) for c in atlas(6, 1)], girth(atlas(6, 1)[0], at_most=3)
+    ([4, 4], 4)
+    """
+    near = chain.neighbours
+    best = (chain.links if at_most is None else at_most) + 1
+    for root in range(chain.links):
+        depth, parent, todo = {root: 0}, {root: -1}, [root]
+        for u in todo:
+            if 2 * depth[u] + 1 >= best:
+                break  # nothing shorter is found deeper
+            for w in near[u]:
+                if w not in depth:
+                    depth[w], parent[w] = depth[u] + 1, u
+                    todo.append(w)
+                elif parent[u] != w:
+                    best = min(best, depth[u] + depth[w] + 1)
+    return best
+
+
+def all_loops(chain: KinematicChain, kind: str) -> bool:
+    """True when every loop of a minimum cycle basis of ``chain`` is a ``kind`` (``"five-bar"``).
+
+    A basis of least length holds a shortest loop, so the girth is checked
+    first: a breadth-first search is cheaper than the basis.
+
+    >>> from topo.synthesis.atlas import atlas
+    >>> [all_loops(c, "four-bar") for c in atlas(6, 1)]
+    [True, False]
+    """
+    size = next((n for n in range(3, chain.links + 1) if loop_kind(n) == kind), None)
+    if size is None or girth(chain, at_most=size) != size:
+        return False
+    return all(len(loop) == size for loop in chain.loops)
 
 
 def loop_kinds(chain: KinematicChain) -> list[str]:
@@ -166,7 +208,7 @@ def query(chains: Iterable[KinematicChain], *, loops: str | None = None, drivers
         raise UsageError(f"--output-poc: {output_poc!r} is not a POC set label such as 't^1 r^1' or 't^2 r^1'")
     found = []
     for chain in chains:
-        if loops is not None and any(kind != loops for kind in loop_kinds(chain)):
+        if loops is not None and not all_loops(chain, loops):
             continue
         degrees = chain.degrees
         for ground in (ground_orbits(chain) if grounds is None else grounds):
