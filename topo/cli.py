@@ -2,7 +2,8 @@
 
 ``main(argv)`` parses the arguments, runs one command and returns its exit
 status (the contract: 0 success, 2 invalid file or argument, 3 cannot be
-assembled, 4 hardware failure, 5 a check failed, 1 a bug). A command builds
+assembled, 4 hardware failure, 5 a check failed, 1 a bug; 130 after Ctrl-C,
+143 after SIGTERM, 129 after SIGHUP). A command builds
 all of its standard output before anything is printed, so on an error stdout
 stays empty and stderr carries one ``topo: error: ...`` line per problem.
 Tracebacks are shown only with ``--debug``.
@@ -21,6 +22,7 @@ import traceback
 from collections.abc import Sequence
 
 from topo import __version__
+from topo.commands.signals import Stopped
 from topo.errors import TopoError, UsageError
 
 __all__ = ["COMMANDS", "build_parser", "main"]
@@ -37,8 +39,13 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "drive": ("drive", "drive the actuators: a gait or one pose, on fake, arduino or firmata"),
     "ports": ("ports", "list the serial ports present"),
     "gait": ("gait", "generate a periodic gait and write it into a mechanism file"),
+    "statics": ("statics", "static equilibrium: actuator efforts and pair forces for loads"),
+    "ik": ("ik", "inverse kinematics: actuator values that put joints or points at targets"),
     "atlas": ("atlas", "enumerate planar kinematic chains (number and structural synthesis); design queries"),
     "gui": ("gui", "control GUI in the browser: sliders, live drawing, gaits, emergency stop"),
+    "export": ("export", "links as plates for cutting (DXF, SVG), or a pyslvs expression or project"),
+    "import": ("import_", "a mechanism file from a pyslvs expression or Pyslvs-UI project file"),
+    "optimize": ("optimize", "search dimensions and gait for the best objective value, on Dask"),
 }
 
 
@@ -68,6 +75,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``topo`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    # "--forward -x" reads as an option to argparse; the direction is its value.
+    argv = [f"--forward={argv[i + 1]}" if a == "--forward" and i + 1 < len(argv) and argv[i + 1] in ("-x", "+x")
+            else a for i, a in enumerate(argv) if not (i > 0 and argv[i - 1] == "--forward" and a in ("-x", "+x"))]
     debug = "--debug" in argv
     try:
         args = build_parser().parse_args(argv)
@@ -80,6 +90,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         for line in exc.messages():
             print(f"topo: error: {line}", file=sys.stderr)
         return exc.exit_status
+    except Stopped as stopped:
+        note = f"; {stopped.note}" if stopped.note else ""
+        print(f"topo: error: stopped by {stopped.signal_name}{note}", file=sys.stderr)
+        return stopped.exit_status
     except KeyboardInterrupt:
         print("topo: error: interrupted", file=sys.stderr)
         return 130
