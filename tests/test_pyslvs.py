@@ -281,3 +281,13 @@ def test_bad_export_and_import_arguments(run_cli, tmp_path):
     assert status == 2 and "--width applies to the dxf and svg formats" in err
     status, _, err = run_cli("import", tmp_path / "none.yaml", "--from", "pyslvs", "--out", tmp_path / "m.yaml")
     assert status == 2 and "no such file" in err
+
+
+def test_a_p_actuator_has_no_pyslvs_input_and_a_note_says_so():
+    from topo.interchange.pyslvs import export_project
+
+    with open(load("slider-crank").source) as f:
+        text = f.read().replace("  A: {range: [-180, 180]}", "  D: {range: [-30, 30]}")
+    project, notes = export_project(load_text(text))
+    assert "input: []" in project
+    assert any("actuator D (P) has no pyslvs input pair" in n for n in notes)

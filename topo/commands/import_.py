@@ -27,11 +27,15 @@ def configure(parser) -> None:
 
 
 def _is_expression(text: str) -> bool:
-    """True when ``text`` starts (after comments and blanks) with ``M[``."""
+    """True when ``text`` starts (after comments and blanks) with ``M[``.
+
+    >>> _is_expression("# a four-bar" + chr(10) + "M[J[R, P[0, 0], L[ground, L1]]]"), _is_expression("mechanism: M[]")
+    (True, False)
+    """
     import re
 
-    body = re.sub(r"#\[[\s\S]*?#\][^\n]*|#[^\n]*", "", text).lstrip()
-    return body.startswith("M")
+    body = re.sub(r"#\[[\s\S]*?#\][^\n]*|#[^\n]*", "", text)
+    return re.match(r"\s*M\s*\[", body) is not None
 
 
 def run(args) -> Output:
@@ -45,7 +49,7 @@ def run(args) -> Output:
     out = check_folder(args.out, "--out")
     name = args.name or out.stem or "pyslvs"
     path = Path(args.source)
-    if _is_expression(args.source) and "[" in args.source:
+    if _is_expression(args.source):
         text = import_expression(args.source, "<expression>", name=name, units=args.units, out=str(out))
         origin = "expression"
     elif path.is_file():
