@@ -291,3 +291,15 @@ def test_a_p_actuator_has_no_pyslvs_input_and_a_note_says_so():
     project, notes = export_project(load_text(text))
     assert "input: []" in project
     assert any("actuator D (P) has no pyslvs input pair" in n for n in notes)
+
+
+def test_two_inputs_at_one_pin_drive_its_two_pairs():
+    # two cranks on one ground pin (after pyslvs's "Arm" example, inputs (0, 1) and (0, 2)): a five-bar
+    text = ("M[J[R, P[0, 0], L[ground, L1, L2]], J[R, P[1, 2], L[L1, L3]], J[R, P[-1, 2], L[L2, L4]],"
+            " J[R, P[0.5, 4], L[L3, L4]]]")
+    mechanism = load_text(import_expression(text, inputs=[(0, 1, (1, 1)), (0, 2, (2, 1))]))
+    assert [(a.joint, a.toward) for a in mechanism.actuators] == [("J0", "J1"), ("J0#2", "J2")]
+    report = analyze(mechanism)
+    assert report["dof"]["grubler"] == 2 and report["driving"]["valid"]
+    with pytest.raises(MechanismFileError, match="2:1: input \\(0, 1\\): the pair J0 is driven twice"):
+        import_expression(text, inputs=[(0, 1, (1, 1)), (0, 1, (2, 1))])

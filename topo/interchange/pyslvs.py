@@ -38,7 +38,8 @@ How topo reads them (:func:`import_expression`, :func:`import_project`):
 - each input pair (base, driver) is an actuator on the base joint's pair with
   the link it shares with the driver, ``toward`` the driver, ``from: 0``:
   the base joint's links are reordered so that its pair with the driven link
-  comes first (the ground first when the pin is on it);
+  comes first (the ground first when the pin is on it); a second input at
+  the same pin drives that pin's pair with its own driven link (``J#k``);
 - what topo cannot express is an error located in the expression or project
   file (``FILE:LINE:COL``): a joint on no link, a P joint on more than two
   links, a link listed twice on a joint, an input that is not a pin and a
@@ -436,6 +437,7 @@ def _to_topo(joints: list[PyslvsJoint], source: str, name: str, units: str,
             problem(j.at, f"joint J{i}: an RP joint needs a slot link and a pin link")
     # the order of each base joint's links: base link, then the driven link, then the rest
     order = {i: list(j.links) for i, j in enumerate(joints)}
+    based: set[int] = set()
     actuators: list[tuple[str, str, tuple[int, int]]] = []
     for base, driver, at in inputs:
         if not (0 <= base < len(joints)) or not (0 <= driver < len(joints)):
@@ -457,11 +459,23 @@ def _to_topo(joints: list[PyslvsJoint], source: str, name: str, units: str,
             problem(at, f"input ({base}, {driver}): J{base} and J{driver} {what}: no link to turn", pair=True)
             continue
         driven = shared[0]
-        others = [link for link in order[base] if link != driven]
-        first = FRAME if FRAME in others else others[0]
-        order[base] = [first, driven] + [link for link in others if link != first]
         toward = f"J{driver}" if d.kind != "RP" else f"J{driver}_pin"
-        actuators.append((f"J{base}", toward, at))
+        if base not in based:
+            # the first input at this pin fixes its base link (the ground when the pin is on it)
+            others = [link for link in order[base] if link != driven]
+            first = FRAME if FRAME in others else others[0]
+            order[base] = [first, driven] + [link for link in others if link != first]
+            based.add(base)
+        position = order[base].index(driven)
+        if position == 0:
+            problem(at, f"input ({base}, {driver}): J{base} already turns {order[base][1]} from {driven}; "
+                        f"topo drives each pair of a pin from one base link", pair=True)
+            continue
+        pair = f"J{base}" if position == 1 else f"J{base}#{position}"
+        if any(name == pair for name, _, _ in actuators):
+            problem(at, f"input ({base}, {driver}): the pair {pair} is driven twice", pair=True)
+            continue
+        actuators.append((pair, toward, at))
     if problems:
         raise MechanismFileError(sorted(problems, key=lambda p: (p.line, p.column)))
 
