@@ -31,6 +31,7 @@ EXPECTED = {
     "parallelogram": (4, 4, 1, 1),
     "slider-crank": (4, 4, 1, 1),
     "stephenson-six-bar": (6, 7, 2, 1),
+    "strandbeest": (38, 55, 18, 1),  # frame, crank and six legs of 6 links each
     "watt-six-bar": (6, 7, 2, 1),
 }
 
@@ -152,6 +153,9 @@ def test_actuators_match_the_mobility_and_start_inside_their_range(name):
     m = load(name)
     assert len(m.actuators) == grubler(m)
     for actuator in m.actuators:
+        if actuator.continuous:  # a crank that turns round: every value is valid, reported in [-180, 180)
+            assert -180.0 <= reference_value(m, actuator) < 180.0
+            continue
         assert actuator.range is not None, f"{name}: actuator {actuator.joint} has no range"
         lo, hi = actuator.range
         value = reference_value(m, actuator)

@@ -17,7 +17,7 @@ import pytest
 
 from tests.conftest import BUNDLED
 from topo.interchange.curves import MAX_ROWS, curve_columns
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.loader import load
 
 

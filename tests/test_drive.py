@@ -9,11 +9,14 @@ import sys
 import time
 
 import pytest
+from boards import frames
+from children import default_signals
 
+from hardware import register_backend
 from hardware.clock import ManualClock
 from hardware.emulators.firmata import FirmataEmulator
 from hardware.emulators.topo_servo import TopoServoEmulator
-from topo.commands import drive
+from hardware.fake import FakeBackend
 from topo.loader import resolve
 
 needs_pty = pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs pseudo-terminals")
@@ -21,11 +24,18 @@ FAST = ("--timeout", "0.1", "--connect-timeout", "0.6")
 
 
 @pytest.fixture
-def manual_clock(monkeypatch):
-    """Pace gaits on a manual clock: a two-second gait runs at once."""
+def manual_clock():
+    """The fake backend on a manual clock: it paces the gait, so a two-second gait runs at once."""
     clock = ManualClock()
-    monkeypatch.setattr(drive, "CLOCK", clock)
-    return clock
+
+    class ManualFake(FakeBackend):
+        def __init__(self, port=None, **options):
+            options.setdefault("clock", clock)
+            super().__init__(port, **options)
+
+    register_backend("fake", ManualFake)
+    yield clock
+    register_backend("fake", "hardware.fake:FakeBackend")
 
 
 @pytest.fixture
@@ -89,14 +99,36 @@ def test_transcript_is_the_same_for_every_backend_and_is_what_the_boards_decoded
     assert firmata_board.writes == [(pins[ch], us) for c in commands for ch, us in c["pulses"].items()]
 
 
+def fast(b) -> tuple[str, ...]:
+    return ("--timeout", str(b.fast["timeout"]), "--connect-timeout", str(b.fast["connect_timeout"]))
+
+
 @needs_pty
-def test_text_report(run_cli, manual_clock, emulators):
-    board = emulators(TopoServoEmulator)
-    status, out, err = run_cli("drive", "lizard", "--backend", f"arduino://{board.port}", *FAST)
+def test_text_report(run_cli, manual_clock, board):
+    b = board()
+    status, out, err = run_cli("drive", "lizard", "--backend", f"arduino://{b.port}", *fast(b))
     assert status == 0, err
-    assert out.splitlines()[0] == f"lizard: gait 'walk' on topo-servo 1 (12 channels) on {board.port}"
+    assert out.splitlines()[0] == f"lizard: gait 'walk' on topo-servo 1 (12 channels) on {b.port}"
     assert "101 pose commands over 2 s, then STOP" in out
     assert "channel 3 (pin 9) R12: 781..1276 us" in out
+
+
+@needs_pty
+def test_the_transcript_is_what_the_firmware_received_and_pulsed(run_cli, manual_clock, board):
+    b = board()
+    status, out, err = run_cli("drive", "lizard", "--backend", "arduino", "--port", b.port, "--json", *fast(b))
+    assert status == 0, err
+    commands = json.loads(out)["commands"]
+    _, fake, _ = run_cli("drive", "lizard", "--backend", "fake", "--json")
+    assert commands == json.loads(fake)["commands"]
+    received = [f.args for f in frames(b.received()) if f.word == "MOVE"]
+    assert received == [tuple(f"{ch}:{us}" for ch, us in c["pulses"].items()) for c in commands]
+    if b.kind == "avr":                          # the simulated pins carried those widths
+        trace = b.trace()
+        for ch, pin in {"0": 3, "1": 5, "2": 6, "3": 9}.items():
+            widths = {c["pulses"][ch] for c in commands}
+            measured = [w for _, w in trace.pulses(pin)]
+            assert measured and all(min(abs(w - us) for us in widths) <= 1.5 for w in measured)
 
 
 def test_one_pose_with_set(run_cli):
@@ -108,31 +140,37 @@ def test_one_pose_with_set(run_cli):
 
 
 @needs_pty
-def test_board_that_never_answers_exits_4(run_cli, emulators):
-    board = emulators(TopoServoEmulator, silent=True)
-    status, out, err = run_cli("drive", "lizard", "--backend", "arduino", "--port", board.port,
+def test_board_that_never_answers_exits_4(run_cli, board):
+    b = board(silent=True)
+    status, out, err = run_cli("drive", "lizard", "--backend", "arduino", "--port", b.port,
                                "--timeout", "0.05", "--connect-timeout", "0.2")
     assert (status, out) == (4, "")
-    assert err == (f"topo: error: {board.port}: no topo-servo board answered within 0.2 s (is the topo_servo "
+    assert err == (f"topo: error: {b.port}: no topo-servo board answered within 0.2 s (is the topo_servo "
                    "sketch flashed, at 115200 baud? StandardFirmata needs --backend firmata)\n")
 
 
 @needs_pty
-@pytest.mark.parametrize("kind, backend", [(TopoServoEmulator, "arduino"), (FirmataEmulator, "firmata")])
-def test_board_that_stops_mid_gait_exits_4(run_cli, emulators, kind, backend, tmp_path):
-    board = emulators(kind, hang_after=30)
+def test_board_that_stops_mid_gait_exits_4(run_cli, board, tmp_path):
+    b = board(hang_after=30)
+    path = variant(tmp_path, "period: 2.0", "period: 0.8")
+    status, out, err = run_cli("drive", path, "--backend", "arduino", "--port", b.port, *fast(b))
+    assert (status, out) == (4, "")
+    assert "stopped answering" in err
+    time.sleep(0.05)
+    assert b.received().endswith(b"!")
+
+
+@needs_pty
+def test_firmata_board_that_stops_mid_gait_exits_4(run_cli, emulators, tmp_path):
+    board = emulators(FirmataEmulator, hang_after=30)
     # A short real-time gait: Firmata's liveness check runs on real time.
     path = variant(tmp_path, "period: 2.0", "period: 0.8")
-    status, out, err = run_cli("drive", path, "--backend", backend, "--port", board.port,
+    status, out, err = run_cli("drive", path, "--backend", "firmata", "--port", board.port,
                                "--timeout", "0.05", "--connect-timeout", "0.6")
     assert (status, out) == (4, "")
     assert "stopped answering" in err
     time.sleep(0.05)
-    received = bytes(board.received)
-    if backend == "arduino":
-        assert received.endswith(b"!")
-    else:
-        assert received.endswith(b"\xf4\x03\x01\xf4\x05\x01\xf4\x06\x01\xf4\x09\x01")
+    assert bytes(board.received).endswith(b"\xf4\x03\x01\xf4\x05\x01\xf4\x06\x01\xf4\x09\x01")
 
 
 def test_port_that_cannot_open_exits_4(run_cli):
@@ -165,20 +203,23 @@ def test_firmata_refuses_limits_it_cannot_send_before_opening(run_cli, emulators
 
 
 @needs_pty
-def test_ctrl_c_stops_the_servos(run_cli, emulators, monkeypatch):
+def test_ctrl_c_stops_the_servos(run_cli, emulators):
+    """Ctrl-C arriving while a pose is sent (KeyboardInterrupt there): STOP, exit 130."""
+    from hardware.arduino import ArduinoBackend
+
     board = emulators(TopoServoEmulator)
 
-    class Interrupted(ManualClock):
-        def sleep(self, seconds):
-            super().sleep(seconds)
-            if self.now() > 0.3:
+    class CtrlC(ArduinoBackend):
+        def _move(self, pulses):
+            super()._move(pulses)
+            if len(board.moves) >= 15:
                 raise KeyboardInterrupt
 
-    monkeypatch.setattr(drive, "CLOCK", Interrupted())
-    status, out, err = run_cli("drive", "lizard", "--backend", "arduino", "--port", board.port, *FAST)
+    register_backend("arduino_ctrl_c", CtrlC)
+    status, out, err = run_cli("drive", "lizard", "--backend", "arduino_ctrl_c", "--port", board.port, *FAST)
     assert (status, out, err) == (130, "", "topo: error: interrupted\n")
     assert board.frames[-1][1] == "STOP" and board.attached == {}
-    assert 0 < len(board.moves) < 101
+    assert len(board.moves) == 15
 
 
 @pytest.mark.parametrize("args, message", [
@@ -248,7 +289,7 @@ def test_emulator_command_serves_a_port_for_topo_drive():
     import signal
 
     served = subprocess.Popen([sys.executable, "-m", "hardware.emulators", "topo-servo"],
-                              stdout=subprocess.PIPE, text=True)
+                              stdout=subprocess.PIPE, text=True, preexec_fn=default_signals)
     try:
         banner = served.stdout.readline().split()
         assert banner[:3] == ["topo-servo", "emulator", "on"]
@@ -258,4 +299,86 @@ def test_emulator_command_serves_a_port_for_topo_drive():
         assert served.stdout.readline().strip() == "{0: 1833, 1: 1266, 2: 1266, 3: 1266}"
     finally:
         served.send_signal(signal.SIGINT)
-        assert served.wait(timeout=10) == 0
+        try:
+            assert served.wait(timeout=10) == 0
+        finally:
+            if served.poll() is None:
+                served.kill()
+                served.wait()
+
+
+# -- a device that answers late -------------------------------------------------------
+
+def slow_fake(clock: ManualClock, seconds: float):
+    """A fake board whose every pose takes ``seconds`` to be answered (on the manual clock)."""
+
+    class Slow(FakeBackend):
+        def __init__(self, port=None, **options):
+            options.setdefault("clock", clock)
+            super().__init__(port, **options)
+
+        def _move(self, pulses):
+            super()._move(pulses)
+            clock.sleep(seconds)
+
+    return Slow
+
+
+def test_a_device_answering_late_is_stopped_once_the_schedule_slips_too_far(run_cli):
+    clock = ManualClock()
+    register_backend("fake_slow", slow_fake(clock, 0.1))        # 0.1 s per pose, one due every 0.02 s
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake_slow")
+    assert (status, out) == (4, "")
+    # Late by 0.08 s more at each pose: the seventh is 0.48 s late and sent, the eighth would be 0.56 s.
+    assert "the schedule slipped 0.56 s behind at pose 8 of 101" in err and "stopped after 7 poses" in err
+    assert clock.now() == pytest.approx(0.7)
+
+
+def test_lateness_within_the_bound_is_reported(run_cli):
+    clock = ManualClock()
+    register_backend("fake_late", slow_fake(clock, 0.12))       # 0.12 s per pose at --rate 10: 0.02 s more each
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake_late", "--rate", "10", "--json")
+    assert status == 0 and err == ""
+    report = json.loads(out)
+    assert report["frames_sent"] == 21 and report["late_s"] == pytest.approx(0.4)
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake_late", "--rate", "10")
+    assert status == 0 and "21 pose commands over 2 s, then STOP (up to 400 ms late" in out
+
+
+def test_many_cycles_are_streamed_not_built(run_cli):
+    """100 000 cycles of the walk: one cycle is held, the poses are generated as they are sent."""
+    import itertools
+    import tracemalloc
+
+    from hardware.player import plan_gait
+
+    tracemalloc.start()
+    try:
+        walk = plan_gait(resolve_lizard(), "walk", cycles=100_000)
+        poses = list(itertools.islice(walk.poses(), 250))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(walk) == 10_000_001 and walk.duration == 200_000.0
+    assert len(walk.cycle_times) == 100 and peak < 20_000_000        # the whole would take gigabytes
+    assert [t for t, _ in poses[99:102]] == pytest.approx([1.98, 2.0, 2.02])
+    assert poses[100][1] == poses[0][1] == walk.command(10_000_000)
+    # --json would list them all: refused before anything is sent.
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake", "--cycles", "100000", "--json")
+    assert (status, out) == (2, "") and "10000001 is over its limit of 100000" in err
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--rate", "1e9"), "--rate must be a number of poses per second in (0, 1000]"),
+    (("--rate", "nan"), "--rate must be"),
+    (("--cycles", "-3"), "--cycles must be a whole number of at least 1"),
+])
+def test_absurd_rates_and_cycles_exit_2(run_cli, args, message):
+    status, out, err = run_cli("drive", "lizard", "--backend", "fake", *args)
+    assert (status, out) == (2, "") and message in err
+
+
+def resolve_lizard():
+    from topo.loader import load
+
+    return load("lizard")

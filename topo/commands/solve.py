@@ -12,6 +12,7 @@ reports each loop's margin to singularity (:mod:`topo.kinematics.margins`).
 
 from __future__ import annotations
 
+from topo.analysis import assembly_plan
 from topo.commands import Output, add_mechanism_argument, to_json
 
 
@@ -37,8 +38,6 @@ def plan_for(mechanism, solver: str):
     """The assembly plan with ``solver``, an unknown solver name being a usage error."""
     import solvers
     from topo.errors import UsageError
-    from topo.kinematics.assembly import assembly_plan
-
     if solver != "auto" and solver not in solvers.available():
         raise UsageError(f"--solver {solver!r}: no such solver; available: auto, {', '.join(solvers.available())}")
     return assembly_plan(mechanism, solver)
@@ -59,7 +58,7 @@ def format_motion(motion: dict, title: str, units: str, per: str) -> list[str]:
 
 def run(args) -> Output:
     from topo.errors import UnreachableError, UsageError
-    from topo.kinematics.actuation import parse_settings
+    from topo.kinematics.actuation import parse_settings, wrap
     from topo.kinematics.assembly import format_pose
     from topo.kinematics.margins import loop_margins
     from topo.kinematics.motion import differential
@@ -82,6 +81,9 @@ def run(args) -> Output:
     if error is not None:
         raise error
     pose = solution.pose(0)
+    for drive in plan.drives:  # a full-turn value is taken modulo 360 and reported in its window
+        if drive.full_turn and drive.name in pose["inputs"]:
+            pose["inputs"][drive.name] = wrap(pose["inputs"][drive.name], drive.window)
     diff = differential(plan, solution)
     pose["margins"] = {k: float(v[0]) for k, v in loop_margins(plan, solution, diff.constraints).items()}
     if (rates or accels) and diff.singular[0]:

@@ -21,7 +21,7 @@ with 12 significant digits.
 Examples
 --------
 >>> import io
->>> from topo.kinematics.assembly import assembly_plan
+>>> from topo.analysis import assembly_plan
 >>> from topo.loader import load
 >>> plan = assembly_plan(load("four-bar"))
 >>> curve_columns(plan)
