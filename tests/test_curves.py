@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from tests.conftest import BUNDLED
-from topo.interchange.curves import MAX_ROWS, curve_columns
 from topo.analysis import assembly_plan
+from topo.interchange.curves import MAX_ROWS, curve_columns
 from topo.loader import load
 
 

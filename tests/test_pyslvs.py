@@ -14,10 +14,9 @@ import numpy as np
 import pytest
 
 from tests.conftest import BUNDLED
-from topo.analysis import analyze
+from topo.analysis import analyze, assembly_plan
 from topo.errors import MechanismFileError
 from topo.interchange.pyslvs import export_expression, import_expression, parse_expression
-from topo.analysis import assembly_plan
 from topo.loader import load, load_text
 from topo.model import JointKind
 
