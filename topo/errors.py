@@ -6,6 +6,7 @@ the exit status the command line uses for it (see the CLI contract)::
     TopoError
     ├── MechanismFileError (ValueError)   status 2: invalid file
     ├── UsageError (ValueError)           status 2: invalid argument
+    │   └── UnknownNameError (LookupError)    no link, pair, point, gait... of that name
     ├── UnreachableError (ValueError)     status 3: cannot be assembled
     ├── HardwareError (OSError)           status 4: port, handshake, timeout
     └── CheckFailedError                  status 5: a check did not pass
@@ -23,10 +24,38 @@ __all__ = [
     "Problem",
     "MechanismFileError",
     "UsageError",
+    "UnknownNameError",
     "UnreachableError",
     "HardwareError",
     "CheckFailedError",
+    "printable",
 ]
+
+
+def printable(text: str) -> str:
+    r"""``text`` with every character a terminal would act on escaped (controls, bidi marks, surrogates).
+
+    Text from a device or a file is shown, never obeyed: an escape sequence
+    in a board's reply must not recolour or rewrite the user's terminal.
+
+    >>> printable("board \x1b[2Jv1\tok\u202e\ud800 é")
+    'board \\u001b[2Jv1\\tok\\u202e\\ud800 é'
+
+    The escapes are JSON's too, so a JSON document stays valid and means the same.
+    """
+    if text.isprintable():
+        return text
+    named = {"\t": "\\t", "\n": "\\n", "\r": "\\r"}
+    out = []
+    for char in text:
+        code = ord(char)
+        if char.isprintable():
+            out.append(char)
+        elif char in named:
+            out.append(named[char])
+        else:
+            out.append(f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}")
+    return "".join(out)
 
 
 class TopoError(Exception):
@@ -76,6 +105,39 @@ class UsageError(TopoError, ValueError):
     """A command-line argument is invalid."""
 
     exit_status = 2
+
+
+class UnknownNameError(UsageError, LookupError):
+    """A name that is not one of the things of that kind (a gait, a pair, a solver...).
+
+    Parameters
+    ----------
+    kind : str
+        What was looked up (``"gait"``).
+    name : str
+        The name asked for.
+    known : iterable of str
+        The names there are, listed in the message.
+    owner : str, optional
+        Whose things they are (a mechanism's name).
+
+    Examples
+    --------
+    >>> err = UnknownNameError("gait", "run", ["walk", "trot"], owner="lizard")
+    >>> print(err)
+    lizard has no gait 'run' (gaits: walk, trot)
+    >>> isinstance(err, LookupError), err.exit_status
+    (True, 2)
+    """
+
+    def __init__(self, kind: str, name: str, known: Iterable[str] = (), owner: str = ""):
+        self.kind, self.name, self.known = kind, name, tuple(known)
+        listing = ", ".join(self.known) or "none"
+        subject = f"{owner} has no" if owner else "no"
+        super().__init__(f"{subject} {kind} {name!r} ({kind}s: {listing})")
+
+    def __str__(self) -> str:
+        return str(self.args[0])
 
 
 class UnreachableError(TopoError, ValueError):

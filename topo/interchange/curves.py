@@ -148,11 +148,7 @@ def gait_times(mechanism: Mechanism, gait: str, rate: float) -> tuple[np.ndarray
     UsageError
         For an unknown gait or a rate that is not positive.
     """
-    try:
-        chosen = mechanism.gait(gait)
-    except KeyError:
-        names = ", ".join(g.name for g in mechanism.gaits) or "none"
-        raise UsageError(f"{mechanism.name} has no gait {gait!r} (gaits: {names})") from None
+    chosen = mechanism.gait(gait)
     actuators = list(chosen.frames[0])
     grid, _ = sample(chosen, actuators, rate)
     times = np.union1d(grid, np.append(frame_times(chosen), chosen.period))
