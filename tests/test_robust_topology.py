@@ -118,3 +118,18 @@ def test_solve_with_an_inactive_driving_pair_says_the_pair_cannot_move(run_cli):
     assert "actuator A cannot move: it is an inactive pair" in err and "26.5651" in err
     status, out, err = run_cli("solve", DATA / "locked-crank.yaml", "--set", "A=26.56505117707799", "--json")
     assert status == 0, err  # its reference value still assembles
+
+
+def test_a_dangling_slider_is_a_finding_not_a_crash(tmp_path, run_cli):
+    path = tmp_path / "free-slider.yaml"
+    path.write_text((DATA / "redundant-bearing.yaml").read_text().replace(
+        "  D: {links: [rocker, ground], at: [4, 0]}\n",
+        "  D: {links: [rocker, ground], at: [4, 0]}\n  F: {links: [ground, block], type: P, at: [6, 0], "
+        "axis: [0, 1]}\n").replace("rocker: {}}", "rocker: {}, block: {}}"))
+    status, out, err = run_cli("analyze", path, "--json")
+    assert status == 0, err
+    report = json.loads(out)
+    assert report["dof"]["numeric"] == 2
+    assert any("leave links block free to move (no loop holds them)" in w for w in report["warnings"])
+    status, out, err = run_cli("solve", path, "--set", "A=30")
+    assert status == 2 and "block free to move" in err

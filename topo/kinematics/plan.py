@@ -374,10 +374,12 @@ class Planner:
         closed = self.newly_closed()
         label = "+".join(closed) if closed else "+".join(label_links)
         problem = LoopProblem(tuple(groups), tuple(slides), tuple(out_cycles), tuple(relations), reference, label)
-        if problem.equations < problem.unknowns:
+        if problem.equations < problem.unknowns or not out_cycles:  # no cycle: a dangling crank or slider
             free = ", ".join(links)
-            raise self.fail(f"the actuators leave links {free} free to move ({problem.unknowns} unknowns, "
-                            f"{problem.equations} equations): add actuators or choose other ones")
+            why = (f"{problem.unknowns} unknowns, {problem.equations} equations" if out_cycles
+                   else "no loop holds them")
+            raise self.fail(f"the actuators leave links {free} free to move ({why}): add actuators or "
+                            "choose other ones")
         solver = solver_registry.choose(problem, self.preference)
         if solver is None:
             if self.preference == "auto":
