@@ -196,7 +196,7 @@ def test_statics_cli_text_and_errors(capsys):
     text = capsys.readouterr().out
     assert "N*m" in text and "crank -> rod" in text
     for bad in (["--load", "Q=1,2"], ["--load", "D=1"], ["--load", "D=1,x"], ["--moment", "nothing=1"],
-                ["--load", "D=1,2", "--load", "D=3,4"], ["--set", "A=400"]):
+                ["--load", "D=1,2", "--load", "D=3,4"], ["--set", "B=3"]):
         assert main(["statics", "slider-crank", *bad]) == 2, bad
         captured = capsys.readouterr()
         assert captured.out == "" and captured.err.startswith("topo: error: ")

@@ -18,9 +18,9 @@ Shapes (``--foot NAME=SHAPE`` of ``topo gait``):
 
 Examples
 --------
->>> [tuple(map(float, xy)) for xy in shape_points("ellipse:1,2,0.5,0.25", 4)]
+>>> [tuple(round(float(v), 9) for v in xy) for xy in shape_points("ellipse:1,2,0.5,0.25", 4)]
 [(1.5, 2.0), (1.0, 2.25), (0.5, 2.0), (1.0, 1.75)]
->>> [tuple(map(float, xy)) for xy in shape_points("line:0,0,2,0", 4)]
+>>> [tuple(round(float(v), 9) for v in xy) for xy in shape_points("line:0,0,2,0", 4)]
 [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (1.0, 0.0)]
 """
 
