@@ -171,7 +171,7 @@ def drawing(chain: KinematicChain, ground: int = 0, *, seed: int = 0, name: str 
         mobility = analyze_mobility(bare)
         if mobility.dof != chain.dof:
             continue
-        chosen = choose_driving_pairs(bare, mobility=mobility)
+        chosen = choose_driving_pairs(bare, mobility)
         index = {j.name: k for k, j in enumerate(bare.joints)}
         drivers = tuple(index[name] for name in chosen)
         return mechanism_text(chain, pins, ground, drivers, name)
