@@ -7,8 +7,8 @@ import json
 import numpy as np
 
 import topo
-from topo.cli import main
 from topo.analysis import assembly_plan
+from topo.cli import main
 from topo.kinematics.gaits import interpolate
 from topo.kinematics.margins import gait_margin, loop_margins
 

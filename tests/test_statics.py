@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import topo
-from topo.cli import main
 from topo.analysis import assembly_plan
+from topo.cli import main
 from topo.kinematics.statics import load_site, statics
 from topo.model import UNIT_SCALE, JointKind
 
