@@ -16,10 +16,10 @@ import pytest
 
 from hardware.fake import FakeBackend
 from hardware.player import plan_gait
+from topo.analysis import assembly_plan
 from topo.errors import MechanismFileError
 from topo.gui.control import Controller
 from topo.gui.server import ControlServer
-from topo.analysis import assembly_plan
 from topo.loader import load, resolve
 
 LIZARD = load("lizard")

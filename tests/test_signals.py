@@ -19,8 +19,8 @@ import time
 import urllib.request
 
 import pytest
-
 from children import child, topo_command
+
 from hardware.emulators.firmata import FirmataEmulator
 from hardware.emulators.topo_servo import TopoServoEmulator
 
@@ -63,7 +63,10 @@ def pulsed(kind: str, emulator) -> int:
 def assert_stopped(kind: str, emulator) -> None:
     """The device's last word was STOP: no servo is attached."""
     if kind == "arduino":
-        assert emulator.frames[-1][1] == "STOP" and emulator.attached == {}
+        # STOP, or, when the signal came with a frame in flight (the link state unknown), the
+        # emergency-stop byte '!', which the sketch obeys at once.
+        assert emulator.attached == {}
+        assert emulator.frames[-1][1] == "STOP" or emulator.estops >= 1
     elif kind == "firmata":
         assert emulator.attached == set() and emulator.writes
 

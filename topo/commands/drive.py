@@ -97,8 +97,9 @@ def run(args) -> Output:
                 progress = Progress(len(schedule), f"drive {schedule.gait}", "pose", announce=True)
             played = play(schedule, backend, clock, progress=progress and progress.update)
             device = backend.state["device"]
-    except Stopped as stopped:     # the backend's exit sent STOP (an error sending it would be raised instead)
-        stopped.note = "STOP sent"
+    except Stopped as stopped:     # the backend's exit stopped the servos, unless the link failed on the way
+        error = backend.state["last_error"]
+        stopped.note = "STOP sent" if error is None else f"STOP may not have reached the board ({error})"
         raise
     finally:
         if progress is not None:
