@@ -83,9 +83,10 @@ def test_every_chain_is_a_valid_non_degenerate_chain(links, dof):
         assert 3 * (links - 1) - 2 * len(chain.edges) == dof
         assert least_subchain_dof(links, chain.edges) >= 1  # no rigid sub-chain
         assert nx.is_biconnected(g)  # not fractionated
-        # the loops are a cycle basis of least total length
+        # the loops are a cycle basis of least total length (networkx's is slow: up to 9 links)
         assert len(chain.loops) == len(chain.edges) - links + 1
-        assert sum(map(len, chain.loops)) == sum(map(len, nx.minimum_cycle_basis(g)))
+        if links <= 9:
+            assert sum(map(len, chain.loops)) == sum(map(len, nx.minimum_cycle_basis(g)))
 
 
 @pytest.mark.parametrize("links, dof", [(4, 1), (6, 1), (8, 1), (5, 2), (7, 2), (9, 2)])
@@ -95,6 +96,7 @@ def test_no_two_chains_are_isomorphic_every_pair(links, dof):
         assert not nx.is_isomorphic(g, h)
 
 
+@pytest.mark.filterwarnings("ignore:The hashes produced for graphs without node or edge attributes")
 def test_no_two_ten_link_chains_are_isomorphic():
     # every pair with the same Weisfeiler-Lehman hash is compared (a different hash proves them apart)
     buckets: dict[str, list[nx.Graph]] = {}
@@ -197,6 +199,7 @@ def check_file(path: Path, dof: int) -> None:
     assert report["dof"] == {"grubler": dof, "poc": dof, "numeric": dof}, path.name
     assert report["driving"]["valid"], path.name
     assert report["solution"]["solved"], path.name
+    assert report["warnings"] == [], path.name  # no special geometry found in the drawing
     assert len(load(path).actuators) == dof
 
 
@@ -283,6 +286,7 @@ def test_output_poc_query_matches_the_links_pinned_to_the_ground(capsys):
 @pytest.mark.parametrize("argv, message", [
     (["--links", "5", "--dof", "1"], "is not a whole number"),
     (["--links", "40", "--dof", "1"], "the atlas goes up to"),
+    (["--links", "101", "--dof", "90"], "the atlas goes up to"),
     (["--links", "3", "--dof", "2"], "no closed chain"),
     (["--links", "6", "--dof", "1", "--kappa", "-1"], "--kappa"),
     (["--links", "6", "--dof", "1", "--output-poc", "q^7"], "--output-poc"),
@@ -301,3 +305,16 @@ def test_out_on_a_file_writes_nothing(capsys, tmp_path):
     status, out, err = run_cli(capsys, "atlas", "--links", "6", "--dof", "1", "--out", str(target))
     assert status == 2 and out == "" and "not a directory" in err
     assert target.read_text(encoding="utf-8") == "keep"
+
+
+def test_girth_and_loop_filter_agree_with_networkx():
+    from topo.synthesis.query import all_loops, girth
+
+    for chain in atlas(10, 1):
+        g = graph_of(chain)
+        assert girth(chain) == nx.girth(g)
+        basis = [len(c) for c in nx.minimum_cycle_basis(g)] if chain.id in ("C1", "C230") else None
+        if basis is not None:
+            assert all_loops(chain, "four-bar") == (set(basis) == {4})
+    assert sum(all_loops(c, "four-bar") for c in atlas(8, 1)) == sum(
+        {len(c) for c in nx.minimum_cycle_basis(graph_of(c))} == {4} for c in atlas(8, 1))

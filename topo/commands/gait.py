@@ -28,8 +28,9 @@ def configure(parser) -> None:
                              "(default: front half of the actuators 0, rear half 180)")
     parser.add_argument("--center", action="append", default=[], metavar="J=V",
                         help="centre value of an actuator (default: its reference value)")
-    parser.add_argument("--contacts", choices=("diagonal", "none"), default=None,
-                        help="stance schedule (default: diagonal feet pairs in turn; none with --foot)")
+    parser.add_argument("--contacts", choices=("auto", "diagonal", "none"), default=None,
+                        help="stance schedule: diagonal feet pairs in turn, or none; default auto: diagonal "
+                             "when the mechanism has feet named *_fl, *_fr, *_rl, *_rr, else none (none with --foot)")
     parser.add_argument("--rate", type=float, default=50.0,
                         help="poses per second checked between key frames (default 50)")
     parser.add_argument("--json", action="store_true", help="print the gait as JSON")
@@ -69,12 +70,12 @@ def run(args) -> Output:
                 raise UsageError(f"--foot {name} is given twice")
             feet[name] = shape
         gait = foot_gait(mech, args.name, feet, period=args.period, frames=args.frames,
-                         contacts=args.contacts or "none")
+                         contacts="none" if args.contacts in (None, "auto") else args.contacts)
     else:
         gait = generate(mech, args.name, period=args.period, frames=8 if args.frames is None else args.frames,
                         center=_settings(args.center, "--center"),
                         amplitude=_settings(args.amplitude, "--amplitude"),
-                        phase=_settings(args.phase, "--phase"), contacts=args.contacts or "diagonal")
+                        phase=_settings(args.phase, "--phase"), contacts=args.contacts or "auto")
     checked = check_assembles(assembly_plan(mech), gait, args.rate)
     low = gait_margin(mech, gait, args.rate)
     try:

@@ -71,7 +71,6 @@ def _duration(seconds: float) -> str:
 
 def run(args) -> Output:
     import time
-    from pathlib import Path
 
     from topo.commands.progress import Progress
     from topo.commands.solve import plan_for
@@ -87,10 +86,10 @@ def run(args) -> Output:
         raise UsageError(f"--grid must be at least 1, found {args.grid}")
     if args.margin and not args.plot:
         raise UsageError("--margin colours the --plot: give --plot OUT.png too")
-    if args.plot:
-        folder = Path(args.plot).resolve().parent
-        if not folder.is_dir():
-            raise UsageError(f"--plot {args.plot}: the folder {folder} does not exist")
+    if args.plot:   # a wrong suffix or a missing folder: exit 2 before any work
+        from topo.plot.animation import output_path
+
+        output_path(args.plot, ".png", "--plot")
     if args.curves:
         check_folder(args.curves, "--curves")
     plan = plan_for(mechanism, args.solver)
@@ -130,9 +129,18 @@ def run(args) -> Output:
                 write_sweep_curves(plan, args.grid, stream)
 
         write_atomically(args.curves, write, "--curves")
+    from topo.kinematics.workspace import singularity_margins
+
+    margins = singularity_margins(plan, args.grid)
     if args.json:
-        return Output(to_json(result.to_json()))
+        return Output(to_json({**result.to_json(), "margins": margins}))
     lines = _text(plan, result, seconds, args.plot)
+    lines.append("  margin to singularity per loop (0 at a singular pose, 1 far from one; "
+                 f"on {max((v['samples'] for v in margins.values()), default=0):,} samples):")
+    for loop_id, entry in margins.items():
+        low = "never closes" if entry["min"] is None else (
+            f"min {entry['min']:.3g}, {100 * entry['near_singular']:.1f} % of its poses below 0.05")
+        lines.append(f"    {loop_id}  {low}")
     if args.curves:
         lines.append(f"  curves: {args.curves} ({result.samples:,} rows, --grid {args.grid})")
     return Output("\n".join(lines))

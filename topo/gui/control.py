@@ -58,7 +58,7 @@ from hardware.commands import Motion, servo_commands
 from hardware.player import gait_motion
 from solvers.base import Status
 from topo.analysis import assembly_plan
-from topo.errors import HardwareError, MechanismFileError, TopoError, UnreachableError, UsageError
+from topo.errors import HardwareError, MechanismFileError, TopoError, UnknownNameError, UnreachableError, UsageError
 from topo.gui.scene import describe, slider_specs
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import Mechanism
@@ -193,7 +193,8 @@ class Controller:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise UsageError(f"{name}: value must be a finite number, not {_short(value)}")
             lo, hi = specs[name]["min"], specs[name]["max"]
-            if not (math.isfinite(value) and lo <= value <= hi):   # a huge int is compared exactly
+            # An int is compared exactly (math.isfinite of a 400-digit int overflows).
+            if not ((isinstance(value, int) or math.isfinite(value)) and lo <= value <= hi):
                 raise UsageError(f"{name}={_short(value)} is outside its range [{lo:g}, {hi:g}]")
             merged[name] = float(value)
         return merged
@@ -337,7 +338,7 @@ class Controller:
     def _known_gait(self, name: str):
         try:
             return self.mechanism.gait(name)
-        except KeyError:
+        except UnknownNameError:
             known = ", ".join(g.name for g in self.mechanism.gaits) or "none"
             raise UsageError(f"unknown gait {_short(name)} (gaits: {known})") from None
 

@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from topo.errors import UnreachableError, UsageError
+from topo.errors import UnknownNameError, UnreachableError, UsageError
 from topo.kinematics.margins import loop_margins
 from topo.kinematics.motion import Differential, constraints, differential
 from topo.model import UNIT_SCALE, JointKind, Mechanism
@@ -59,7 +59,7 @@ def load_site(mechanism: Mechanism, name: str) -> tuple[str, tuple[float, float]
     try:
         point = mechanism.point(name)
         return point.link, point.at
-    except KeyError:
+    except UnknownNameError:
         pass
     pairs = [j for j in mechanism.joints if j.pin == name or j.name == name]
     if not pairs:

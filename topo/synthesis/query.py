@@ -36,14 +36,17 @@ import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
-from ..errors import UsageError
-from ..loader import load_text
-from ..loops import loop_kind
-from ..model import Mechanism
-from .atlas import KinematicChain
-from .drawing import drawing
+from topo.errors import UsageError
+from topo.loader import load_text
+from topo.loops import find_loops, loop_kind
+from topo.model import Mechanism
+from topo.structure.coupling import coupling_degree
+from topo.structure.mobility import analyze_mobility
+from topo.structure.poc import analyze_poc
+from topo.synthesis.atlas import KinematicChain
+from topo.synthesis.drawing import drawing
 
-__all__ = ["Inversion", "ground_orbits", "loop_kinds", "poc_label", "query"]
+__all__ = ["Inversion", "all_loops", "girth", "ground_orbits", "loop_kinds", "poc_label", "query"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,6 +83,48 @@ class Inversion:
     def drivers_on_ground(self) -> bool:
         """True when every driving pair is on the ground link."""
         return all(self.mechanism.ground in self.mechanism.joint(d).links for d in self.drivers)
+
+
+def girth(chain: KinematicChain, at_most: int | None = None) -> int:
+    """Links in the shortest loop of ``chain`` (a breadth-first search from every link).
+
+    With ``at_most``, loops longer than that are not looked for, and
+    ``at_most + 1`` means there is none that short.
+
+    >>> from topo.synthesis.atlas import atlas
+    >>> [girth(c) for c in atlas(6, 1)], girth(atlas(6, 1)[0], at_most=3)
+    ([4, 4], 4)
+    """
+    near = chain.neighbours
+    best = (chain.links if at_most is None else at_most) + 1
+    for root in range(chain.links):
+        depth, parent, todo = {root: 0}, {root: -1}, [root]
+        for u in todo:
+            if 2 * depth[u] + 1 >= best:
+                break  # nothing shorter is found deeper
+            for w in near[u]:
+                if w not in depth:
+                    depth[w], parent[w] = depth[u] + 1, u
+                    todo.append(w)
+                elif parent[u] != w:
+                    best = min(best, depth[u] + depth[w] + 1)
+    return best
+
+
+def all_loops(chain: KinematicChain, kind: str) -> bool:
+    """True when every loop of a minimum cycle basis of ``chain`` is a ``kind`` (``"five-bar"``).
+
+    A basis of least length holds a shortest loop, so the girth is checked
+    first: a breadth-first search is cheaper than the basis.
+
+    >>> from topo.synthesis.atlas import atlas
+    >>> [all_loops(c, "four-bar") for c in atlas(6, 1)]
+    [True, False]
+    """
+    size = next((n for n in range(3, chain.links + 1) if loop_kind(n) == kind), None)
+    if size is None or girth(chain, at_most=size) != size:
+        return False
+    return all(len(loop) == size for loop in chain.loops)
 
 
 def loop_kinds(chain: KinematicChain) -> list[str]:
@@ -126,9 +171,6 @@ def _outputs(mechanism: Mechanism, label: str) -> tuple[int, ...]:
     used: ``t^1 r^1`` (rotation about a fixed pivot, its translation derived)
     for a link pinned to the ground, ``t^2 r^1`` for any other.
     """
-    from ..loops import find_loops
-    from ..structure.poc import analyze_poc
-
     loops = find_loops(mechanism)
     pinned = {link for j in mechanism.joints if mechanism.ground in j.links for link in j.links}
     found = []
@@ -167,7 +209,7 @@ def query(chains: Iterable[KinematicChain], *, loops: str | None = None, drivers
         raise UsageError(f"--output-poc: {output_poc!r} is not a POC set label such as 't^1 r^1' or 't^2 r^1'")
     found = []
     for chain in chains:
-        if loops is not None and any(kind != loops for kind in loop_kinds(chain)):
+        if loops is not None and not all_loops(chain, loops):
             continue
         degrees = chain.degrees
         for ground in (ground_orbits(chain) if grounds is None else grounds):
@@ -180,9 +222,7 @@ def query(chains: Iterable[KinematicChain], *, loops: str | None = None, drivers
             inversion = Inversion(chain, ground, mechanism, drivers, 0, text=text)
             if drivers_on_ground and not inversion.drivers_on_ground:
                 continue
-            from ..structure.coupling import coupling_degree
-
-            value = coupling_degree(mechanism, drivers).kappa
+            value = coupling_degree(mechanism, drivers, analyze_mobility(mechanism)).kappa
             if kappa is not None and value != kappa:
                 continue
             outputs: tuple[int, ...] = ()
