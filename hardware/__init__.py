@@ -50,6 +50,16 @@ Examples
 
 from __future__ import annotations
 
-from .base import Backend, backend_class, backend_names, open_backend, register_backend, split_url
+from .base import (
+    ENTRY_POINT_GROUP,
+    Backend,
+    backend_class,
+    backend_names,
+    open_backend,
+    register_backend,
+    split_url,
+    unregister_backend,
+)
 
-__all__ = ["Backend", "open_backend", "backend_class", "backend_names", "register_backend", "split_url"]
+__all__ = ["Backend", "open_backend", "backend_class", "backend_names", "register_backend", "unregister_backend",
+           "split_url", "ENTRY_POINT_GROUP"]

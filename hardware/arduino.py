@@ -194,7 +194,7 @@ class ArduinoBackend(Backend):
                 raise HardwareError(
                     f"{self.port}: no topo-servo board answered within {self.connect_timeout:g} s "
                     "(is the topo_servo sketch flashed, at 115200 baud? StandardFirmata needs "
-                    "--backend firmata)")
+                    "the firmata backend)")
             if now >= next_hello:
                 link.write(hello)
                 self._last_sent = now

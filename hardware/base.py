@@ -35,18 +35,20 @@ False
 >>> open_backend("arduino")
 Traceback (most recent call last):
     ...
-topo.errors.UsageError: backend 'arduino' needs a port: --port PORT or arduino://PORT ('topo ports' lists the serial ports)
+topo.errors.UsageError: backend 'arduino' needs a port, or the URL arduino://PORT ('topo ports' lists them)
 """
 
 from __future__ import annotations
 
 import abc
-import difflib
+import functools
 import importlib
+import warnings
 from collections.abc import Iterable, Mapping
+from importlib import metadata
 from typing import Any, ClassVar
 
-from topo.errors import HardwareError, TopoError, UsageError
+from topo.errors import HardwareError, TopoError, UnknownNameError, UsageError
 from topo.model import ServoCalibration
 
 from .calibration import avr_limit_problems
@@ -81,8 +83,8 @@ class Backend(abc.ABC):
 
     def __init__(self, port: str | None = None):
         if self.needs_port and not port:
-            raise UsageError(f"backend {self.name!r} needs a port: --port PORT or {self.name}://PORT "
-                             "('topo ports' lists the serial ports)")
+            raise UsageError(f"backend {self.name!r} needs a port, or the URL {self.name}://PORT "
+                             "('topo ports' lists them)")
         if not self.needs_port and port:
             raise UsageError(f"backend {self.name!r} takes no port (given {port!r})")
         self.port = port
@@ -161,7 +163,7 @@ class Backend(abc.ABC):
         if pulses:
             self._guard(self._move, pulses)
 
-    def keepalive(self) -> None:
+    def keepalive(self) -> None:  # noqa: B027 - an optional hook, not abstract
         """Tell the device the host is alive when idle (default: nothing to do)."""
 
     def stop(self) -> None:
@@ -247,13 +249,45 @@ _REGISTRY: dict[str, str | type[Backend]] = {
     "arduino": "hardware.arduino:ArduinoBackend",
     "firmata": "hardware.firmata:FirmataBackend",
 }
+_BUILTIN = frozenset(_REGISTRY)
 
 
-def register_backend(name: str, target: str | type[Backend]) -> None:
-    """Register a backend class (or ``"module:Class"``) under ``name``, for names and URLs."""
+#: Entry-point group of third-party backends (``name = "module:Class"``), as ``topo.solvers`` for solvers.
+ENTRY_POINT_GROUP = "topo.hardware"
+
+
+@functools.cache
+def _load_plugins() -> None:
+    """Add the backends of the ``topo.hardware`` entry points (once; never over a registered name)."""
+    for entry in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        if entry.name.isidentifier():
+            _REGISTRY.setdefault(entry.name, entry.value)
+        else:  # a broken plug-in must not stop topo: say so and skip it
+            warnings.warn(f"topo.hardware entry point {entry.name!r} is not a valid backend name (a URL "
+                          "scheme)", RuntimeWarning, stacklevel=2)
+
+
+def register_backend(name: str, target: str | type[Backend], *, replace: bool = False) -> None:
+    """Register a backend class (or ``"module:Class"``) under ``name``, for names and URLs.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not an identifier, or is taken and ``replace`` is false.
+    """
+    _load_plugins()
     if not name.isidentifier():
         raise ValueError(f"backend name {name!r} must be an identifier (it is a URL scheme)")
+    if name in _REGISTRY and not replace:
+        raise ValueError(f"a backend named {name!r} is already registered")
     _REGISTRY[name] = target
+
+
+def unregister_backend(name: str) -> None:
+    """Remove a registration (the built-in backends cannot be removed)."""
+    if name in _BUILTIN:
+        raise ValueError(f"{name!r} is a built-in backend")
+    _REGISTRY.pop(name, None)
 
 
 def backend_names() -> list[str]:
@@ -262,6 +296,7 @@ def backend_names() -> list[str]:
     >>> backend_names()[:3]
     ['fake', 'arduino', 'firmata']
     """
+    _load_plugins()
     return list(_REGISTRY)
 
 
@@ -270,14 +305,13 @@ def backend_class(name: str) -> type[Backend]:
 
     Raises
     ------
-    UsageError
+    UnknownNameError
         For an unknown name, with the registered ones (and a close match).
     """
+    _load_plugins()
     target = _REGISTRY.get(name)
     if target is None:
-        close = difflib.get_close_matches(name, list(_REGISTRY), n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
-        raise UsageError(f"unknown backend {name!r} ({hint}backends: {', '.join(_REGISTRY)})")
+        raise UnknownNameError("backend", name, _REGISTRY)
     if isinstance(target, str):
         module, _, attr = target.partition(":")
         target = getattr(importlib.import_module(module), attr)

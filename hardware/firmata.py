@@ -149,7 +149,7 @@ class FirmataBackend(Backend):
             if now >= deadline:
                 raise HardwareError(
                     f"{self.port}: no Firmata board answered within {self.connect_timeout:g} s "
-                    "(is StandardFirmata flashed, at 57600 baud? the topo sketch needs --backend arduino)")
+                    "(is StandardFirmata flashed, at 57600 baud? the topo sketch needs the arduino backend)")
             if now >= next_query:
                 self._link.write(fp.report_version_query())
                 next_query = now + QUERY_INTERVAL_S

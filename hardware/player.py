@@ -101,7 +101,8 @@ class Schedule:
         """Backend-neutral list of ``{"t": s, "pulses": {"CHANNEL": us}}`` (the ``drive --json`` key)."""
         channels = sorted(self.pulses)
         columns = [self.pulses[ch].tolist() for ch in channels]
-        return [{"t": round(float(t), 9), "pulses": {str(ch): col[i] for ch, col in zip(channels, columns)}}
+        named = list(zip(map(str, channels), columns, strict=True))
+        return [{"t": round(float(t), 9), "pulses": {ch: col[i] for ch, col in named}}
                 for i, t in enumerate(self.times.tolist())]
 
 
@@ -148,7 +149,7 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
         A pose, key frame or interpolated, cannot be assembled (status 3).
     """
     if int(cycles) != cycles or cycles < 1:
-        raise UsageError(f"--cycles must be a whole number of at least 1, got {cycles!r}")
+        raise UsageError(f"must be a whole number of at least 1, got {cycles!r}", option="cycles")
     chosen = mechanism.gait(gait)
     actuators = list(chosen.frames[0])
     calibrations = calibrations_for(mechanism, actuators)

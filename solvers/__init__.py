@@ -38,7 +38,7 @@ from collections.abc import Mapping
 from importlib import metadata
 from typing import Protocol, runtime_checkable
 
-from .base import BlockResult, Cycle, LoopProblem, Relation, Status, Term
+from .base import BlockResult, Cycle, LoopProblem, Relation, Status, Term, UnknownSolverError
 from .dyad import DyadRPR, DyadRRP, DyadRRR, RigidClosure, circle_intersection
 from .newton import NewtonSolver
 
@@ -57,6 +57,7 @@ __all__ = [
     "Relation",
     "Status",
     "BlockResult",
+    "UnknownSolverError",
     "circle_intersection",
 ]
 
@@ -81,8 +82,8 @@ class PositionSolver(Protocol):
     def supports(self, problem: LoopProblem) -> bool:
         """Whether this solver can close ``problem``."""
 
-    def mode(self, problem: LoopProblem, scale: float = 1.0) -> int:
-        """The assembly mode kept, read from the reference pose (+1, -1; 0 for none)."""
+    def singular_reference(self, problem: LoopProblem, scale: float) -> bool:
+        """Whether ``problem``'s reference pose is singular (its assembly mode is ambiguous)."""
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
@@ -107,8 +108,8 @@ def _check(solver, origin: str) -> PositionSolver:
     if isinstance(solver, type):
         solver = solver()
     if not isinstance(solver, PositionSolver) or not isinstance(getattr(solver, "name", None), str):
-        raise TypeError(f"{origin} is not a position solver: it needs name, analytic, supports, mode "
-                        "and solve (see solvers.PositionSolver)")
+        raise TypeError(f"{origin} is not a position solver: it needs name, analytic, supports, "
+                        "singular_reference and solve (see solvers.PositionSolver)")
     return solver
 
 
@@ -159,10 +160,10 @@ def unregister(name: str) -> None:
 
 
 def get_solver(name: str) -> PositionSolver:
-    """The solver called ``name`` (KeyError naming the available ones if none)."""
+    """The solver called ``name`` (:class:`~solvers.base.UnknownSolverError`, naming the available ones, if none)."""
     solvers = available()
     if name not in solvers:
-        raise KeyError(f"no solver named {name!r}; available: {', '.join(solvers)}")
+        raise UnknownSolverError(name, tuple(solvers))
     return solvers[name]
 
 

@@ -54,9 +54,28 @@ __all__ = [
     "BlockResult",
     "Lazy",
     "Vector",
+    "UnknownSolverError",
 ]
 
 Vector = tuple[float, float]
+
+
+class UnknownSolverError(KeyError):
+    """No solver of that name is registered (a :class:`KeyError`, so a :class:`LookupError`).
+
+    ``topo`` turns it into its own :class:`topo.errors.UnknownNameError`
+    (this package never imports ``topo``).
+
+    >>> print(UnknownSolverError("fast", ("dyad-rrr", "newton")))
+    unknown solver 'fast' (solvers: dyad-rrr, newton)
+    """
+
+    def __init__(self, name: str, known: tuple[str, ...]):
+        super().__init__(name)
+        self.name, self.known = name, known
+
+    def __str__(self) -> str:
+        return f"unknown solver {self.name!r} (solvers: {', '.join(self.known)})"
 
 
 class Status(enum.IntEnum):

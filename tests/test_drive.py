@@ -9,6 +9,7 @@ import sys
 import time
 
 import pytest
+from children import interrupt, interruptible
 
 from hardware.clock import ManualClock
 from hardware.emulators.firmata import FirmataEmulator
@@ -114,7 +115,7 @@ def test_board_that_never_answers_exits_4(run_cli, emulators):
                                "--timeout", "0.05", "--connect-timeout", "0.2")
     assert (status, out) == (4, "")
     assert err == (f"topo: error: {board.port}: no topo-servo board answered within 0.2 s (is the topo_servo "
-                   "sketch flashed, at 115200 baud? StandardFirmata needs --backend firmata)\n")
+                   "sketch flashed, at 115200 baud? StandardFirmata needs the firmata backend)\n")
 
 
 @needs_pty
@@ -208,6 +209,7 @@ def test_unknown_backend_exits_2(run_cli):
     assert "unknown backend 'serial'" in err
 
 
+@pytest.mark.slow
 def test_real_time_run_of_the_console_script(tmp_path):
     # One short gait paced by the system clock, through the installed command.
     path = variant(tmp_path, "period: 2.0", "period: 0.8")
@@ -243,12 +245,11 @@ def test_ports_lists_serial_ports(run_cli, monkeypatch):
     assert status == 0 and out.startswith("no serial ports found")
 
 
+@pytest.mark.slow
 @needs_pty
 def test_emulator_command_serves_a_port_for_topo_drive():
-    import signal
-
     served = subprocess.Popen([sys.executable, "-m", "hardware.emulators", "topo-servo"],
-                              stdout=subprocess.PIPE, text=True)
+                              stdout=subprocess.PIPE, text=True, preexec_fn=interruptible)
     try:
         banner = served.stdout.readline().split()
         assert banner[:3] == ["topo-servo", "emulator", "on"]
@@ -257,5 +258,5 @@ def test_emulator_command_serves_a_port_for_topo_drive():
         assert done.returncode == 0, done.stderr
         assert served.stdout.readline().strip() == "{0: 1833, 1: 1266, 2: 1266, 3: 1266}"
     finally:
-        served.send_signal(signal.SIGINT)
-        assert served.wait(timeout=10) == 0
+        interrupt(served, timeout=10)
+        assert served.returncode == 0

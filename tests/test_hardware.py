@@ -126,8 +126,8 @@ def test_register_a_third_party_backend():
         with hardware.open_backend("recorder://") as board:
             assert isinstance(board, Recorder)
     finally:
-        from hardware import base
-        del base._REGISTRY["recorder"]
+        hardware.unregister_backend("recorder")
+    assert "recorder" not in hardware.backend_names()
 
 
 def test_host_side_checks_refuse_before_sending():
@@ -158,7 +158,7 @@ def test_context_manager_stops_and_keeps_the_original_error():
     with pytest.raises(ZeroDivisionError), board:
         board.attach(LIZARD.hardware)
         board.move({0: 1500})
-        1 / 0
+        raise ZeroDivisionError  # an error inside the block
     assert board.state["connected"] is False and board.state["attached"] == []
 
 

@@ -66,7 +66,7 @@ def test_unreachable_exits_3_naming_the_loop_and_the_gap(run_cli):
     (("--set", "A=nan"), "finite"),
     (("--set", "A=170"), "outside its range [45, 160]"),
     (("--set", "A=100", "--set", "A=110"), "given twice"),
-    (("--solver", "magic"), "no such solver"),
+    (("--solver", "magic"), "--solver: unknown solver 'magic' (solvers: auto, "),
 ])
 def test_bad_settings_exit_2(run_cli, argv, message):
     status, out, err = run_cli("solve", "five-bar", *argv)

@@ -66,7 +66,7 @@ def test_registration_errors(counting):
         solvers.register(object())
     with pytest.raises(ValueError, match="built-in"):
         solvers.unregister("newton")
-    with pytest.raises(KeyError, match="available"):
+    with pytest.raises(KeyError, match=r"unknown solver .nonesuch. \(solvers: rigid, "):
         solvers.get_solver("nonesuch")
 
 

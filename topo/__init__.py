@@ -26,6 +26,7 @@ from topo.errors import (
     HardwareError,
     MechanismFileError,
     TopoError,
+    UnknownNameError,
     UnreachableError,
     UsageError,
 )
@@ -33,13 +34,13 @@ from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.solution import Solution
 from topo.loader import load, load_file, load_text
 from topo.loops import Loop, find_loops
-from topo.model import Actuator, Gait, Joint, JointKind, Link, Mechanism, Point, ServoCalibration
+from topo.model import Actuator, Frame, Gait, Joint, JointKind, Link, Mechanism, Point, ServoCalibration
 from topo.structure.dof import grubler
 
 __all__ = [
     "__version__", "load", "load_file", "load_text", "find_loops", "Loop", "grubler",
     "Analysis", "analyze", "assembly_plan", "solve_pose", "AssemblyPlan", "Solution",
-    "Mechanism", "Link", "Joint", "JointKind", "Point", "Actuator", "ServoCalibration", "Gait",
-    "TopoError", "MechanismFileError", "UsageError", "UnreachableError", "HardwareError",
+    "Mechanism", "Link", "Joint", "JointKind", "Point", "Actuator", "ServoCalibration", "Gait", "Frame",
+    "TopoError", "MechanismFileError", "UsageError", "UnknownNameError", "UnreachableError", "HardwareError",
     "CheckFailedError",
 ]

@@ -114,7 +114,10 @@ class Analysis:
 
     @cached_property
     def driving_pairs(self) -> tuple[str, ...]:
-        """The declared actuators' pairs, else those topo chooses (:func:`~topo.structure.driving.choose_driving_pairs`)."""
+        """The declared actuators' pairs, else those topo chooses.
+
+        See :func:`~topo.structure.driving.choose_driving_pairs`.
+        """
         if self.mechanism.actuators:
             return tuple(a.joint for a in self.mechanism.actuators)
         return choose_driving_pairs(self.mechanism, self.mobility)
@@ -140,15 +143,7 @@ class Analysis:
         return tuple(default_actuator(self.mechanism, pair) for pair in self.driving_pairs)
 
     def plan(self, solver: str = "auto") -> AssemblyPlan:
-        """The assembly plan with ``solver`` (built once per solver).
-
-        Raises
-        ------
-        MechanismFileError
-            When the actuators do not determine the mechanism (status 2).
-        UsageError
-            When the named solver cannot close some loop.
-        """
+        """The assembly plan with ``solver`` (built once per solver; raises as :class:`AssemblyPlan`)."""
         plans: dict[str, AssemblyPlan] = self._plans  # type: ignore[attr-defined]
         if solver not in plans:
             plans[solver] = AssemblyPlan(self.mechanism, self.actuators, self.loops, solver,
@@ -235,10 +230,8 @@ def assembly_plan(mechanism: Mechanism, solver: str = "auto") -> AssemblyPlan:
 
     Raises
     ------
-    MechanismFileError
-        When the actuators do not determine the mechanism (status 2).
-    UsageError
-        When the named solver cannot close some loop.
+    MechanismFileError, UnknownNameError, UsageError
+        As :class:`~topo.kinematics.assembly.AssemblyPlan`.
     """
     return Analysis.of(mechanism).plan(solver)
 

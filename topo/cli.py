@@ -60,7 +60,8 @@ def build_parser() -> argparse.ArgumentParser:
         child.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                            help="show tracebacks of errors")
         command.configure(child)
-        child.set_defaults(_run=command.run)
+        flags = {a.dest: a.option_strings[-1] for a in child._actions if a.option_strings}
+        child.set_defaults(_run=command.run, _flags=flags)
     return parser
 
 
@@ -68,6 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``topo`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
+    args = None
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
@@ -76,7 +78,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except TopoError as exc:
         if debug:
             traceback.print_exc()
-        for line in exc.messages():
+        lines = exc.messages()
+        flag = getattr(args, "_flags", {}).get(getattr(exc, "option", None))
+        if isinstance(exc, UsageError) and flag:  # the library names the parameter, the command line its flag
+            lines = [exc.with_flag(flag)]
+        for line in lines:
             print(f"topo: error: {line}", file=sys.stderr)
         return exc.exit_status
     except KeyboardInterrupt:

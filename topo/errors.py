@@ -16,6 +16,7 @@ Anything else escaping a command is a bug (status 1).
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -75,9 +76,29 @@ class MechanismFileError(TopoError, ValueError):
 
 
 class UsageError(TopoError, ValueError):
-    """A command-line argument is invalid."""
+    """An argument is invalid.
+
+    ``option`` names the parameter at fault (``"poses"``); the message then
+    starts with it, and the command line shows the option's flag instead
+    (``--poses must be at least 1, not 0``): the library never names flags.
+
+    Examples
+    --------
+    >>> err = UsageError("must be at least 1, not 0", option="poses")
+    >>> str(err), err.with_flag("--poses")
+    ('poses must be at least 1, not 0', '--poses must be at least 1, not 0')
+    """
 
     exit_status = 2
+
+    def __init__(self, message: str, *, option: str | None = None):
+        self.option = option
+        self.detail = message
+        super().__init__(f"{option.replace('_', ' ')} {message}" if option else message)
+
+    def with_flag(self, flag: str) -> str:
+        """The message with ``flag`` in place of the parameter's name."""
+        return f"{flag} {self.detail}" if self.option else str(self)
 
 
 class UnknownNameError(UsageError, LookupError):
@@ -106,8 +127,10 @@ class UnknownNameError(UsageError, LookupError):
     def __init__(self, kind: str, name: str, known: Iterable[str] = (), owner: str = ""):
         self.kind, self.name, self.known = kind, name, tuple(known)
         listing = ", ".join(self.known) or "none"
-        subject = f"{owner} has no" if owner else "no"
-        super().__init__(f"{subject} {kind} {name!r} ({kind}s: {listing})")
+        close = difflib.get_close_matches(str(name), [str(k) for k in self.known], n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        subject = f"{owner} has no" if owner else "unknown"
+        super().__init__(f"{subject} {kind} {name!r} ({hint}{kind}s: {listing})")
 
     def __str__(self) -> str:
         return str(self.args[0])

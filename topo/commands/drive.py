@@ -46,7 +46,7 @@ def run(args) -> Output:
     if args.settings:
         if args.gait or args.cycles is not None or args.rate is not None:
             raise UsageError("--set sends one pose: it does not go with --gait, --cycles or --rate")
-        schedule = plan_pose(mechanism, parse_settings(args.settings))
+        schedule = plan_pose(mechanism, parse_settings(args.settings, "--set"))
     else:
         gait = args.gait
         if gait is None:

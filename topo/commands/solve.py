@@ -31,11 +31,12 @@ def configure(parser) -> None:
 
 def plan_for(mechanism, solver: str):
     """The assembly plan with ``solver``, an unknown solver name being a usage error."""
-    import solvers
-    from topo.errors import UsageError
-    if solver != "auto" and solver not in solvers.available():
-        raise UsageError(f"--solver {solver!r}: no such solver; available: auto, {', '.join(solvers.available())}")
-    return assembly_plan(mechanism, solver)
+    from topo.errors import UnknownNameError, UsageError
+
+    try:
+        return assembly_plan(mechanism, solver)
+    except UnknownNameError as exc:
+        raise UsageError(f"--solver: {exc}") from None
 
 
 def format_motion(motion: dict, title: str, units: str, per: str) -> list[str]:
@@ -60,7 +61,7 @@ def run(args) -> Output:
     from topo.loader import load
 
     mechanism = load(args.file)
-    values = parse_settings(args.settings)
+    values = parse_settings(args.settings, "--set")
     rates = parse_settings(args.rates, "--rate")
     accels = parse_settings(args.accels, "--accel")
     plan = plan_for(mechanism, args.solver)

@@ -162,7 +162,7 @@ def drives(mechanism: Mechanism, actuators: Iterable[Actuator], declared: bool =
     return tuple(out)
 
 
-def parse_setting(text: str, option: str = "--set") -> tuple[str, float]:
+def parse_setting(text: str, option: str = "setting") -> tuple[str, float]:
     """Parse ``J=VALUE``.
 
     Raises
@@ -176,7 +176,7 @@ def parse_setting(text: str, option: str = "--set") -> tuple[str, float]:
     name, sep, value = text.partition("=")
     name, value = name.strip(), value.strip()
     if not sep or not name:
-        raise UsageError(f"{option} {text!r}: expected JOINT=VALUE, e.g. {option} A=120")
+        raise UsageError(f"{option} {text!r}: expected JOINT=VALUE, e.g. A=120")
     try:
         number = float(value)
     except ValueError:
@@ -186,7 +186,7 @@ def parse_setting(text: str, option: str = "--set") -> tuple[str, float]:
     return name, number
 
 
-def parse_settings(texts: Iterable[str], option: str = "--set") -> dict[str, float]:
+def parse_settings(texts: Iterable[str], option: str = "setting") -> dict[str, float]:
     """Parse several ``J=VALUE`` settings; a name given twice is refused.
 
     >>> parse_settings(["A=1", "E=2.5"])

@@ -36,7 +36,7 @@ import numpy as np
 
 import solvers as solver_registry
 from solvers.base import Status
-from topo.errors import UnreachableError, UsageError
+from topo.errors import UnknownNameError, UnreachableError, UsageError
 from topo.kinematics.actuation import check_values, drives
 from topo.kinematics.plan import Planner, Sites, body_sites
 from topo.kinematics.solution import Solution, format_pose
@@ -95,6 +95,8 @@ class AssemblyPlan:
     ------
     MechanismFileError
         When the actuators do not determine the mechanism (status 2).
+    UnknownNameError
+        For a solver name that is not registered.
     UsageError
         When the named solver cannot close some loop.
 
@@ -119,6 +121,8 @@ class AssemblyPlan:
 
     def __init__(self, mechanism: Mechanism, actuators: Iterable[Actuator], loops: Iterable[Loop],
                  solver: str = "auto", *, source: str = "declared", sites: Sites | None = None):
+        if solver != "auto" and solver not in solver_registry.available():
+            raise UnknownNameError("solver", solver, ["auto", *solver_registry.available()])
         self.mechanism = mechanism
         self.loops = tuple(loops)
         self.source = source

@@ -182,7 +182,7 @@ def generate(mechanism: Mechanism, name: str, *, period: float = 2.0, frames: in
         schedule = diagonal_contacts(mechanism, frames)
         if schedule is None:
             raise UsageError(f"{mechanism.name} has no feet named *_fl, *_fr, *_rl, *_rr for a diagonal "
-                             "contact schedule; use --contacts none")
+                             "contact schedule; use contacts 'none'")
     elif contacts != "none":
         raise UsageError(f"contacts must be 'diagonal' or 'none', found {contacts!r}")
     key_frames = tuple(

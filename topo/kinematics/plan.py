@@ -43,7 +43,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 
 import solvers as solver_registry
-from solvers.base import Cycle, LoopProblem, Relation, Term
+from solvers.base import Cycle, LoopProblem, Relation, Term, Vector
 from topo.errors import MechanismFileError, Problem, UsageError
 from topo.kinematics.actuation import Drive
 from topo.kinematics.steps import (
@@ -337,6 +337,7 @@ class Planner:
                 # crossing the edge into the next node
                 if isinstance(key_out, SlideEdge):
                     joint = self.p_joint[key_out.joint]
+                    assert joint.axis is not None  # every P pair has one (the loader checks)
                     entering_link = (entering.link if isinstance(entering, LinkNode)
                                      else self.placed_point(key_out)[0])
                     sign = 1 if joint.links[1] == entering_link else -1
@@ -381,8 +382,7 @@ class Planner:
                 raise RuntimeError(f"no solver supports the closure of {label}")  # newton supports any
             raise UsageError(f"solver {self.preference!r} cannot close {label} "
                              f"({problem.unknowns} unknowns in {len(problem.cycles)} cycles); try 'auto'")
-        singular = getattr(solver, "singular_reference", None)
-        if singular is not None and singular(problem, self.scale):
+        if solver.singular_reference(problem, self.scale):
             self.warnings.append(f"loop {label} is drawn at a singular pose (its links are collinear): the "
                                  "assembly mode to keep is ambiguous, +1 taken")
         pins = sorted({key.site for walk in cycles for key, _ in walk},
@@ -454,9 +454,9 @@ class Planner:
             if isinstance(node, LinkNode):
                 for d in self.drives:
                     if node.link in (d.base, d.driven):
-                        other = d.driven if node.link == d.base else d.base
-                        if other not in self.placed:
-                            neighbours.append(LinkNode(other))
+                        partner = d.driven if node.link == d.base else d.base
+                        if partner not in self.placed:
+                            neighbours.append(LinkNode(partner))
             for nb in neighbours:
                 if nb not in component:
                     component.add(nb)
@@ -541,9 +541,9 @@ class Planner:
 
 def reference_parameters(offsets: list[tuple[str, tuple[PlacedPoint | TurnedSegment, ...]]],
                          directions: Iterable[SlideDirection],
-                         relation_values: list[RelationValue]) -> dict[str, object]:
+                         relation_values: list[RelationValue]) -> dict[str, Vector | float]:
     """Parameter values in the reference pose: every rotation 0, every translation 0."""
-    ref: dict[str, object] = {}
+    ref: dict[str, Vector | float] = {}
     for name, parts in offsets:
         x = y = 0.0
         for part in parts:
@@ -551,7 +551,7 @@ def reference_parameters(offsets: list[tuple[str, tuple[PlacedPoint | TurnedSegm
             x, y = x + part.sign * vec[0], y + part.sign * vec[1]
         ref[name] = (x, y)
     for direction in directions:
-        ref[direction.name] = tuple(direction.axis)
+        ref[direction.name] = direction.axis
     for value in relation_values:
         ref[value.name] = 0.0
     return ref

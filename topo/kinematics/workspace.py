@@ -55,7 +55,7 @@ KEEP = 60_000
 def grid_values(plan: AssemblyPlan, grid: int) -> list[np.ndarray]:
     """The ``grid`` values of each actuator (ends included; [-180, 180) for an R without range)."""
     if grid < 1:
-        raise UsageError(f"--grid must be at least 1, found {grid}")
+        raise UsageError(f"must be at least 1, found {grid}", option="grid")
     values = []
     for drive in plan.drives:
         lo, hi = drive.sweep()
@@ -127,7 +127,7 @@ def _chunks(sizes: list[int], limit: int):
 
 def _reduce_to(mask: np.ndarray, shape: tuple) -> np.ndarray:
     """``mask`` (full chunk shape) any-reduced over the axes where ``shape`` is 1."""
-    axes = tuple(i for i, (m, s) in enumerate(zip(mask.shape, shape)) if s == 1 and m != 1)
+    axes = tuple(i for i, (m, s) in enumerate(zip(mask.shape, shape, strict=True)) if s == 1 and m != 1)
     return mask.any(axis=axes, keepdims=True) if axes else mask
 
 
@@ -135,7 +135,7 @@ def _count(mask, chunk_shape: tuple) -> int:
     mask = np.asarray(mask)
     if mask.ndim == 0:
         return int(math.prod(chunk_shape)) if bool(mask) else 0
-    repeat = math.prod(c for c, m in zip(chunk_shape, mask.shape) if m == 1)
+    repeat = math.prod(c for c, m in zip(chunk_shape, mask.shape, strict=True) if m == 1)
     return int(np.count_nonzero(mask)) * int(repeat)
 
 
@@ -176,7 +176,7 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
     rng = np.random.default_rng(0)
     for slices in _chunks(sizes, limit):
         inputs = []
-        for axis, (vals, sl) in enumerate(zip(values, slices)):
+        for axis, (vals, sl) in enumerate(zip(values, slices, strict=True)):
             shape = [1] * k
             part = vals[sl]
             shape[axis] = part.size
@@ -221,7 +221,7 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
                 x, y = positions[name]
                 shape = np.broadcast_shapes(x.shape, y.shape, (1,) * k)
                 # a position not depending on a chunked axis repeats in every chunk along it: keep it once
-                if any(not d and sl.start > 0 for d, sl in zip(depends[name], slices)):
+                if any(not d and sl.start > 0 for d, sl in zip(depends[name], slices, strict=True)):
                     continue
                 full = np.broadcast_shapes(np.shape(ok), shape)
                 sel = _reduce_to(np.broadcast_to(ok, full), shape)
@@ -246,7 +246,7 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
         lo, hi = lows[name], highs[name]
         bounds[name] = None if not reachable_total else [float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])]
     actuators = []
-    for drive, vals in zip(plan.drives, values):
+    for drive, vals in zip(plan.drives, values, strict=True):
         lo, hi = drive.sweep()
         actuators.append({"name": drive.name, "range": [float(lo), float(hi)], "values": int(vals.size),
                           "unit": "deg" if drive.kind is JointKind.R else m.units})
@@ -291,7 +291,7 @@ def _dependence(plan: AssemblyPlan, values: list[np.ndarray], sites) -> dict[str
 
 def _distinct(depends: tuple[bool, ...], sizes: list[int]) -> int:
     """Distinct positions over the whole grid of a site depending on the axes ``depends``."""
-    return int(math.prod(n for n, d in zip(sizes, depends) if d))
+    return int(math.prod(n for n, d in zip(sizes, depends, strict=True) if d))
 
 
 def _panels(plan: AssemblyPlan) -> dict[str, list[str]]:

@@ -227,9 +227,9 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
         Called with 1 after each pose (a progress bar's ``update``).
     """
     if poses < 1:
-        raise UsageError(f"--poses must be at least 1, not {poses}")
+        raise UsageError(f"must be at least 1, not {poses}", option="poses")
     if not (tolerance > 0 and math.isfinite(tolerance)):
-        raise UsageError(f"--tolerance must be a positive number, not {tolerance}")
+        raise UsageError(f"must be a positive number, not {tolerance}", option="tolerance")
     if plan is None:
         plan = assembly_plan(mechanism)
     answer = plan.solve if answer is None else answer
@@ -353,7 +353,7 @@ def play_gait(mechanism: Mechanism, name: str, *, cycles: int = 1, driver: str =
     instant.
     """
     if cycles < 1:
-        raise UsageError(f"--cycles must be at least 1, not {cycles}")
+        raise UsageError(f"must be at least 1, not {cycles}", option="cycles")
     if plan is None:
         plan = assembly_plan(mechanism)
     sim = Simulation(mechanism, plan, driver=driver, dt=dt) if sim is None else sim
