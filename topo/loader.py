@@ -29,6 +29,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from mechanisms import bundled_names, bundled_path
 from topo.analysis import Analysis
 from topo.errors import MechanismFileError, Problem, UsageError
 from topo.kinematics.lengths import apply_lengths
@@ -93,8 +94,6 @@ def resolve(name_or_path: str | os.PathLike) -> Path:
     UsageError
         If it is neither an existing file nor a bundled name.
     """
-    from mechanisms import bundled_names, bundled_path
-
     path = Path(name_or_path)
     if path.is_file():
         return path

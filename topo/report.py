@@ -36,7 +36,7 @@ from topo.kinematics.solution import format_pose
 from topo.loops import Loop
 from topo.model import JointKind, Mechanism
 from topo.structure.dof import grubler
-from topo.structure.mobility import Structure, factor, numeric_label, rank_and_null
+from topo.structure.mobility import Mobility, Structure, factor, numeric_label, rank_and_null
 
 if TYPE_CHECKING:
     from topo.analysis import Analysis
@@ -77,12 +77,13 @@ def _special_geometry(mechanism: Mechanism, loops: Sequence[Loop], ids: Sequence
             (x0, y0), (x1, y1) = pts[0], pts[1]
             if all(abs((x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)) < tol * size for x, y in pts[2:]):
                 found.append(f"pins {', '.join(r_pins)} of loop {lid} lie on one line")
-        sliders = [joints[n] for n in dict.fromkeys(n for step in loop.steps for n, _ in step)
-                   if joints[n].kind is JointKind.P]
-        for a_i, a in enumerate(sliders):
-            for b in sliders[a_i + 1:]:
-                if abs(a.axis[0] * b.axis[1] - a.axis[1] * b.axis[0]) < 1e-9:
-                    found.append(f"sliders {a.name} and {b.name} of loop {lid} are parallel")
+        axes = [(joints[n].name, joints[n].axis) for n in dict.fromkeys(n for step in loop.steps for n, _ in step)
+                if joints[n].kind is JointKind.P]
+        sliders = [(name, axis) for name, axis in axes if axis is not None]
+        for a_i, (a, u) in enumerate(sliders):
+            for b, w in sliders[a_i + 1:]:
+                if abs(u[0] * w[1] - u[1] * w[0]) < 1e-9:
+                    found.append(f"sliders {a} and {b} of loop {lid} are parallel")
     return "; ".join(found)
 
 
@@ -105,7 +106,7 @@ def _collinear_triples(mechanism: Mechanism, loops: Sequence[Loop], limit: int =
     return out
 
 
-def _numeric_loop_xi(mob, order: list[int], new_pairs: list[list[int]]) -> list[int]:
+def _numeric_loop_xi(mob: Mobility, order: list[int], new_pairs: list[list[int]]) -> list[int]:
     """ξ of each loop of ``order`` from the rank increments of the closure rows.
 
     A loop whose new pairs alone span the three planar motions adds exactly 3;
@@ -116,7 +117,7 @@ def _numeric_loop_xi(mob, order: list[int], new_pairs: list[list[int]]) -> list[
     prefix = np.zeros((len(mob.poses), len(order)), dtype=int)
     for a, pose in enumerate(mob.poses):
         running = 0
-        for k, loop in enumerate(order):
+        for k in range(len(order)):
             fresh = new_pairs[k]
             if fresh and rank_and_null(pose.twists[fresh])[0] == 3:
                 running += 3
@@ -129,7 +130,7 @@ def _numeric_loop_xi(mob, order: list[int], new_pairs: list[list[int]]) -> list[
     return [int(best[0])] + [int(best[k] - best[k - 1]) for k in range(1, len(order))] if order else []
 
 
-def _platform_numeric(mechanism: Mechanism, mob) -> tuple[int, int, int] | None:
+def _platform_numeric(mechanism: Mechanism, mob: Mobility) -> tuple[int, int, int] | None:
     """``(t, r, dim)`` of the output link relative to the ground, largest over generic poses."""
     kin = mob.kinematics
     out = mechanism.output
@@ -186,7 +187,7 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
         pairs = [int(p) for p in kin.walk_pair[k] if p >= 0]
         new_pairs.append(sorted(set(pairs) - seen))
         seen.update(pairs)
-    xi_numeric = dict(zip(order_ids, _numeric_loop_xi(mob, order, new_pairs)))
+    xi_numeric = dict(zip(order_ids, _numeric_loop_xi(mob, order, new_pairs), strict=True))
     platform_numeric = _platform_numeric(mechanism, mob)
 
     # cross-checks
@@ -215,7 +216,7 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
             warnings.append(f"loop {names}: Yang's POC rules give ξ = {sym}, the twist spaces {num} at every "
                             f"assembled pose tried: special geometry ({geometry})")
         segment = []
-    for b, s, n in zip(poc.branches, poc.sets, branch_dims):
+    for b, s, n in zip(poc.branches, poc.sets, branch_dims, strict=True):
         if s.dim != n:
             geometry = _special_geometry(mechanism, loops, [b.loop] if b.loop else []) or "special geometry"
             warnings.append(f"branch {' '.join(b.joints)}: POC dimension {s.dim} by the rules, {n} from its "
@@ -277,7 +278,7 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
              **({"loop": b.loop, "xi": x} if b.loop is not None else {}),
              "dim_numeric": n,
              **({"xi_method": "generic rank"} if i in poc.generic_branches else {})}
-            for i, (b, s, x, n) in enumerate(zip(poc.branches, poc.sets, poc.xi, branch_dims))
+            for i, (b, s, x, n) in enumerate(zip(poc.branches, poc.sets, poc.xi, branch_dims, strict=True))
         ],
         "sum_f": poc.pairs,
         "sum_xi": sum(x for x in poc.xi if x is not None),
@@ -286,7 +287,7 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
         if poc.platform is not None:
             poc_entry["platform"] = str(poc.platform)
             poc_entry["platform_dim"] = poc.platform.dim
-        else:  # the rules could not reduce it: the structure's rank at random geometry
+        elif poc.platform_generic is not None:  # the rules could not reduce it: the rank at random geometry
             t, r, dim = poc.platform_generic
             poc_entry["platform"] = f"t^{t} r^{r}"
             poc_entry["platform_dim"] = dim

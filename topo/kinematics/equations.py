@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from topo.kinematics.actuation import reference_value
 from topo.loops import Loop, find_loops
 from topo.model import JointKind, Mechanism
 
@@ -174,8 +175,6 @@ def _build(mechanism: Mechanism):
 
 def actuator_equations(mechanism: Mechanism, actuators=None) -> list[sp.Eq]:
     """``value = θ_driven - θ_base + const`` per actuator (radians), or ``value = s_J`` for P."""
-    from topo.kinematics.actuation import reference_value
-
     names = _Symbols(mechanism)
     out = []
     for act in actuators if actuators is not None else mechanism.actuators:
@@ -225,7 +224,8 @@ def format_equations(mechanism: Mechanism, latex: bool = False) -> str:
         return "\n".join(lines)
     lines = [f"{mechanism.name}: vector-loop equations (each = 0; absolute angles in radians from +x)"]
     for eq in loops:
-        lines += ["", f"{eq.loop.id} {eq.loop.kind}: links {' '.join(eq.loop.links)} (joints {' '.join(eq.loop.joints)})",
+        title = f"{eq.loop.id} {eq.loop.kind}: links {' '.join(eq.loop.links)} (joints {' '.join(eq.loop.joints)})"
+        lines += ["", title,
                   f"  x:  {show(eq.x)}", f"  y:  {show(eq.y)}",
                   f"  variables: {', '.join(map(str, eq.unknowns))}"]
     if relations:

@@ -68,6 +68,7 @@ from topo.analysis import assembly_plan
 from topo.errors import CheckFailedError, UsageError
 from topo.kinematics.gaits import check_assembles, interpolate, stance_at
 from topo.model import UNIT_SCALE, Gait, Mechanism
+from topo.physics.simulation import Simulation
 
 __all__ = ["Floor", "BodyFrame", "WalkRun", "body_frame", "walk", "criteria_failures", "format_walk"]
 
@@ -138,7 +139,7 @@ def body_frame(mechanism: Mechanism, length: float | None = None) -> BodyFrame:
     if not (math.isfinite(length) and length > 0):
         raise UsageError(f"{mechanism.name}: the body length must be positive; the pivots on {ground} "
                          f"({', '.join(pivots) or 'none'}) span {extent:g} {mechanism.units} along +y, "
-                         "give it with --body-length")
+                         "give the body length")
     return BodyFrame(ground, origin, float(length), tuple(pivots))
 
 
@@ -217,7 +218,7 @@ class WalkRun:
         """Distance slipped by each foot per cycle, averaged over cycles 2 to C."""
         rows = self.boundaries()
         total = self.slip[rows[-1]] - self.slip[rows[1]]
-        return {foot: float(v) / (self.cycles - 1) for foot, v in zip(self.feet, total)}
+        return {foot: float(v) / (self.cycles - 1) for foot, v in zip(self.feet, total, strict=True)}
 
     def to_dict(self, min_distance: float | None = None, max_drift: float = 5.0) -> dict[str, Any]:
         """The JSON report of ``topo simulate --walk --json`` (see the README)."""
@@ -306,8 +307,6 @@ def walk(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 6, dt: float =
     """
     import pymunk
 
-    from topo.physics.simulation import Simulation
-
     gait = _gait(mechanism, gait)
     if gait.contacts is None:
         raise UsageError(f"gait {gait.name!r} has no contacts (the feet in stance per frame), so it cannot walk")
@@ -388,7 +387,7 @@ def walk(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 6, dt: float =
             in_force = stance
         if k == 0:
             record(0)  # the start, with the first feet down
-        sim.step(dict(zip(sim.actuators, columns[k].tolist())))
+        sim.step(dict(zip(sim.actuators, columns[k].tolist(), strict=True)))
         for foot, joint in pins.items():
             if joint.impulse >= (1.0 - 1e-9) * joint.max_force * dt:  # at the friction limit: sliding
                 link, local = where[foot]
@@ -408,7 +407,7 @@ def format_walk(run: WalkRun, min_distance: float | None = None, max_drift: floa
     """The walking report for people: the floor, the body frame, each cycle and the verdict."""
     u, f, frame = run.units, run.floor, run.frame
     need = 0.25 * frame.length if min_distance is None else float(min_distance)
-    why = "a quarter of the body length" if min_distance is None else "--min-distance"
+    why = "a quarter of the body length" if min_distance is None else "the minimum distance asked for"
     origin = ", ".join(f"{v:g}" for v in frame.origin)
     lines = [
         f"{run.mechanism}: gait {run.gait} walked for {run.cycles} cycles of {run.period:g} s in pymunk "

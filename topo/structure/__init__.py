@@ -2,7 +2,8 @@
 
 Degrees of freedom three ways (:mod:`~topo.structure.dof`), Yang's POC sets
 (:mod:`~topo.structure.poc`), the Jacobian mobility at assembled poses
-(:mod:`~topo.structure.mobility`), the choice and check of driving pairs
+(:mod:`~topo.structure.mobility`, its Jacobian factored loop by loop in
+:mod:`~topo.structure.factor`), the choice and check of driving pairs
 (:mod:`~topo.structure.driving`) and the coupling degree
 (:mod:`~topo.structure.coupling`). Nothing here imports
 :mod:`topo.kinematics`.

@@ -224,7 +224,9 @@ def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], mobility: Mobi
         touching.setdefault(p[2], []).append(p)
 
     rank = {b: i for i, b in enumerate(dict.fromkeys(body_of[l.name] for l in mechanism.links))}
-    ordered = lambda bodies: sorted(bodies, key=rank.__getitem__)  # file order, never hash order
+
+    def ordered(bodies: Iterable[str]) -> list[str]:
+        return sorted(bodies, key=rank.__getitem__)  # file order, never hash order
 
     pair_order = {j.name: i for i, j in enumerate(mechanism.joints)}
 
@@ -234,8 +236,8 @@ def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], mobility: Mobi
         return sorted(found, key=lambda q: pair_order[q[0]])
 
     def rigid(group: set[str], edges) -> bool:
-        twist = lambda name: pose.twists[index[name]]
-        system = [(_FRAME if u in known else u, _FRAME if v in known else v, twist(n)) for n, u, v in edges]
+        system = [(_FRAME if u in known else u, _FRAME if v in known else v, pose.twists[index[n]])
+                  for n, u, v in edges]
         return all(relative_space(system, _FRAME, b).shape[0] == 0 for b in ordered(group))
 
     def connected_sets(size: int):

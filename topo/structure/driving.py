@@ -124,7 +124,7 @@ def _moving_rows(motions: np.ndarray) -> np.ndarray:
 
 
 def _names(mobility: Mobility, mask: np.ndarray) -> tuple[str, ...]:
-    return tuple(name for name, flag in zip(mobility.kinematics.pairs, mask) if flag)
+    return tuple(name for name, flag in zip(mobility.kinematics.pairs, mask, strict=True) if flag)
 
 
 def _indices(mechanism: Mechanism, joints: Iterable[str]) -> list[int]:
@@ -180,7 +180,7 @@ def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], mobility: M
     relations = len(idx) - rank_d - len(inactive)
     if relations > 0:
         left = u[:, rank_d:]  # combinations of driven rates that stay zero
-        related = [i for i, n, row in zip(idx, names, left)
+        related = [i for i, n, row in zip(idx, names, left, strict=True)
                    if n not in inactive and np.linalg.norm(row) > NULL_ATOL]
         locked = null @ rank_and_null(null[related])[2]
         over = _names(mob, ~_moving_rows(locked))

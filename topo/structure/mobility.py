@@ -45,6 +45,7 @@ import numpy as np
 
 from topo.loops import Loop, loop_kind
 from topo.model import JointKind, Mechanism
+from topo.structure.factor import RANK_RTOL, Factor, Structure, factor
 
 __all__ = [
     "RANK_RTOL",
@@ -64,12 +65,6 @@ __all__ = [
     "numeric_label",
 ]
 
-#: Relative tolerance on singular values (of the scaled Jacobian, whose entries
-#: are of order one). Files written with ten significant digits, like the
-#: format's example, reproduce exact special geometry (a parallelogram) to
-#: about 1e-10; a pose has to be drawn within 1e-8 of a singularity to be
-#: taken as singular.
-RANK_RTOL = 1e-8
 
 #: Largest closure residual (scaled lengths, radians) of an assembled pose.
 CLOSURE_TOL = 1e-10
@@ -211,6 +206,11 @@ def rank_and_null(matrix: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
     return rank, s, vt[rank:].T.copy()
 
 
+def _rotate(c: np.ndarray, s: np.ndarray, vec: np.ndarray) -> np.ndarray:
+    """Rows of ``vec`` turned by the angles whose cosines and sines are ``c``, ``s``."""
+    return np.stack([c * vec[:, 0] - s * vec[:, 1], s * vec[:, 0] + c * vec[:, 1]], axis=1)
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class Kinematics:
     """The pair-coordinate model of a mechanism (scaled lengths).
@@ -318,10 +318,9 @@ class Kinematics:
             rows_k, p = rows[live], p[live]
             sign = self.walk_sign[live, k].astype(float)
             c, s = np.cos(phi[live]), np.sin(phi[live])
-            rot = lambda vec: np.stack([c * vec[:, 0] - s * vec[:, 1], s * vec[:, 0] + c * vec[:, 1]], axis=1)
             is_r = self.is_r[p]
-            centre = rot(self.centre[p]) + t[live]
-            axis = rot(self.axis[p])
+            centre = _rotate(c, s, self.centre[p]) + t[live]
+            axis = _rotate(c, s, self.axis[p])
             twist = np.where(is_r[:, None],
                              np.stack([np.ones(len(p)), centre[:, 1], -centre[:, 0]], axis=1),
                              np.stack([np.zeros(len(p)), axis[:, 0], axis[:, 1]], axis=1))
@@ -332,7 +331,7 @@ class Kinematics:
             cref = self.centre[p]
             rotated = np.stack([ca * cref[:, 0] - sa * cref[:, 1], sa * cref[:, 0] + ca * cref[:, 1]], axis=1)
             shift = np.where(is_r[:, None], cref - rotated, angle[:, None] * self.axis[p])
-            t[live] = t[live] + rot(shift)
+            t[live] = t[live] + _rotate(c, s, shift)
             phi[live] = phi[live] + np.where(is_r, angle, 0.0)
         wrapped = np.mod(phi + np.pi, 2 * np.pi) - np.pi
         residual = np.concatenate([wrapped[:, None], t], axis=1).reshape(-1)
@@ -394,158 +393,6 @@ class Kinematics:
             np.add.at(jac, (np.nonzero(live)[0], slice(None), p[live]),
                       self.walk_sign[live, k, None] * twists[p[live]])
         return jac.reshape(3 * v, len(self.pairs))
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class Structure:
-    """Which loops use which pairs: the sparsity the factorization exploits.
-
-    A pair used by one loop only (``private``) can be eliminated inside that
-    loop with a 3-row factorization; only the pairs used by several loops
-    (``shared``) remain coupled. ``free`` pairs are in no loop.
-    """
-
-    loops: np.ndarray
-    private: tuple[np.ndarray, ...]
-    shared: np.ndarray
-    free: np.ndarray
-    local_shared: tuple[np.ndarray, ...]
-
-    @classmethod
-    def of(cls, kin: Kinematics, loops: np.ndarray | None = None) -> Structure:
-        """Structure of the closure equations of ``loops`` (indices; default all)."""
-        loops = np.arange(kin.walk_pair.shape[0]) if loops is None else np.asarray(loops, dtype=int)
-        users: dict[int, set[int]] = {}
-        for k in loops:
-            for p in kin.walk_pair[k]:
-                if p >= 0:
-                    users.setdefault(int(p), set()).add(int(k))
-        shared = np.array(sorted(p for p, ks in users.items() if len(ks) > 1), dtype=int)
-        position = {int(p): i for i, p in enumerate(shared)}
-        private, local = [], []
-        for k in loops:
-            own = sorted({int(p) for p in kin.walk_pair[k] if p >= 0 and len(users[int(p)]) == 1})
-            private.append(np.array(own, dtype=int))
-            local.append(np.array(sorted({position[int(p)] for p in kin.walk_pair[k]
-                                          if p >= 0 and int(p) in position}), dtype=int))
-        free = np.array([p for p in range(len(kin.pairs)) if p not in users], dtype=int)
-        return cls(loops, tuple(private), shared, free, tuple(local))
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class Factor:
-    """Rank-revealing factorization of closure equations, loop by loop.
-
-    Each loop's three rows are rotated by the left singular vectors of its
-    private block: the first ``r_k`` rows pivot on private pairs, the others
-    involve shared pairs only and go to a reduced system, factored densely.
-    Row rotations are orthogonal, so ``rank = Σ r_k + rank(reduced)`` holds
-    to working accuracy; the reduced system is empty for most linkages (each
-    loop has three independent private pairs).
-
-    Attributes
-    ----------
-    rank : int
-    null : ndarray, shape (j, j - rank)
-        A basis of the null space. Not orthonormal, but its columns come in
-        mutually orthogonal groups and its singular values are all at least 1,
-        so row norms and ranks of row subsets behave like an orthonormal one's.
-    """
-
-    rank: int
-    null: np.ndarray
-    structure: Structure
-    blocks: tuple
-    reduced: tuple
-    tol: float
-
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """A solution ``x`` of ``J x = rhs`` (least squares on the reduced system)."""
-        st = self.structure
-        x = np.zeros(self.null.shape[0])
-        red_rhs = []
-        rotated = []
-        for k, (u, s, vt, r, coupling) in enumerate(self.blocks):
-            b = u.T @ rhs[3 * k:3 * k + 3]
-            rotated.append(b)
-            red_rhs.append(b[r:])
-        ru, rs, rvt, rrank = self.reduced
-        if len(st.shared):
-            rhs_red = np.concatenate(red_rhs) if red_rhs else np.zeros(0)
-            y = rvt[:rrank].T @ ((ru[:, :rrank].T @ rhs_red) / rs[:rrank]) if rrank else np.zeros(len(st.shared))
-            x[st.shared] = y
-        else:
-            y = np.zeros(0)
-        for k, (u, s, vt, r, coupling) in enumerate(self.blocks):
-            if r:
-                local = y[st.local_shared[k]] if len(y) else np.zeros(0)
-                rest = rotated[k][:r] - (coupling[:r] @ local if local.size else 0.0)
-                x[st.private[k]] = vt[:r].T @ (rest / s[:r])
-        return x
-
-
-def factor(jac: np.ndarray, structure: Structure) -> Factor:
-    """Factor the closure rows ``jac`` (3 per loop of ``structure``, all pair columns)."""
-    st = structure
-    m = len(st.loops)
-    j = jac.shape[1]
-    blocks3 = jac.reshape(m, 3, j)
-    scale = max(1.0, float(np.max(np.linalg.norm(blocks3, axis=(1, 2)), initial=0.0)))
-    tol = RANK_RTOL * scale
-    blocks: list = [None] * m
-    by_size: dict[int, list[int]] = {}
-    for i, cols in enumerate(st.private):
-        by_size.setdefault(len(cols), []).append(i)
-    for size, members in by_size.items():
-        members_arr = np.array(members)
-        if size == 0:
-            for i in members:
-                shared = blocks3[i][:, st.shared[st.local_shared[i]]]
-                blocks[i] = (np.eye(3), np.zeros(0), np.zeros((0, 0)), 0, shared)
-            continue
-        cols = np.stack([st.private[i] for i in members])
-        sub = np.take_along_axis(blocks3[members_arr], cols[:, None, :], axis=2)
-        u, s, vt = np.linalg.svd(sub, full_matrices=True)  # batched: tiny matrices
-        ranks = np.sum(s > tol, axis=1)
-        for n, i in enumerate(members):
-            shared = blocks3[i][:, st.shared[st.local_shared[i]]]
-            blocks[i] = (u[n], s[n], vt[n], int(ranks[n]), u[n].T @ shared)
-    # reduced system on the shared pairs
-    rows = []
-    for i, (u, s, vt, r, coupling) in enumerate(blocks):
-        if r < 3 and len(st.shared):
-            row = np.zeros((3 - r, len(st.shared)))
-            row[:, st.local_shared[i]] = coupling[r:]
-            rows.append(row)
-    reduced = np.concatenate(rows) if rows else np.zeros((0, len(st.shared)))
-    if reduced.size:
-        ru, rs, rvt = np.linalg.svd(reduced, full_matrices=True)
-        rrank = int(np.sum(rs > tol))
-    else:
-        ru, rs, rvt, rrank = np.zeros((0, 0)), np.zeros(0), np.eye(len(st.shared)), 0
-    null_red = rvt[rrank:].T  # (shared, f_red)
-    rank = sum(b[3] for b in blocks) + rrank
-    columns = []
-    if len(st.shared):
-        group = np.zeros((j, null_red.shape[1]))
-        group[st.shared] = null_red
-        for i, (u, s, vt, r, coupling) in enumerate(blocks):
-            if r and null_red.shape[1]:
-                local = null_red[st.local_shared[i]]
-                group[st.private[i]] = -vt[:r].T @ ((coupling[:r] @ local) / s[:r, None])
-        columns.append(group)
-    for i, (u, s, vt, r, coupling) in enumerate(blocks):
-        size = len(st.private[i])
-        if size > r:
-            group = np.zeros((j, size - r))
-            group[st.private[i]] = vt[r:].T
-            columns.append(group)
-    if len(st.free):
-        group = np.zeros((j, len(st.free)))
-        group[st.free, np.arange(len(st.free))] = 1.0
-        columns.append(group)
-    null = np.concatenate(columns, axis=1) if columns else np.zeros((j, 0))
-    return Factor(rank, null, st, tuple(blocks), (ru, rs, rvt, rrank), tol)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -618,7 +465,7 @@ class Mobility:
         still = np.ones(len(self.kinematics.pairs), dtype=bool)
         for pose in self.generic:
             still &= np.linalg.norm(pose.null, axis=1) < NULL_ATOL
-        return tuple(name for name, flag in zip(self.kinematics.pairs, still) if flag)
+        return tuple(name for name, flag in zip(self.kinematics.pairs, still, strict=True) if flag)
 
 
 def analyze_mobility(mechanism: Mechanism, loops: tuple[Loop, ...] | None = None, *,

@@ -68,8 +68,11 @@ from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from topo.loops import Loop
 from topo.model import JointKind, Mechanism
+from topo.structure.mobility import loop_walk, numeric_label, rank_and_null
 
 __all__ = [
     "Direction",
@@ -235,7 +238,8 @@ def _join_t(a: PocSet, b: PocSet, rotates: bool) -> tuple[int, Direction | None]
         t, d = 1, a.t_dir
     elif a.t == 1 and b.t == 1 and a.t_dir.kind == "line" and b.t_dir.kind == "line":
         t, d = 2, Direction("plane", f"{a.t_dir.key},{b.t_dir.key}")
-    elif a.t == 2 and b.t == 2 and a.t_dir == b.t_dir or a.t == 2 and b.t == 1 and b.t_dir.kind == "line" and a.t_dir.key:
+    elif (a.t == 2 and b.t == 2 and a.t_dir == b.t_dir
+          or a.t == 2 and b.t == 1 and b.t_dir.kind == "line" and a.t_dir.key):
         t, d = 2, a.t_dir
     elif b.t == 2 and a.t == 1 and a.t_dir.kind == "line" and b.t_dir.key:
         t, d = 2, b.t_dir
@@ -422,8 +426,6 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
     >>> [(b.joints, b.loop) for b in decompose(m, find_loops(m))]
     [(('A', 'B', 'C'), None), (('D', 'E'), 'L1')]
     """
-    from topo.structure.mobility import loop_walk
-
     walks = {loop.id: loop_walk(mechanism, loop) for loop in loops}
     in_loops = {move.pair for walk in walks.values() for move in walk}
     built_links: set[str] = set()
@@ -492,7 +494,7 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
         i0 = next(i for i, move in enumerate(walk) if new[i] and move.start in built_links)
         walk, new = walk[i0:] + walk[:i0], new[i0:] + new[:i0]
         run: list = []
-        for move, fresh in zip(walk, new):
+        for move, fresh in zip(walk, new, strict=True):
             if run and (not fresh or move.start in built_links):
                 add(run, ready.id)
                 run = []
@@ -593,8 +595,6 @@ def structural_twists(mechanism: Mechanism, rigid: Iterable[str] = (), seed: int
     class (:func:`parallel_classes`) along a random direction: what the set
     rules see, with the drawing forgotten.
     """
-    import numpy as np
-
     classes = parallel_classes(mechanism, rigid)
     rng = np.random.default_rng(seed)
     points = {pin: rng.uniform(-1.0, 1.0, 2) for pin in mechanism.pins}
@@ -617,10 +617,6 @@ def relative_space(edges: Sequence[tuple], start, end):
     None for a rigid connection: each says ``V_v - V_u = twist · rate``. The
     result has one row per independent relative twist (shape ``(k, 3)``).
     """
-    import numpy as np
-
-    from topo.structure.mobility import rank_and_null
-
     nodes = sorted({n for u, v, _ in edges for n in (u, v)} - {start}, key=str)
     col = {n: 3 * i for i, n in enumerate(nodes)}
     moving = [i for i, (_, _, tw) in enumerate(edges) if tw is not None]
@@ -647,10 +643,6 @@ def generic_xi(mechanism: Mechanism, built: Sequence[str], branch: Branch,
     The fallback of the sequential formula when the built sub-mechanism is not
     series-parallel between the branch's ends (:func:`structural_twists`).
     """
-    import numpy as np
-
-    from topo.structure.mobility import rank_and_null
-
     rigid = set(rigid)
     twists = structural_twists(mechanism, rigid, seed)
     joints = {j.name: j for j in mechanism.joints}
@@ -747,8 +739,6 @@ def analyze_poc(mechanism: Mechanism, loops: Sequence[Loop], *, rigid: Iterable[
     if out and out != mechanism.ground:
         platform = relative_poc(edges, mechanism.ground, out)
         if platform is None:
-            from topo.structure.mobility import numeric_label
-
             twists = structural_twists(mechanism, rigid)
             space = relative_space([(*joints[p].links, None if p in rigid else twists[p])
                                     for p in built], mechanism.ground, out)

@@ -1,0 +1,138 @@
+"""The layering rules (docs/architecture.md), checked on every module's imports.
+
+Read from the source (every import statement, at module level or inside a
+function), so a rule cannot be broken by an import that happens to run late:
+
+1. ``topo.structure`` (what moves) and ``topo.kinematics`` (where it is)
+   never import each other, nor ``topo.analysis`` / ``topo.report``, which
+   join them.
+2. The core (the flat base, ``structure``, ``kinematics``, ``physics``,
+   ``plot``) never imports ``hardware``, ``topo.commands``, ``topo.gui`` or
+   ``topo.cli``: the application layer is their only importer.
+3. The flat base (model, errors, yamlsource, graph, cycles, loops, geometry)
+   imports nothing above it. The loader is the one base module that
+   reaches up: it re-assembles the reference pose of a file with
+   ``length:`` overrides (``topo.analysis`` for the driving pairs, then
+   ``topo.kinematics.lengths``); the gait file writer loads what it wrote.
+4. ``solvers`` never imports ``topo`` (nor ``hardware``): it is usable alone.
+5. Inside the core and ``solvers``, first-party imports are at module level;
+   only heavy third-party packages are imported inside functions. The
+   command modules import what their ``run`` needs inside it, so that
+   ``topo --help`` loads no command's dependencies.
+6. ``import topo`` loads none of serial, pymunk, sympy, matplotlib.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FIRST_PARTY = ("topo", "solvers", "hardware", "mechanisms")
+BASE = {"topo", "topo.model", "topo.errors", "topo.yamlsource", "topo.graph", "topo.cycles", "topo.loops",
+        "topo.geometry"}
+#: Base modules that sit on the loader or the analysis: the loader itself, the gait file writer (it loads
+#: what it wrote), the analysis and its report.
+ON_TOP = {"topo.loader", "topo.gaitfile", "topo.analysis", "topo.report"}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for package in ("topo", "solvers", "hardware", "mechanisms"):
+        for path in sorted((ROOT / package).rglob("*.py")):
+            parts = path.relative_to(ROOT).with_suffix("").parts
+            name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+            out[name] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _imports(path: Path) -> list[tuple[str, bool]]:
+    """``(module, at module level)`` for every absolute or relative import in ``path``."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = ".".join(path.relative_to(ROOT).with_suffix("").parts[:-1])
+    top = {id(node) for node in tree.body}
+    for node in tree.body:  # imports under a module-level "if TYPE_CHECKING:" or try count as module level
+        if isinstance(node, (ast.If, ast.Try)):
+            top.update(id(sub) for sub in ast.walk(node))
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found += [(alias.name, id(node) in top) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            found.append((module, id(node) in top))
+    return found
+
+
+def _within(module: str, *packages: str) -> bool:
+    return any(module == p or module.startswith(p + ".") for p in packages)
+
+
+def _violations(rule) -> list[str]:
+    bad = []
+    for name, path in MODULES.items():
+        for imported, top_level in _imports(path):
+            if rule(name, imported, top_level):
+                bad.append(f"{name} imports {imported}" + ("" if top_level else " (in a function)"))
+    return bad
+
+
+CORE = ("topo.structure", "topo.kinematics", "topo.physics", "topo.plot")
+
+
+def _core(name: str) -> bool:
+    return name in BASE or name in ON_TOP or _within(name, *CORE)
+
+
+def test_structure_and_kinematics_never_import_each_other():
+    joiners = ("topo.analysis", "topo.report")
+    assert _violations(lambda n, i, _: _within(n, "topo.structure") and _within(i, "topo.kinematics", *joiners)) == []
+    assert _violations(lambda n, i, _: _within(n, "topo.kinematics") and _within(i, "topo.structure", *joiners)) == []
+
+
+def test_the_core_never_imports_the_application():
+    app = ("hardware", "topo.commands", "topo.gui", "topo.cli")
+    assert _violations(lambda n, i, _: _core(n) and _within(i, *app)) == []
+
+
+def test_the_base_imports_nothing_above_it_but_the_loader_re_assembles():
+    above = ("topo.structure", "topo.kinematics", "topo.physics", "topo.plot", "topo.analysis", "topo.report",
+             "topo.loader")
+    assert _violations(lambda n, i, _: n in BASE and n != "topo" and _within(i, *above)) == []
+    loader = {i for i, _ in _imports(MODULES["topo.loader"]) if _within(i, *above)}
+    assert loader == {"topo.analysis", "topo.kinematics.lengths"}
+
+
+def test_solvers_stand_alone():
+    assert _violations(lambda n, i, _: _within(n, "solvers") and _within(i, "topo", "hardware")) == []
+
+
+def test_first_party_imports_are_at_module_level_in_the_core_and_solvers():
+    assert _violations(lambda n, i, top: (_core(n) or _within(n, "solvers")) and not top
+                       and i.split(".")[0] in FIRST_PARTY) == []
+
+
+def test_the_rules_see_every_package():
+    assert {"topo.kinematics.assembly", "topo.structure.mobility", "solvers.newton", "hardware.player",
+            "topo.commands.drive", "topo.loader"} <= set(MODULES)
+    # and they would see a breach: hardware.player imports the core, as the application may
+    assert any(_within(i, "topo") for i, _ in _imports(MODULES["hardware.player"]))
+
+
+@pytest.mark.parametrize("heavy", ["serial", "pymunk", "sympy", "matplotlib"])
+def test_import_topo_stays_light(heavy):
+    code = f"import sys, topo; topo.analyze(topo.load('five-bar')); print({heavy!r} in sys.modules)"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "False"

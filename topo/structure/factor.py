@@ -1,0 +1,190 @@
+"""The loop-closure Jacobian, factored loop by loop.
+
+The closure equations of a mechanism are three rows per loop, and most pairs
+belong to one loop only. :class:`Structure` records which pairs each loop
+owns (``private``) and which several loops share; :func:`factor` eliminates
+each loop's private pairs with a 3-row factorization and leaves a small
+system on the shared pairs, so the rank and null space of the whole
+Jacobian cost little more than one SVD per loop
+(:mod:`topo.structure.mobility` uses them at every pose).
+
+Examples
+--------
+>>> import numpy as np
+>>> jac = np.array([[1.0, 1.0, 1.0], [0.0, 1.0, 2.0], [0.0, 0.0, 0.0]])   # one loop, three pairs
+>>> st = Structure(np.array([0]), (np.array([0, 1, 2]),), np.zeros(0, int), np.zeros(0, int), (np.zeros(0, int),))
+>>> f = factor(jac, st)
+>>> f.rank, f.null.shape
+(2, (3, 1))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from topo.structure.mobility import Kinematics
+
+__all__ = ["RANK_RTOL", "Structure", "Factor", "factor"]
+
+#: Relative tolerance on singular values (of the scaled Jacobian, whose entries
+#: are of order one). Files written with ten significant digits, like the
+#: format's example, reproduce exact special geometry (a parallelogram) to
+#: about 1e-10; a pose has to be drawn within 1e-8 of a singularity to be
+#: taken as singular.
+RANK_RTOL = 1e-8
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Structure:
+    """Which loops use which pairs: the sparsity the factorization exploits.
+
+    A pair used by one loop only (``private``) can be eliminated inside that
+    loop with a 3-row factorization; only the pairs used by several loops
+    (``shared``) remain coupled. ``free`` pairs are in no loop.
+    """
+
+    loops: np.ndarray
+    private: tuple[np.ndarray, ...]
+    shared: np.ndarray
+    free: np.ndarray
+    local_shared: tuple[np.ndarray, ...]
+
+    @classmethod
+    def of(cls, kin: Kinematics, loops: np.ndarray | None = None) -> Structure:
+        """Structure of the closure equations of ``loops`` (indices; default all)."""
+        loops = np.arange(kin.walk_pair.shape[0]) if loops is None else np.asarray(loops, dtype=int)
+        users: dict[int, set[int]] = {}
+        for k in loops:
+            for p in kin.walk_pair[k]:
+                if p >= 0:
+                    users.setdefault(int(p), set()).add(int(k))
+        shared = np.array(sorted(p for p, ks in users.items() if len(ks) > 1), dtype=int)
+        position = {int(p): i for i, p in enumerate(shared)}
+        private, local = [], []
+        for k in loops:
+            own = sorted({int(p) for p in kin.walk_pair[k] if p >= 0 and len(users[int(p)]) == 1})
+            private.append(np.array(own, dtype=int))
+            local.append(np.array(sorted({position[int(p)] for p in kin.walk_pair[k]
+                                          if p >= 0 and int(p) in position}), dtype=int))
+        free = np.array([p for p in range(len(kin.pairs)) if p not in users], dtype=int)
+        return cls(loops, tuple(private), shared, free, tuple(local))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Factor:
+    """Rank-revealing factorization of closure equations, loop by loop.
+
+    Each loop's three rows are rotated by the left singular vectors of its
+    private block: the first ``r_k`` rows pivot on private pairs, the others
+    involve shared pairs only and go to a reduced system, factored densely.
+    Row rotations are orthogonal, so ``rank = Σ r_k + rank(reduced)`` holds
+    to working accuracy; the reduced system is empty for most linkages (each
+    loop has three independent private pairs).
+
+    Attributes
+    ----------
+    rank : int
+    null : ndarray, shape (j, j - rank)
+        A basis of the null space. Not orthonormal, but its columns come in
+        mutually orthogonal groups and its singular values are all at least 1,
+        so row norms and ranks of row subsets behave like an orthonormal one's.
+    """
+
+    rank: int
+    null: np.ndarray
+    structure: Structure
+    blocks: tuple
+    reduced: tuple
+    tol: float
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """A solution ``x`` of ``J x = rhs`` (least squares on the reduced system)."""
+        st = self.structure
+        x = np.zeros(self.null.shape[0])
+        red_rhs = []
+        rotated = []
+        for k, (u, _s, _vt, r, _coupling) in enumerate(self.blocks):
+            b = u.T @ rhs[3 * k:3 * k + 3]
+            rotated.append(b)
+            red_rhs.append(b[r:])
+        ru, rs, rvt, rrank = self.reduced
+        if len(st.shared):
+            rhs_red = np.concatenate(red_rhs) if red_rhs else np.zeros(0)
+            y = rvt[:rrank].T @ ((ru[:, :rrank].T @ rhs_red) / rs[:rrank]) if rrank else np.zeros(len(st.shared))
+            x[st.shared] = y
+        else:
+            y = np.zeros(0)
+        for k, (_u, s, vt, r, coupling) in enumerate(self.blocks):
+            if r:
+                local = y[st.local_shared[k]] if len(y) else np.zeros(0)
+                rest = rotated[k][:r] - (coupling[:r] @ local if local.size else 0.0)
+                x[st.private[k]] = vt[:r].T @ (rest / s[:r])
+        return x
+
+
+def factor(jac: np.ndarray, structure: Structure) -> Factor:
+    """Factor the closure rows ``jac`` (3 per loop of ``structure``, all pair columns)."""
+    st = structure
+    m = len(st.loops)
+    j = jac.shape[1]
+    blocks3 = jac.reshape(m, 3, j)
+    scale = max(1.0, float(np.max(np.linalg.norm(blocks3, axis=(1, 2)), initial=0.0)))
+    tol = RANK_RTOL * scale
+    blocks: list = [None] * m
+    by_size: dict[int, list[int]] = {}
+    for i, cols in enumerate(st.private):
+        by_size.setdefault(len(cols), []).append(i)
+    for size, members in by_size.items():
+        members_arr = np.array(members)
+        if size == 0:
+            for i in members:
+                shared = blocks3[i][:, st.shared[st.local_shared[i]]]
+                blocks[i] = (np.eye(3), np.zeros(0), np.zeros((0, 0)), 0, shared)
+            continue
+        cols = np.stack([st.private[i] for i in members])
+        sub = np.take_along_axis(blocks3[members_arr], cols[:, None, :], axis=2)
+        u, s, vt = np.linalg.svd(sub, full_matrices=True)  # batched: tiny matrices
+        ranks = np.sum(s > tol, axis=1)
+        for n, i in enumerate(members):
+            shared = blocks3[i][:, st.shared[st.local_shared[i]]]
+            blocks[i] = (u[n], s[n], vt[n], int(ranks[n]), u[n].T @ shared)
+    # reduced system on the shared pairs
+    rows = []
+    for i, (_u, _s, _vt, r, coupling) in enumerate(blocks):
+        if r < 3 and len(st.shared):
+            row = np.zeros((3 - r, len(st.shared)))
+            row[:, st.local_shared[i]] = coupling[r:]
+            rows.append(row)
+    reduced = np.concatenate(rows) if rows else np.zeros((0, len(st.shared)))
+    if reduced.size:
+        ru, rs, rvt = np.linalg.svd(reduced, full_matrices=True)
+        rrank = int(np.sum(rs > tol))
+    else:
+        ru, rs, rvt, rrank = np.zeros((0, 0)), np.zeros(0), np.eye(len(st.shared)), 0
+    null_red = rvt[rrank:].T  # (shared, f_red)
+    rank = sum(b[3] for b in blocks) + rrank
+    columns = []
+    if len(st.shared):
+        group = np.zeros((j, null_red.shape[1]))
+        group[st.shared] = null_red
+        for i, (_u, s, vt, r, coupling) in enumerate(blocks):
+            if r and null_red.shape[1]:
+                local = null_red[st.local_shared[i]]
+                group[st.private[i]] = -vt[:r].T @ ((coupling[:r] @ local) / s[:r, None])
+        columns.append(group)
+    for i, (_u, _s, vt, r, _coupling) in enumerate(blocks):
+        size = len(st.private[i])
+        if size > r:
+            group = np.zeros((j, size - r))
+            group[st.private[i]] = vt[r:].T
+            columns.append(group)
+    if len(st.free):
+        group = np.zeros((j, len(st.free)))
+        group[st.free, np.arange(len(st.free))] = 1.0
+        columns.append(group)
+    null = np.concatenate(columns, axis=1) if columns else np.zeros((j, 0))
+    return Factor(rank, null, st, tuple(blocks), (ru, rs, rvt, rrank), tol)
