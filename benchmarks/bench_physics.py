@@ -57,11 +57,11 @@ def main() -> None:
     for driver in ("kinematic", "servo"):
         sim = Simulation(lizard, plan, driver=driver, dt=args.dt)
 
-        def bare():
+        def bare(sim=sim):
             for _ in range(args.steps):
                 sim.space.step(sim.dt)
 
-        def steer():
+        def steer(sim=sim):
             for k in range(args.steps):
                 swing = 15.0 * math.sin(2 * math.pi * k * sim.dt / 2.0)
                 sim.step({"R1": 110.0 + swing, "R5": 70.0 + swing, "R11": 70.0 - swing, "R12": 110.0 - swing})
@@ -70,7 +70,7 @@ def main() -> None:
         steer_rate = args.steps / best(args.runs, steer)
         gait = max((play_gait(lizard, "walk", driver=driver, plan=plan, dt=args.dt) for _ in range(args.runs)),
                    key=lambda run: run.steps_per_second)
-        whole = best(args.runs, lambda: check(lizard, driver=driver, plan=plan, dt=args.dt))
+        whole = best(args.runs, lambda driver=driver: check(lizard, driver=driver, plan=plan, dt=args.dt))
         print(f"{driver:<10} {bare_rate:>12.0f} {steer_rate:>13.0f} {gait.steps_per_second:>12.0f} "
               f"{gait.real_time_factor:>11.1f}x {whole:>12.3f} s")
 

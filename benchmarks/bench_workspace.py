@@ -54,7 +54,7 @@ def same(a: dict, b: dict) -> str:
             return f"{key}: {a[key]} != {b[key]}"
     if set(a["bounds"]) != set(b["bounds"]):
         return "bounds name different joints and points"
-    worst = max(max(abs(x - y) for x, y in zip(a["bounds"][k], b["bounds"][k])) for k in a["bounds"])
+    worst = max(max(abs(x - y) for x, y in zip(a["bounds"][k], b["bounds"][k], strict=True)) for k in a["bounds"])
     return "" if worst <= 1e-9 else f"bounds differ by {worst:g}"
 
 

@@ -367,7 +367,8 @@ class NewtonSolver:
         pick = order * count + np.arange(count)
         current = np.where(status[index] == Status.CLOSED, 0, np.where(status[index] == Status.OTHER_BRANCH, 1, 2))
         better = (rank[order, np.arange(count)] < current) | (
-            (rank[order, np.arange(count)] == current) & (current == 2) & (residual[order, np.arange(count)] < f2[index]))
+            (rank[order, np.arange(count)] == current) & (current == 2)
+            & (residual[order, np.arange(count)] < f2[index]))
         chosen = index[better]
         x[chosen], f2[chosen], status[chosen] = trial[pick[better]], tf2[pick[better]], ts[pick[better]]
 

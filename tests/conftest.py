@@ -6,8 +6,8 @@ import shutil
 import subprocess
 
 import pytest
-
 from boards import EmulatorBoard, FirmwareBoard
+
 from mechanisms import bundled_names
 from topo.cli import main
 
@@ -55,7 +55,7 @@ def firmware_build(tmp_path_factory):
     return made
 
 
-@pytest.fixture(params=["python", "avr"])
+@pytest.fixture(params=["python", pytest.param("avr", marks=pytest.mark.slow)])
 def board(request):
     """Start boards for a protocol test: the Python emulator, then the real firmware in simavr.
 

@@ -4,25 +4,18 @@ from __future__ import annotations
 
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
 import topo.loops
 import topo.structure.mobility
 from topo.analysis import Analysis, analyze, assembly_plan
-from topo.loader import load, load_text
+from topo.loader import load
 from topo.structure.driving import choose_driving_pairs
 from topo.structure.mobility import analyze_mobility
 
-FOUR_BAR_WITHOUT_ACTUATORS = """
-name: undriven four-bar
-links: {ground: {}, crank: {}, coupler: {}, rocker: {}}
-joints:
-  A: {links: [ground, crank], at: [0, 0]}
-  B: {links: [crank, coupler], at: [0.75, 1.299038105676658]}
-  C: {links: [coupler, rocker], at: [4.090800943395862, 3.49882197156106]}
-  D: {links: [rocker, ground], at: [4, 0]}
-"""
+UNDRIVEN = Path(__file__).parent / "data" / "four-bar-undriven.yaml"  # the bundled four-bar, no actuators
 
 
 @pytest.fixture
@@ -46,14 +39,16 @@ def calls(monkeypatch):
     return counts
 
 
-@pytest.mark.parametrize("text", [None, FOUR_BAR_WITHOUT_ACTUATORS], ids=["lizard", "undriven"])
-def test_analyze_computes_loops_and_mobility_once(calls, text):
-    mechanism = load("lizard") if text is None else load_text(text)
+@pytest.mark.parametrize("source", ["lizard", UNDRIVEN], ids=["lizard", "undriven"])
+def test_analyze_computes_loops_and_mobility_once(calls, source):
+    mechanism = load(source)
+    # a value no other test has analysed (the analysis cache keys on the value)
+    mechanism = replace(mechanism, name=f"counted {mechanism.name}")
     calls.update(dict.fromkeys(calls, 0))  # loading is not analysing
     report = analyze(mechanism)
     assert calls == {"find_loops": 1, "fast_loops": 0, "analyze_mobility": 1}
     assert report["driving"]["valid"] and report["solution"]["solved"]
-    assert report["driving"]["source"] == ("declared" if text is None else "auto")
+    assert report["driving"]["source"] == ("declared" if source == "lizard" else "auto")
     # asking again, or planning, computes nothing new
     analyze(mechanism)
     assembly_plan(mechanism).solve({})
@@ -61,17 +56,18 @@ def test_analyze_computes_loops_and_mobility_once(calls, text):
 
 
 def test_planning_a_declared_mechanism_needs_no_mobility(calls):
-    mechanism = load("lizard")
+    mechanism = replace(load("lizard"), name="planned lizard")
     calls.update(dict.fromkeys(calls, 0))
     Analysis(mechanism).plan()
     assert calls == {"find_loops": 1, "fast_loops": 0, "analyze_mobility": 0}
 
 
 def test_the_chosen_actuators_are_the_reported_driving_pairs():
-    mechanism = load_text(FOUR_BAR_WITHOUT_ACTUATORS)
+    mechanism = load(UNDRIVEN)
     analysis = Analysis.of(mechanism)
     assert analysis.driving_pairs == choose_driving_pairs(mechanism, analyze_mobility(mechanism, analysis.loops))
-    assert assembly_plan(mechanism).actuators == analysis.driving_pairs == tuple(analyze(mechanism)["driving"]["joints"])
+    reported = tuple(analyze(mechanism)["driving"]["joints"])
+    assert assembly_plan(mechanism).actuators == analysis.driving_pairs == reported
 
 
 def test_one_analysis_per_mechanism_and_it_is_read_only():

@@ -20,6 +20,7 @@ def _frames(path):
         return out, im.size
 
 
+@pytest.mark.slow
 def test_lizard_gif(run_cli, tmp_path):
     gif = tmp_path / "lizard.gif"
     status, out, err = run_cli("animate", "lizard", "--gait", "walk", "--out", gif)
@@ -33,6 +34,7 @@ def test_lizard_gif(run_cli, tmp_path):
     assert np.abs(frames[47] - frames[0]).sum() < np.abs(frames[12] - frames[0]).sum()
 
 
+@pytest.mark.slow
 def test_physics_gif(run_cli, tmp_path):
     gif = tmp_path / "sim.gif"
     status, out, err = run_cli("animate", "lizard", "--gait", "walk", "--out", gif, "--frames", "8", "--physics")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import BUNDLED
@@ -177,6 +179,7 @@ def test_analyze_reports_the_solved_reference_pose(name, run_cli):
     assert "Reference pose" in text and "max residual" in text
 
 
+@pytest.mark.slow
 def test_analytic_work_never_imports_sympy():
     import subprocess
     import sys
@@ -195,7 +198,7 @@ def test_analytic_work_never_imports_sympy():
 def _without_actuators(name):
     import re
 
-    text = open(load(name).source).read()
+    text = Path(load(name).source).read_text()
     for section in ("actuators", "hardware", "gaits"):
         text = re.sub(rf"\n{section}:\n((  |    ).*\n|\s*\n)+", "\n", text)
     return text

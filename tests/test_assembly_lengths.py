@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from topo.analysis import assembly_plan
 from topo.errors import MechanismFileError
 from topo.loader import load, load_text
 
-FIVE_BAR = open(load("five-bar").source).read()
+FIVE_BAR = Path(load("five-bar").source).read_text()
 
 
 def _with(text: str, link: str, length: float) -> str:
@@ -85,6 +86,6 @@ def test_an_override_that_cannot_close_is_a_located_file_error(run_cli, tmp_path
 
 
 def test_overrides_on_a_ternary_link_are_still_refused():
-    text = open(load("lizard").source).read().replace("  a: {}", "  a: {length: 2}", 1)
+    text = Path(load("lizard").source).read_text().replace("  a: {}", "  a: {length: 2}", 1)
     with pytest.raises(MechanismFileError, match="only for binary links"):
         load_text(text)

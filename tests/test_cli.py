@@ -77,6 +77,7 @@ def test_bad_arguments_exit_2_without_traceback(run_cli):
     assert status == 2 and "a command is required" in err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", [["topo"], [sys.executable, "-m", "topo"]])
 def test_real_process(command):
     if command == ["topo"] and shutil.which("topo") is None:

@@ -12,6 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from corpus import case
 
 DATA = Path(__file__).parent / "data"
@@ -32,6 +33,7 @@ def _run(seed: int, files: list[str]) -> str:
     return done.stdout
 
 
+@pytest.mark.slow
 def test_analyze_json_is_identical_under_every_hash_seed(tmp_path):
     files = ["klann-leg", "jansen-leg", "lizard", "watt-six-bar", "stephenson-six-bar", "3-rrr"]
     files += sorted(str(p) for p in DATA.glob("*.yaml"))

@@ -49,7 +49,7 @@ def test_bundled_dof_methods_agree_or_a_warning_says_why(name):
         assert figures["numeric"] == EXPECTED_F[name]
     if len(set(figures.values())) > 1:
         assert any("Grübler" in w or "POC" in w for w in report["warnings"]), figures
-    for loop, entry in zip(loops, report["loops"]):
+    for loop, entry in zip(loops, report["loops"], strict=True):
         if entry["xi"] != entry["xi_numeric"]:
             assert any(f"loop {loop.id}" in w for w in report["warnings"])
     assert report["driving"]["valid"], report["driving"]  # the library declares valid drivers

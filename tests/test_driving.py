@@ -49,6 +49,7 @@ def test_lizard_head_drivers_over_actuate_the_head_and_leave_two_freedoms():
     assert "over-actuated" in check.reason and "F* = 2" in check.reason
 
 
+@pytest.mark.slow
 def test_lizard_valid_sets_at_home_and_the_greedy_choice_among_them():
     m = load("lizard")
     mob = analyze_mobility(m)
@@ -126,7 +127,10 @@ def test_the_automatic_choice_is_valid_and_prefers_the_ground(source):
     assert len(chosen) == mob.dof
     # no valid set has more ground pairs (exhaustive where affordable)
     names = [j.name for j in m.joints]
-    on_ground = lambda pairs: sum(m.ground in m.joint(n).links for n in pairs)
+
+    def on_ground(pairs):
+        return sum(m.ground in m.joint(n).links for n in pairs)
+
     if not singular and len(list(itertools.combinations(names, mob.dof))) <= 2000:
         best = max(on_ground(c) for c in itertools.combinations(names, mob.dof)
                    if check_driving_pairs(m, c, mob, yang=False).valid)

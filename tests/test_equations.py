@@ -35,6 +35,7 @@ def _substitution(m, solution, i):
     return values
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_solved_poses_satisfy_the_loop_equations(name):
     m = load(name)

@@ -133,9 +133,9 @@ def test_extended_analog_for_high_pins(uno):
 @needs_pty
 def test_a_pin_that_cannot_drive_a_servo(uno):
     emu = uno()
-    with hardware.open_backend("firmata", emu.port, **FAST) as host:
-        with pytest.raises(HardwareError, match=r"pin 17 of R1 cannot drive a servo.*servo pins: 2..13"):
-            host.attach([ServoCalibration("R1", 0, 17)])
+    with hardware.open_backend("firmata", emu.port, **FAST) as host, \
+            pytest.raises(HardwareError, match=r"pin 17 of R1 cannot drive a servo.*servo pins: 2..13"):
+        host.attach([ServoCalibration("R1", 0, 17)])
 
 
 def test_limits_standard_firmata_cannot_send_are_refused():
@@ -204,13 +204,12 @@ def _with_gait(mechanism, gait):
 @needs_pty
 def test_unplugged(uno):
     emu = uno()
-    with pytest.raises(HardwareError, match="unplugged"):
-        with hardware.open_backend("firmata", emu.port, **FAST) as host:
-            host.attach(LIZARD.hardware)
-            emu.unplug()
-            time.sleep(0.05)
-            for _ in range(3):
-                host.move({0: 1500})
+    with pytest.raises(HardwareError, match="unplugged"), hardware.open_backend("firmata", emu.port, **FAST) as host:
+        host.attach(LIZARD.hardware)
+        emu.unplug()
+        time.sleep(0.05)
+        for _ in range(3):
+            host.move({0: 1500})
 
 
 def test_options_are_checked():

@@ -9,10 +9,9 @@ dependency. The viewport is set exactly with the DevTools command
 browser's frame). chromedriver, chromium and the GUI are reached on
 127.0.0.1 only.
 
-When chromium or chromedriver is missing, :func:`ensure_chromium` installs
-Debian's ``chromium`` and ``chromium-driver`` with apt, but only when
-running as root with apt-get present; otherwise these tests skip, saying
-why. With both installed it costs two ``shutil.which`` calls.
+When chromium or chromedriver is missing these tests skip, saying why; the
+suite never installs anything (``.ci/run`` installs Debian's ``chromium``
+and ``chromium-driver`` on CI).
 
 Screenshots go to the directory named by ``TOPO_GUI_SCREENSHOTS`` (the
 README's are made with ``TOPO_GUI_SCREENSHOTS=docs``), else to a temporary
@@ -22,6 +21,7 @@ directory.
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import logging
 import os
@@ -46,6 +46,8 @@ from topo.gui.control import Controller
 from topo.gui.server import ControlServer
 from topo.loader import load
 
+pytestmark = [pytest.mark.gui, pytest.mark.slow]  # a real headless chromium
+
 #: WebDriver key codes used by the tests.
 KEYS = {"home": "\ue011", "end": "\ue010", "left": "\ue012", "right": "\ue014",
         "tab": "\ue004", "enter": "\ue007", "escape": "\ue00c", "control": "\ue009", "release": "\ue000"}
@@ -65,34 +67,14 @@ def _binaries() -> tuple[str | None, str | None]:
     return shutil.which("chromium"), shutil.which("chromedriver")
 
 
-def ensure_chromium() -> tuple[str | None, str | None, str]:
-    """Return (chromium, chromedriver, why-not); the paths are None when unavailable.
-
-    Installs ``chromium`` and ``chromium-driver`` with apt only when one is
-    missing, the process runs as root and apt-get exists; never otherwise.
-    """
+def find_chromium() -> tuple[str | None, str | None, str]:
+    """Return (chromium, chromedriver, why-not); the paths are None when one is missing."""
     browser, driver = _binaries()
     if browser and driver:
         return browser, driver, ""
     missing = " and ".join(n for n, p in (("chromium", browser), ("chromedriver", driver)) if not p)
-    if not hasattr(os, "geteuid") or os.geteuid() != 0:
-        return None, None, (f"{missing} not found and not running as root; install Debian's "
-                            "'chromium' and 'chromium-driver' to run the browser tests")
-    if not shutil.which("apt-get"):
-        return None, None, f"{missing} not found and apt-get is not available to install it"
-    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-    for command in (["apt-get", "update"], ["apt-get", "install", "-y", "chromium", "chromium-driver"]):
-        try:  # bounded: a registry that does not answer must not hang the suite
-            done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=900)
-        except subprocess.TimeoutExpired:
-            return None, None, f"'{' '.join(command)}' did not finish in 900 s; the browser tests need chromium"
-        if done.returncode != 0:
-            tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
-            return None, None, f"'{' '.join(command)}' failed ({tail}); the browser tests need chromium"
-    browser, driver = _binaries()
-    if not (browser and driver):
-        return None, None, "apt-get installed chromium but chromium or chromedriver is still not on PATH"
-    return browser, driver, ""
+    return None, None, (f"{missing} not found; install Debian's 'chromium' and 'chromium-driver' "
+                        "(.ci/run does) to run the browser tests")
 
 
 def _free_port() -> int:
@@ -208,10 +190,8 @@ class Browser:
     def close(self) -> None:
         """End the session and chromedriver (idempotent)."""
         if self.session is not None:
-            try:
+            with contextlib.suppress(OSError, WebDriverError):
                 self._session("DELETE", "")
-            except (OSError, WebDriverError):
-                pass
             self.session = None
         if self._driver.poll() is None:
             self._driver.terminate()
@@ -233,7 +213,7 @@ PHONE, DESKTOP = (390, 844), (1366, 768)
 
 @pytest.fixture(scope="module")
 def browser():
-    chromium, chromedriver, why = ensure_chromium()
+    chromium, chromedriver, why = find_chromium()
     if why:
         pytest.skip(why)
     session = Browser(chromium, chromedriver)
@@ -244,9 +224,9 @@ def browser():
 @pytest.fixture
 def gui():
     """The lizard on the fake backend behind a running server."""
-    with open_backend("fake") as backend:
-        with ControlServer(Controller(LIZARD, backend, backend_name="fake", plan=PLAN)) as server:
-            yield server, backend
+    with open_backend("fake") as backend, \
+            ControlServer(Controller(LIZARD, backend, backend_name="fake", plan=PLAN)) as server:
+        yield server, backend
 
 
 def moves(backend) -> list[dict[int, int]]:
@@ -310,7 +290,7 @@ def test_moving_a_slider_draws_the_solved_pose_and_drives_the_fake(browser, gui)
     # World y is up on screen: the head (R3) above the tail (R16), R1 left of R5.
     centre = ("const r = document.querySelector(`circle[data-pin=${arguments[0]}]`).getBoundingClientRect();"
               "return [r.x + r.width / 2, r.y + r.height / 2];")
-    (x3, y3), (x16, y16) = browser.run(centre, "R3"), browser.run(centre, "R16")
+    (_, y3), (_, y16) = browser.run(centre, "R3"), browser.run(centre, "R16")
     (x1, _), (x5, _) = browser.run(centre, "R1"), browser.run(centre, "R5")
     assert y3 < y16 and x1 < x5
     # The reachable region of every foot is drawn behind.
@@ -493,51 +473,19 @@ def test_a_page_from_another_origin_cannot_move_the_servos(browser, gui, tmp_pat
     assert "forbidden" in browser.run("return document.body.textContent")
 
 
-# -- installing the browser -------------------------------------------------------
+# -- finding the browser ----------------------------------------------------------
 
-def _no_install(*args, **kwargs):
-    raise AssertionError(f"must not run {args[0] if args else kwargs}")
+def test_a_missing_browser_is_a_skip_reason_and_nothing_is_installed(monkeypatch):
+    def no_run(*args, **kwargs):
+        raise AssertionError(f"must not run {args[0] if args else kwargs}")
 
-
-def test_chromium_is_never_installed_when_not_root(monkeypatch):
-    monkeypatch.setattr(shutil, "which", lambda name: None)
-    monkeypatch.setattr(os, "geteuid", lambda: 1000)
-    monkeypatch.setattr(subprocess, "run", _no_install)
-    assert ensure_chromium() == (None, None, "chromium and chromedriver not found and not running as root; "
-                                 "install Debian's 'chromium' and 'chromium-driver' to run the browser tests")
-
-
-def test_chromium_is_not_installed_without_apt(monkeypatch):
+    monkeypatch.setattr(subprocess, "run", no_run)
+    monkeypatch.setattr(subprocess, "Popen", no_run)
     monkeypatch.setattr(shutil, "which", lambda name: "/usr/bin/chromium" if name == "chromium" else None)
-    monkeypatch.setattr(os, "geteuid", lambda: 0)
-    monkeypatch.setattr(subprocess, "run", _no_install)
-    assert ensure_chromium() == (None, None, "chromedriver not found and apt-get is not available to install it")
-
-
-def test_chromium_is_installed_with_apt_as_root_only_when_missing(monkeypatch):
-    installed = set()
-    ran = []
-
-    def which(name):
-        if name == "apt-get":
-            return "/usr/bin/apt-get"
-        return f"/usr/bin/{name}" if name in installed else None
-
-    def run(command, **kwargs):
-        ran.append(command)
-        if command[:2] == ["apt-get", "install"]:
-            installed.update({"chromium", "chromedriver"})
-        assert kwargs["env"]["DEBIAN_FRONTEND"] == "noninteractive"
-        return subprocess.CompletedProcess(command, 0, "", "")
-
-    monkeypatch.setattr(shutil, "which", which)
-    monkeypatch.setattr(os, "geteuid", lambda: 0)
-    monkeypatch.setattr(subprocess, "run", run)
-    assert ensure_chromium() == ("/usr/bin/chromium", "/usr/bin/chromedriver", "")
-    assert ran == [["apt-get", "update"], ["apt-get", "install", "-y", "chromium", "chromium-driver"]]
-    ran.clear()
-    assert ensure_chromium() == ("/usr/bin/chromium", "/usr/bin/chromedriver", "")
-    assert ran == []                     # already there: nothing is run
+    assert find_chromium() == (None, None, "chromedriver not found; install Debian's 'chromium' and "
+                               "'chromium-driver' (.ci/run does) to run the browser tests")
+    monkeypatch.setattr(shutil, "which", lambda name: f"/usr/bin/{name}")
+    assert find_chromium() == ("/usr/bin/chromium", "/usr/bin/chromedriver", "")
 
 
 # -- hostile names ---------------------------------------------------------------

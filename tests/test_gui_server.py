@@ -12,7 +12,6 @@ import http.client
 import json
 import os
 import re
-import signal
 import subprocess
 import sys
 import threading
@@ -21,6 +20,7 @@ import urllib.request
 
 import numpy as np
 import pytest
+from children import interrupt, interruptible
 
 from hardware import open_backend
 from mechanisms import bundled_names, bundled_path
@@ -313,7 +313,7 @@ def test_a_gait_plays_pauses_and_follows_its_key_frames(gui):
     assert [state["requested"][n] for n in PLAN.actuators] == pytest.approx(expected, abs=1e-9)
     assert moves(backend)[-1] == pulses_for(state["requested"])
     # Every command sent lies on the gait's path: its pulses are between two key frames'.
-    keys = np.array([list(pulses_for(dict(zip(PLAN.actuators, f))).values()) for f in frames])
+    keys = np.array([list(pulses_for(dict(zip(PLAN.actuators, f, strict=True))).values()) for f in frames])
     lo, hi = keys.min(axis=0), keys.max(axis=0)
     assert all(np.all((lo <= list(m.values())) & (list(m.values()) <= hi)) for m in moves(backend))
     state = client.post("/api/gait", {"action": "stop"})[1]
@@ -411,7 +411,7 @@ def test_every_bundled_mechanism_gets_a_scene_and_solved_poses(name):
 def _start_cli(*args: str) -> tuple[subprocess.Popen, str]:
     process = subprocess.Popen([sys.executable, "-m", "topo", "gui", *args, "--no-browser"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               env=dict(os.environ, PYTHONUNBUFFERED="1"))
+                               env=dict(os.environ, PYTHONUNBUFFERED="1"), preexec_fn=interruptible)
     lines = []
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
@@ -440,8 +440,7 @@ def test_cli_prints_a_token_url_serves_and_stops_on_ctrl_c(mechanism):
         assert scene["name"] == mechanism
         assert scene["backend"] == ("fake" if mechanism == "lizard" else None)
     finally:
-        process.send_signal(signal.SIGINT)
-        out, err = process.communicate(timeout=30)
+        out, err = interrupt(process)
     assert process.returncode == 0, err
     assert ("STOP sent" in out) == (mechanism == "lizard")
     assert "topo gui: stopped" in out and err == ""

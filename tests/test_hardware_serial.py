@@ -13,9 +13,9 @@ import threading
 import time
 
 import pytest
+from boards import frames, host_words
 
 import hardware
-from boards import frames, host_words
 from hardware.arduino import RESENDS, ArduinoBackend
 from hardware.clock import ManualClock
 from hardware.emulators.avr import PS_PER_US
@@ -205,9 +205,8 @@ def test_board_that_stops_mid_gait_gets_the_emergency_stop(board):
     b = board(hang_after=20)
     timeout = b.fast["timeout"]
     host = hardware.open_backend("arduino", b.port, timeout=timeout, connect_timeout=b.fast["connect_timeout"])
-    with pytest.raises(HardwareError, match=f"no valid reply to MOVE after {1 + RESENDS} tries"):
-        with host:
-            play(walk(), host, ManualClock())
+    with pytest.raises(HardwareError, match=f"no valid reply to MOVE after {1 + RESENDS} tries"), host:
+        play(walk(), host, ManualClock())
     time.sleep(0.05)
     tail = b.received().rsplit(b"MOVE", 1)[1]
     assert b"!" in tail                        # the link was down: '!' rather than STOP
@@ -239,9 +238,9 @@ def test_unplugged_mid_gait(board):
                 b.unplug()
                 time.sleep(0.05)
 
-    with pytest.raises(HardwareError, match="unplugged|stopped answering"):
-        with hardware.open_backend("arduino", b.port, **b.fast) as host:
-            play(walk(), host, UnplugClock())
+    with pytest.raises(HardwareError, match="unplugged|stopped answering"), \
+            hardware.open_backend("arduino", b.port, **b.fast) as host:
+        play(walk(), host, UnplugClock())
     assert 0 < len(moves_received(b)) < len(walk())
 
 
@@ -264,9 +263,8 @@ def test_board_that_did_not_reset_cannot_replay_an_old_session():
 def test_device_refusal_keeps_the_link_and_stops_cleanly(board):
     b = board()                                # an UNO has no pin 20
     host = hardware.open_backend("arduino", b.port, **b.fast)
-    with pytest.raises(HardwareError, match="refused ATTACH: PIN"):
-        with host:
-            host.attach([ServoCalibration("R1", 0, 20)])
+    with pytest.raises(HardwareError, match="refused ATTACH: PIN"), host:
+        host.attach([ServoCalibration("R1", 0, 20)])
     assert host_words(b)[-1] == "STOP"         # an orderly STOP, not the emergency byte
     assert b"!" not in b.received()
 
@@ -304,12 +302,11 @@ def test_a_carriage_return_does_not_count_toward_the_line_limit(board):
 
 # -- watchdog and emergency stop -------------------------------------------
 def test_unsolicited_watchdog_ends_the_session():
-    with TopoServoEmulator() as emu:
-        with hardware.open_backend("arduino", emu.port, **FAST) as host:
-            host.attach(LIZARD.hardware[:1])
-            emu.send(encode(0, "WATCHDOG"))       # as if the board's watchdog fired
-            with pytest.raises(HardwareError, match="watchdog detached the servos"):
-                host.move({0: 1500})
+    with TopoServoEmulator() as emu, hardware.open_backend("arduino", emu.port, **FAST) as host:
+        host.attach(LIZARD.hardware[:1])
+        emu.send(encode(0, "WATCHDOG"))       # as if the board's watchdog fired
+        with pytest.raises(HardwareError, match="watchdog detached the servos"):
+            host.move({0: 1500})
 
 
 def test_idle_host_keeps_the_watchdog_fed(board):

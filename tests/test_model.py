@@ -18,7 +18,8 @@ def test_one_size_everywhere():
     m = load("jansen-leg")
     xy = [j.at for j in m.joints] + [p.at for p in m.points]
     xs, ys = [p[0] for p in xy], [p[1] for p in xy]
-    assert m.size == pytest.approx(math.hypot(max(xs) - min(xs), max(ys) - min(ys))) == pytest.approx(152.3127, abs=1e-4)
+    diagonal = math.hypot(max(xs) - min(xs), max(ys) - min(ys))
+    assert m.size == pytest.approx(diagonal) == pytest.approx(152.3127, abs=1e-4)
     assert assembly_plan(m).scale == m.size
     assert Kinematics.build(m).scale == m.size
     assert Simulation(m).scale == m.size

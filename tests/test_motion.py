@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import topo
-from topo.cli import main
 from topo.analysis import assembly_plan
+from topo.cli import main
 from topo.kinematics.margins import loop_margins
 from topo.kinematics.motion import differential
 from topo.model import JointKind

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = [pytest.mark.packaging, pytest.mark.slow]  # builds and installs a wheel
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +27,8 @@ def test_wheel_contains_every_module_and_data_file(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     tracked = subprocess.run(["git", "ls-files", "topo", "solvers", "hardware", "mechanisms"], cwd=ROOT,
                              capture_output=True, text=True, check=True).stdout.split()
-    wanted = {f for f in tracked if f.endswith((".py", ".yaml", ".ino", ".html", ".js", ".css"))}
+    wanted = {f for f in tracked if f.endswith((".py", ".yaml", ".ino", ".html", ".js", ".css", "py.typed"))}
+    assert {"topo/py.typed", "solvers/py.typed", "hardware/py.typed"} <= wanted  # PEP 561: typed packages
     assert wanted and wanted <= names, sorted(wanted - names)
 
 

@@ -111,7 +111,7 @@ def test_driver_reaches_the_analytic_five_bar_answer():
     assert steps <= 60
     c = five_bar_apex(100.0, 50.0)
     # C is read on both couplers; both land on the circle intersection
-    on_links = [xy for p, xy in zip(sim.probes, sim.read()) if p.name == "C"]
+    on_links = [xy for p, xy in zip(sim.probes, sim.read(), strict=True) if p.name == "C"]
     assert len(on_links) == 2
     for xy in on_links:
         assert np.linalg.norm(xy - c) < 1e-13
@@ -123,7 +123,7 @@ def test_driver_reaches_the_analytic_five_bar_answer():
 def test_ground_driven_crank_turns_about_its_pivot():
     sim = Simulation(load("four-bar"))
     sim.move_to({"A": 150.0})
-    a = [xy for p, xy in zip(sim.probes, sim.read()) if p.name == "A"]
+    a = [xy for p, xy in zip(sim.probes, sim.read(), strict=True) if p.name == "A"]
     for xy in a:
         assert np.linalg.norm(xy) < 1e-14
 
@@ -256,7 +256,7 @@ def test_spread_poses_are_reachable_along_their_paths():
     width = np.array([np.ptp(m.actuator(a).range) for a in plan.actuators])
     x = np.array([[p[a] for a in plan.actuators] for p in poses]) / width
     gaps = [np.min(np.linalg.norm(x[:i] - x[i], axis=1)) for i in range(1, len(x))]
-    assert all(a >= b - 1e-12 for a, b in zip(gaps, gaps[1:]))
+    assert all(a >= b - 1e-12 for a, b in zip(gaps, gaps[1:], strict=False))
     assert len(poses) > 8
 
 

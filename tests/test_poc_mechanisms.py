@@ -32,7 +32,7 @@ DATA_FILES = sorted(DATA.glob("*.yaml"))
 def test_five_bar_branches_match_the_spec_example():
     m = load("five-bar")
     result = analyze_poc(m, find_loops(m))
-    assert [(b.joints, str(s), s.dim) for b, s in zip(result.branches, result.sets)] == [
+    assert [(b.joints, str(s), s.dim) for b, s in zip(result.branches, result.sets, strict=True)] == [
         (("A", "B", "C"), "t^2(⊥R) r^1(∥R)", 3),
         (("D", "E"), "t^2(⊥R) r^1(∥R)", 2),
     ]

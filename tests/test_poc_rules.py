@@ -119,7 +119,7 @@ def test_union_and_intersection_are_commutative_and_bounded():
 
 
 def test_generic_rank_counts_distinct_elements():
-    g = lambda kind, key: Generator(kind, key)
+    g = Generator
     assert generic_rank([]) == 0
     assert generic_rank([g("R", "A"), g("R", "B")]) == 2
     assert generic_rank([g("R", "A"), g("R", "B"), g("R", "C"), g("R", "D")]) == 3

@@ -120,7 +120,7 @@ def test_move_args_fit_a_line_and_keep_every_channel():
         for chunk in chunks:
             assert len(encode(protocol.MAX_SEQ, "MOVE", *chunk)) <= protocol.MAX_LINE
         # As few frames as fit: the next item would not have fitted the chunk before it.
-        for a, b in zip(chunks, chunks[1:]):
+        for a, b in zip(chunks, chunks[1:], strict=False):
             merged = f"${protocol.MAX_SEQ},MOVE,{','.join(a + b[:1])}*XX\n"
             assert len(merged) > protocol.MAX_LINE
 

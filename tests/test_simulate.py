@@ -56,7 +56,7 @@ def test_json_report_has_the_contract_keys(run_cli):
     # scale: diagonal of the bounding box of the reference joints and points
     m = load("five-bar")
     xy = [m.pin_position(p) for p in m.pins] + [p.at for p in m.points]
-    xs, ys = zip(*xy)
+    xs, ys = zip(*xy, strict=True)
     assert data["scale"] == pytest.approx(((max(xs) - min(xs)) ** 2 + (max(ys) - min(ys)) ** 2) ** 0.5)
     first = data["per_pose"][0]
     assert first["inputs"] == pytest.approx(assembly_plan(m).reference_inputs)

@@ -97,8 +97,8 @@ def test_path_through_c5_and_across_the_unreachable_region_keeps_the_mode(name, 
 
 @pytest.mark.parametrize("name", BUNDLED + ["inline-3-rrr", "inline-stephenson-far"])
 def test_reference_pose_is_recovered_from_perturbed_guesses(name):
-    m = load_text(THREE_RRR) if name == "inline-3-rrr" else load_text(STEPHENSON_FAR) if name == "inline-stephenson-far" \
-        else load(name)
+    inline = {"inline-3-rrr": THREE_RRR, "inline-stephenson-far": STEPHENSON_FAR}
+    m = load_text(inline[name]) if name in inline else load(name)
     plan = assembly_plan(m, "newton")
     rng = np.random.default_rng(4)
     solver = NewtonSolver()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -46,7 +47,7 @@ def test_chunked_broadcast_sweep_equals_a_flat_solve(name):
     grid = 9 if len(plan.drives) <= 2 else 5
     result = sweep(plan, grid, chunk=37)  # tiny chunks: many partial sub-grids
     axes = np.meshgrid(*grid_values(plan, grid), indexing="ij")
-    flat = plan.solve({d.name: a.ravel() for d, a in zip(plan.drives, axes)})
+    flat = plan.solve({d.name: a.ravel() for d, a in zip(plan.drives, axes, strict=True)})
     assert result.samples == flat.samples == grid ** len(plan.drives)
     assert result.reachable == int(flat.reachable.sum())
     assert result.loops == {k: int(v.sum()) for k, v in flat.loop_reachable.items()}
@@ -102,7 +103,7 @@ def test_cli_text(run_cli):
 def test_range_less_actuators_sweep_a_half_open_turn(tmp_path, run_cli):
     text = load("four-bar").source
     path = tmp_path / "crank.yaml"
-    path.write_text(open(text).read().replace("A: {range: [-180, 180]}", "A: {}"))
+    path.write_text(Path(text).read_text().replace("A: {range: [-180, 180]}", "A: {}"))
     plan = assembly_plan(load(path))
     values = grid_values(plan, 8)[0]
     assert values[0] == -180 and values[-1] == 135 and len(values) == 8
@@ -136,6 +137,7 @@ def test_bad_grid_and_plot_folder(run_cli, tmp_path):
     assert status == 2 and "does not exist" in err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["five-bar", "lizard"])
 def test_plot_writes_a_png(run_cli, tmp_path, name):
     out = tmp_path / f"{name}.png"

@@ -41,7 +41,7 @@ import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
-from typing import Any
+from typing import TypeVar
 
 from topo.errors import UnknownNameError
 
@@ -64,6 +64,7 @@ UNIT_SCALE: Mapping[str, float] = MappingProxyType(
 )
 
 Vec = tuple[float, float]
+_T = TypeVar("_T")
 
 
 class JointKind(enum.Enum):
@@ -308,7 +309,7 @@ class Mechanism:
         """Return the gait called ``name`` (:class:`~topo.errors.UnknownNameError` if none)."""
         return self._find("gait", self._index.gaits, name)
 
-    def _find(self, kind: str, table: Mapping[str, Any], name: str) -> Any:
+    def _find(self, kind: str, table: Mapping[str, _T], name: str) -> _T:
         try:
             return table[name]
         except (KeyError, TypeError):

@@ -79,14 +79,14 @@ class PtyDevice(abc.ABC):
         self._thread: threading.Thread | None = None
 
     # -- to override -----------------------------------------------------
-    def on_open(self) -> None:
+    def on_open(self) -> None:  # noqa: B027 - an optional hook, not abstract
         """The host opened the port (default: nothing)."""
 
     @abc.abstractmethod
     def on_bytes(self, data: bytes) -> None:
         """Bytes arrived from the host."""
 
-    def tick(self, now: float) -> None:
+    def tick(self, now: float) -> None:  # noqa: B027 - an optional hook, not abstract
         """Called about every 5 ms with ``time.monotonic()``."""
 
     # -- for subclasses --------------------------------------------------

@@ -105,7 +105,7 @@ def _walk(args, mechanism, out) -> Output:
     run = walk(mechanism, gait, cycles=cycles, dt=dt, poses_per_cycle=args.frames)
     rows = np.rint(run.pose_times / run.dt).astype(int)
     captions = [f"t = {t:5.2f} s, cycle {min(int(t // gait.period) + 1, cycles)}\nstance: {', '.join(s) or '-'}"
-                for t, s in zip(run.pose_times, run.stances)]
+                for t, s in zip(run.pose_times, run.stances, strict=True)]
     count = animate(mechanism, run.poses, out, fps=args.frames / gait.period, closed=False,
                     path=run.path[rows, :2], marks=run.stances, captions=captions,
                     title=f"{mechanism.name}: gait {gait.name} walking (pymunk), "

@@ -454,7 +454,7 @@ class Simulation:
         ``probes`` is an array from :meth:`read` (default: read now).
         """
         probes = self.read() if probes is None else probes
-        return {name: probes[i] for name, i in zip(self.names, self._first_probe)}
+        return {name: probes[i] for name, i in zip(self.names, self._first_probe, strict=True)}
 
     def measured(self) -> dict[str, float]:
         """Actuator values read back from the bodies (degrees for R, length for P)."""
@@ -496,7 +496,7 @@ class Simulation:
         count = 0 if columns is None else len(columns)
         out = np.empty((count, len(self.probes), 2)) if record else None
         for i in range(count):
-            self.step(dict(zip(names, columns[i].tolist())))
+            self.step(dict(zip(names, columns[i].tolist(), strict=True)))
             if record:
                 out[i] = self.read()
         return out

@@ -173,7 +173,7 @@ def plot_overlay(mechanism: Mechanism, pairs: Sequence[tuple[Mapping, Mapping, s
     fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.6 * aspect * rows + 1.2), squeeze=False)
     for ax in axes.flat[len(pairs):]:
         ax.axis("off")
-    for ax, (kin, sim, caption) in zip(axes.flat, pairs):
+    for ax, (kin, sim, caption) in zip(axes.flat, pairs, strict=False):
         draw_pose(ax, mechanism, kin, kind="kinematic")
         draw_pose(ax, mechanism, sim, kind="simulated")
         ax.set_xlim(*xlim)

@@ -113,8 +113,9 @@ def plot_workspace(plan: AssemblyPlan, result: Sweep, out: str) -> None:
         if names:
             ax.legend(loc="best", fontsize=8, markerscale=1.0, framealpha=0.8)
     grid = result.actuators[0]["values"] if result.actuators else 0
+    count = len(result.actuators)
     fig.suptitle(f"{m.name}: reachable positions of the moving joints and points\n"
-                 f"{result.samples:,} poses ({len(result.actuators)} actuator{'s' if len(result.actuators) != 1 else ''} x {grid} values); "
+                 f"{result.samples:,} poses ({count} actuator{'s' if count != 1 else ''} x {grid} values); "
                  "links at the reference pose", fontsize=11)
     fig.tight_layout()
     fig.savefig(out, dpi=110)

@@ -192,9 +192,9 @@ class AvrBoard:
         self.port = ""
         self.returncode: int | None = None
         self._process: subprocess.Popen | None = None
-        self._stderr = tempfile.TemporaryFile()
+        self._stderr = tempfile.TemporaryFile()  # noqa: SIM115 - kept for the process's life, closed by close()
 
-    def start(self, timeout: float = 10.0) -> "AvrBoard":
+    def start(self, timeout: float = 10.0) -> AvrBoard:
         """Start the harness and wait for its port (the firmware's banner)."""
         self._process = subprocess.Popen(self.command, stdout=subprocess.PIPE, stderr=self._stderr)
         stdout = self._process.stdout
@@ -246,7 +246,7 @@ class AvrBoard:
             time.sleep(settle)
         return read_trace(self.vcd)
 
-    def __enter__(self) -> "AvrBoard":
+    def __enter__(self) -> AvrBoard:
         return self.start()
 
     def __exit__(self, *exc) -> None:
