@@ -1,29 +1,47 @@
-"""Child processes that tests interrupt: Ctrl-C works, and none is left behind.
+"""Child processes for tests that send them signals.
 
-A suite started as a background job inherits SIGINT *ignored*, and so would
-every child it starts: Python then installs no KeyboardInterrupt handler and
-a ``send_signal(SIGINT)`` does nothing. :func:`interruptible` (a
-``preexec_fn``) gives the child the default handling back; :func:`interrupt`
-sends Ctrl-C and kills the child if it does not end in time.
+A test suite started in the background (``pytest &``) runs with SIGINT
+ignored, and its children inherit that: Python then never turns SIGINT into
+KeyboardInterrupt. :func:`default_signals` (a ``preexec_fn``) gives the
+child the default dispositions back. :func:`child` kills the process on the
+way out whatever happens, so a failing test leaves nothing running.
 """
 
 from __future__ import annotations
 
+import contextlib
+import os
 import signal
 import subprocess
+import sys
+from collections.abc import Iterator, Sequence
+
+__all__ = ["default_signals", "child", "topo_command"]
 
 
-def interruptible() -> None:
-    """``preexec_fn`` for children a test will stop with SIGINT."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+def default_signals() -> None:
+    """In the child before exec: SIGINT, SIGTERM and SIGHUP back to their defaults."""
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
 
 
-def interrupt(process: subprocess.Popen, timeout: float = 30.0) -> tuple[str, str]:
-    """Ctrl-C ``process`` and return its remaining output; killed (and the error raised) if it hangs."""
-    process.send_signal(signal.SIGINT)
+def topo_command(*args: str) -> list[str]:
+    """``python -m topo ARGS`` with this interpreter."""
+    return [sys.executable, "-m", "topo", *args]
+
+
+@contextlib.contextmanager
+def child(command: Sequence[str], **options) -> Iterator[subprocess.Popen]:
+    """Start ``command`` (text pipes, unbuffered Python, default signals); kill it at the end if alive."""
+    options.setdefault("stdout", subprocess.PIPE)
+    options.setdefault("stderr", subprocess.PIPE)
+    options.setdefault("text", True)
+    options.setdefault("env", dict(os.environ, PYTHONUNBUFFERED="1"))
+    process = subprocess.Popen(list(command), preexec_fn=default_signals, **options)
     try:
-        return process.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.communicate()
-        raise
+        yield process
+    finally:
+        if process.poll() is None:
+            process.kill()
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            process.communicate(timeout=10)

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import signal
-import subprocess
 import sys
 
 import pytest
-from children import interrupt, interruptible
+from children import child
 
 SLEEPER = [sys.executable, "-c", "import time; print('up', flush=True); time.sleep(60)"]
 
@@ -19,17 +18,16 @@ def sigint_ignored():
     signal.signal(signal.SIGINT, previous)
 
 
-def test_an_interruptible_child_stops_on_ctrl_c_though_the_suite_ignores_it(sigint_ignored):
-    child = subprocess.Popen(SLEEPER, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             preexec_fn=interruptible)
-    assert child.stdout.readline() == "up\n"
-    _, err = interrupt(child, timeout=10)
-    assert child.returncode != 0 and "KeyboardInterrupt" in err
+def test_a_child_stops_on_ctrl_c_though_the_suite_ignores_it(sigint_ignored):
+    with child(SLEEPER) as process:
+        assert process.stdout.readline() == "up\n"
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=10)
+    assert process.returncode != 0 and "KeyboardInterrupt" in err
 
 
-def test_without_it_the_child_would_ignore_ctrl_c_and_is_killed_not_left(sigint_ignored):
-    child = subprocess.Popen(SLEEPER, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert child.stdout.readline() == "up\n"
-    with pytest.raises(subprocess.TimeoutExpired):
-        interrupt(child, timeout=1)
-    assert child.poll() == -signal.SIGKILL  # killed, not left running
+def test_a_child_left_running_by_a_failing_test_is_killed(sigint_ignored):
+    with pytest.raises(AssertionError), child(SLEEPER) as process:
+        assert process.stdout.readline() == "up\n"
+        raise AssertionError("the test failed")
+    assert process.wait(timeout=10) == -signal.SIGKILL  # killed on the way out, not left behind

@@ -111,7 +111,7 @@ def test_handshake_after_the_boot_banner():
 def test_full_gait_exact_pulses_and_frame_order(board):
     b = board()
     with hardware.open_backend("arduino", b.port, **b.fast) as host:
-        assert play(walk(), host, ManualClock()) == 101
+        assert play(walk(), host, ManualClock()).sent == 101
     expected = [walk().command(i) for i in range(len(walk()))]
     sent = frames(b.received())
     assert after_hellos([f.word for f in sent]) == ["ATTACH"] * 4 + ["WATCHDOG"] + ["MOVE"] * 101 + ["STOP"]
@@ -182,7 +182,7 @@ def test_replay_memory_answers_a_repeat_without_executing_it(board):
     assert link.readline() == encode(0, "ESTOP")
     assert exchange(link, 2, "ATTACH", 0, 3, 544, 2400) == first       # answered again, from memory
     refused = parse(exchange(link, 3, "MOVE", "0:1500"))
-    assert (refused.seq, refused.word, refused.args[0]) == (3, "ERR", "CHANNEL")
+    assert (refused.seq, refused.word, refused.args[:1]) == (3, "ERR", ("CHANNEL",))
     link.close()
     if b.kind == "python":
         assert b.emulator.replays == 1 and b.emulator.pulses == {}
@@ -365,12 +365,12 @@ def test_emergency_stop_byte(board):
     if b.kind == "python":
         return
     trace = b.trace()
-    bang = next(t for t, byte in trace.rx if byte == ord("!"))
-    again = [t for t, line in trace.lines("rx") if b",MOVE,0:1400*" in line][0]
+    stopped = next(t for t, line in trace.lines("tx", start=True) if line == encode(0, "ESTOP"))
+    again = next(t for t, line in trace.lines("rx") if b",MOVE,0:1400*" in line)
     for pin in PINS.values():
         assert abs(trace.pulses(pin)[0][1] - 1500) <= TOLERANCE_US
-        assert [t for t in rises_after(trace, pin, bang) if t < again] == []     # no pulse after '!'
-        assert level_at(trace, pin, bang + FRAME_PS) == 0                        # low within one frame
+        assert [t for t in rises_after(trace, pin, stopped) if t < again] == []   # no pulse after '!'
+        assert level_at(trace, pin, stopped + FRAME_PS) == 0                      # low within one frame
     assert abs(trace.pulses(3)[-1][1] - 1400) <= TOLERANCE_US
 
 

@@ -52,6 +52,7 @@ __all__ = [
     "Point",
     "Actuator",
     "ServoCalibration",
+    "command_problems",
     "Gait",
     "Mechanism",
     "Frame",
@@ -136,12 +137,35 @@ class Actuator:
     origin : str or float or None
         The ``from`` reference: a pin on the base link, or a fixed direction
         in degrees in the base link's body frame; None for P.
+    continuous : bool
+        A crank that turns without limit (``continuous: true``, R only, no
+        range): any value is accepted and taken modulo 360.
     """
 
     joint: str
     range: tuple[float, float] | None = None
     toward: str | None = None
     origin: str | float | None = None
+    continuous: bool = False
+
+    @property
+    def full_turn(self) -> bool:
+        """True when every angle is a valid value (continuous, or a range spanning 360 degrees).
+
+        >>> Actuator("O", range=(-180.0, 180.0)).full_turn, Actuator("A", range=(0.0, 90.0)).full_turn
+        (True, False)
+        """
+        return self.continuous or (self.range is not None and self.range[1] - self.range[0] >= 360.0)
+
+    def accepts(self, value: float) -> bool:
+        """True when ``value`` is a valid setting: inside the range, or any angle for a full turn.
+
+        >>> Actuator("O", range=(-180.0, 180.0)).accepts(225.0), Actuator("A", range=(0.0, 90.0)).accepts(95.0)
+        (True, False)
+        """
+        if self.full_turn or self.range is None:
+            return True
+        return self.range[0] <= value <= self.range[1]
 
     def window(self) -> tuple[float, float]:
         """Return the half-open interval ``[lo, lo + 360)`` R values are reported in.
@@ -159,7 +183,8 @@ class ServoCalibration:
 
     ``servo_deg = offset + direction * value`` and the pulse width is linear
     in the servo angle between (``min_deg``, ``min_us``) and
-    (``max_deg``, ``max_us``).
+    (``max_deg``, ``max_us``). ``torque_nm`` is the servo's rated torque
+    (N*m for an R actuator, N for a P one), None when not given.
     """
 
     actuator: str
@@ -172,6 +197,7 @@ class ServoCalibration:
     offset: float = 0.0
     direction: int = 1
     slew_deg_per_s: float = 300.0
+    torque_nm: float | None = None
 
     def servo_deg(self, value: float) -> float:
         """Servo angle for an actuator value.
@@ -181,20 +207,68 @@ class ServoCalibration:
         """
         return float(self.offset + self.direction * value)
 
+    def pulses(self, values):
+        """Pulse widths (µs, int64 array) of actuator values: the one pulse formula.
+
+        ``floor(min_us + (max_us - min_us) * (servo_deg - min_deg) / (max_deg - min_deg) + 0.5)``
+        in float64 (round half up); :meth:`pulse_us` is this for one value.
+
+        >>> ServoCalibration("R1", 0, 3).pulses([0, 90, 180]).tolist()
+        [544, 1472, 2400]
+        """
+        import numpy as np
+
+        deg = self.offset + self.direction * np.asarray(values, dtype=np.float64)
+        frac = (deg - self.min_deg) / (self.max_deg - self.min_deg)
+        return np.floor(self.min_us + (self.max_us - self.min_us) * frac + 0.5).astype(np.int64)
+
     def pulse_us(self, value: float) -> int:
         """Pulse width in microseconds for an actuator value (round half up).
 
         >>> ServoCalibration("R1", 0, 3).pulse_us(90)
         1472
         """
-        deg = self.servo_deg(value)
-        frac = (deg - self.min_deg) / (self.max_deg - self.min_deg)
-        return int(math.floor(self.min_us + (self.max_us - self.min_us) * frac + 0.5))
+        return int(self.pulses(value))
 
     def accepts(self, value: float) -> bool:
         """True when the servo angle of ``value`` lies within the servo's limits."""
         deg = self.servo_deg(value)
         return self.min_deg <= deg <= self.max_deg
+
+
+def command_problems(name: str, values, span: tuple[float, float] | None,
+                     calibration: ServoCalibration | None, where: str = "",
+                     limit: int = 1) -> list[tuple[int, str]]:
+    """Why values cannot be commanded to actuator ``name``: the one value check.
+
+    A value must lie in the actuator's ``span`` (its declared range, if any)
+    and give a servo angle within the calibration's ``[min_deg, max_deg]``
+    (if it has a servo). Returns ``(index, message)`` for the first
+    ``limit`` offending values (the loader checks gait frames with it, the
+    command path every pose it sends); ``where`` goes after the value in
+    the message (``" in frame 2 of gait 'walk'"``).
+
+    >>> servo = ServoCalibration("R12", 3, 9, direction=-1, offset=180)
+    >>> command_problems("R12", [100, 90, 200], (60, 150), servo, limit=2)
+    [(2, 'R12 = 200 is outside its range [60, 150]')]
+    >>> command_problems("R12", [-5], None, servo)
+    [(0, "R12 = -5 gives servo angle 185, outside the servo's [0, 180]")]
+    """
+    import numpy as np
+
+    v = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    outside = np.zeros(v.shape, dtype=bool) if span is None else ~((span[0] <= v) & (v <= span[1]))
+    deg = None if calibration is None else calibration.offset + calibration.direction * v
+    beyond = np.zeros(v.shape, dtype=bool) if deg is None else \
+        ~outside & ~((calibration.min_deg <= deg) & (deg <= calibration.max_deg))
+    problems = []
+    for i in np.flatnonzero(outside | beyond)[:limit].tolist():
+        if outside[i]:
+            problems.append((i, f"{name} = {v[i]:g}{where} is outside its range [{span[0]:g}, {span[1]:g}]"))
+        else:
+            problems.append((i, f"{name} = {v[i]:g}{where} gives servo angle {deg[i]:g}, outside the servo's "
+                                f"[{calibration.min_deg:g}, {calibration.max_deg:g}]"))
+    return problems
 
 
 class Frame(Mapping[str, float]):
@@ -239,12 +313,19 @@ class Gait:
     Frame ``i`` of ``n`` is at ``t = i * period / n``; after the last frame the
     gait returns to the first. ``contacts[i]`` lists the points in stance
     during frame ``i`` (None when the gait has no contact schedule).
+    ``turns`` maps a continuous actuator to the whole turns it advances per
+    cycle (signed); ``wrapping`` names the actuators whose values are angles
+    modulo 360 (full-turn actuators), which interpolate the shorter way
+    between frames when they have no ``turns``
+    (:func:`topo.kinematics.gaits.key_values`).
     """
 
     name: str
     period: float
     frames: tuple[Frame, ...]
     contacts: tuple[tuple[str, ...], ...] | None = None
+    turns: Mapping[str, int] = field(default_factory=lambda: MappingProxyType({}))
+    wrapping: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
         # frames of any mapping are kept as Frame: immutable, so a mechanism with gaits is hashable
