@@ -41,9 +41,13 @@ import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 from topo.errors import UnknownNameError
+
+if TYPE_CHECKING:  # numpy is imported where the arrays are made
+    import numpy as np
+    from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "JointKind",
@@ -207,7 +211,7 @@ class ServoCalibration:
         """
         return float(self.offset + self.direction * value)
 
-    def pulses(self, values):
+    def pulses(self, values: ArrayLike) -> NDArray[np.int64]:
         """Pulse widths (µs, int64 array) of actuator values: the one pulse formula.
 
         ``floor(min_us + (max_us - min_us) * (servo_deg - min_deg) / (max_deg - min_deg) + 0.5)``
@@ -236,7 +240,7 @@ class ServoCalibration:
         return self.min_deg <= deg <= self.max_deg
 
 
-def command_problems(name: str, values, span: tuple[float, float] | None,
+def command_problems(name: str, values: ArrayLike, span: tuple[float, float] | None,
                      calibration: ServoCalibration | None, where: str = "",
                      limit: int = 1) -> list[tuple[int, str]]:
     """Why values cannot be commanded to actuator ``name``: the one value check.
@@ -258,14 +262,14 @@ def command_problems(name: str, values, span: tuple[float, float] | None,
 
     v = np.atleast_1d(np.asarray(values, dtype=np.float64))
     outside = np.zeros(v.shape, dtype=bool) if span is None else ~((span[0] <= v) & (v <= span[1]))
-    deg = None if calibration is None else calibration.offset + calibration.direction * v
-    beyond = np.zeros(v.shape, dtype=bool) if deg is None else \
+    deg = np.zeros(v.shape) if calibration is None else calibration.offset + calibration.direction * v
+    beyond = np.zeros(v.shape, dtype=bool) if calibration is None else \
         ~outside & ~((calibration.min_deg <= deg) & (deg <= calibration.max_deg))
     problems = []
     for i in np.flatnonzero(outside | beyond)[:limit].tolist():
-        if outside[i]:
+        if outside[i] and span is not None:
             problems.append((i, f"{name} = {v[i]:g}{where} is outside its range [{span[0]:g}, {span[1]:g}]"))
-        else:
+        elif calibration is not None:
             problems.append((i, f"{name} = {v[i]:g}{where} gives servo angle {deg[i]:g}, outside the servo's "
                                 f"[{calibration.min_deg:g}, {calibration.max_deg:g}]"))
     return problems
