@@ -336,6 +336,9 @@ class Gait:
         object.__setattr__(self, "frames", tuple(f if isinstance(f, Frame) else Frame(f) for f in self.frames))
         if self.contacts is not None:
             object.__setattr__(self, "contacts", tuple(tuple(c) for c in self.contacts))
+        if not isinstance(self.turns, Frame):
+            object.__setattr__(self, "turns", Frame(self.turns))
+        object.__setattr__(self, "wrapping", frozenset(self.wrapping))
 
 
 @dataclass(frozen=True, slots=True)
