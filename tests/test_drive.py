@@ -33,9 +33,9 @@ def manual_clock():
             options.setdefault("clock", clock)
             super().__init__(port, **options)
 
-    register_backend("fake", ManualFake)
+    register_backend("fake", ManualFake, replace=True)
     yield clock
-    register_backend("fake", "hardware.fake:FakeBackend")
+    register_backend("fake", "hardware.fake:FakeBackend", replace=True)
 
 
 @pytest.fixture
@@ -146,7 +146,7 @@ def test_board_that_never_answers_exits_4(run_cli, board):
                                "--timeout", "0.05", "--connect-timeout", "0.2")
     assert (status, out) == (4, "")
     assert err == (f"topo: error: {b.port}: no topo-servo board answered within 0.2 s (is the topo_servo "
-                   "sketch flashed, at 115200 baud? StandardFirmata needs --backend firmata)\n")
+                   "sketch flashed, at 115200 baud? StandardFirmata needs the firmata backend)\n")
 
 
 @needs_pty
@@ -215,7 +215,7 @@ def test_ctrl_c_stops_the_servos(run_cli, emulators):
             if len(board.moves) >= 15:
                 raise KeyboardInterrupt
 
-    register_backend("arduino_ctrl_c", CtrlC)
+    register_backend("arduino_ctrl_c", CtrlC, replace=True)
     status, out, err = run_cli("drive", "lizard", "--backend", "arduino_ctrl_c", "--port", board.port, *FAST)
     assert (status, out, err) == (130, "", "topo: error: interrupted\n")
     assert board.frames[-1][1] == "STOP" and board.attached == {}
@@ -328,7 +328,7 @@ def slow_fake(clock: ManualClock, seconds: float):
 
 def test_a_device_answering_late_is_stopped_once_the_schedule_slips_too_far(run_cli):
     clock = ManualClock()
-    register_backend("fake_slow", slow_fake(clock, 0.1))        # 0.1 s per pose, one due every 0.02 s
+    register_backend("fake_slow", slow_fake(clock, 0.1), replace=True)      # 0.1 s per pose, one due every 0.02 s
     status, out, err = run_cli("drive", "lizard", "--backend", "fake_slow")
     assert (status, out) == (4, "")
     # Late by 0.08 s more at each pose: the seventh is 0.48 s late and sent, the eighth would be 0.56 s.
@@ -338,7 +338,7 @@ def test_a_device_answering_late_is_stopped_once_the_schedule_slips_too_far(run_
 
 def test_lateness_within_the_bound_is_reported(run_cli):
     clock = ManualClock()
-    register_backend("fake_late", slow_fake(clock, 0.12))       # 0.12 s per pose at --rate 10: 0.02 s more each
+    register_backend("fake_late", slow_fake(clock, 0.12), replace=True)  # 0.12 s per pose at --rate 10
     status, out, err = run_cli("drive", "lizard", "--backend", "fake_late", "--rate", "10", "--json")
     assert status == 0 and err == ""
     report = json.loads(out)

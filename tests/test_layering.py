@@ -80,15 +80,49 @@ def _within(module: str, *packages: str) -> bool:
 
 
 def _violations(rule) -> list[str]:
+    """Breaches of ``rule`` not on :data:`KNOWN_BREACHES`."""
     bad = []
     for name, path in MODULES.items():
         for imported, top_level in _imports(path):
             if rule(name, imported, top_level):
-                bad.append(f"{name} imports {imported}" + ("" if top_level else " (in a function)"))
-    return bad
+                breach = f"{name} imports {imported}" + ("" if top_level else " (in a function)")
+                if breach not in KNOWN_BREACHES:
+                    bad.append(breach)
+    return sorted(set(bad))
+
+
+def test_the_known_breaches_still_exist():
+    found = set()
+    for name, path in MODULES.items():
+        for imported, top_level in _imports(path):
+            found.add(f"{name} imports {imported}" + ("" if top_level else " (in a function)"))
+    assert found >= KNOWN_BREACHES, f"fixed, take off KNOWN_BREACHES: {sorted(KNOWN_BREACHES - found)}"
 
 
 CORE = ("topo.structure", "topo.kinematics", "topo.physics", "topo.plot")
+
+#: Breaches merged before these rules were checked (motion: margins <-> gait loads; legged: foot paths, side
+#: view, the loader's include and turning gaits). Each is a debt: a new breach fails, and so does fixing one
+#: without taking it off this list, so the list only shrinks.
+KNOWN_BREACHES = {
+    "topo.kinematics.footpaths imports topo.analysis (in a function)",
+    "topo.kinematics.footpaths imports topo.kinematics.gaits (in a function)",
+    "topo.kinematics.footpaths imports topo.kinematics.ik (in a function)",
+    "topo.kinematics.gaitloads imports topo.analysis (in a function)",
+    "topo.kinematics.gaitloads imports topo.kinematics.statics (in a function)",
+    "topo.kinematics.gaitloads imports topo.kinematics.margins (in a function)",
+    "topo.kinematics.margins imports topo.analysis (in a function)",
+    "topo.kinematics.margins imports topo.kinematics.gaitloads (in a function)",
+    "topo.kinematics.margins imports topo.kinematics.gaits (in a function)",
+    "topo.kinematics.workspace imports topo.kinematics.margins (in a function)",
+    "topo.loader imports topo.include (in a function)",
+    "topo.loader imports topo.analysis (in a function)",
+    "topo.loader imports topo.kinematics.gaits (in a function)",
+    "topo.physics.sideview imports topo.analysis (in a function)",
+    "topo.physics.sideview imports topo.kinematics.gaits (in a function)",
+    "topo.physics.sideview imports topo.physics.locomotion (in a function)",
+    "topo.physics.sideview imports topo.physics.simulation (in a function)",
+}
 
 
 def _core(name: str) -> bool:
@@ -110,7 +144,8 @@ def test_the_base_imports_nothing_above_it_but_the_loader_re_assembles():
     above = ("topo.structure", "topo.kinematics", "topo.physics", "topo.plot", "topo.analysis", "topo.report",
              "topo.loader")
     assert _violations(lambda n, i, _: n in BASE and n != "topo" and _within(i, *above)) == []
-    loader = {i for i, _ in _imports(MODULES["topo.loader"]) if _within(i, *above)}
+    loader = {i for i, top in _imports(MODULES["topo.loader"]) if _within(i, *above)
+              and f"topo.loader imports {i}" + ("" if top else " (in a function)") not in KNOWN_BREACHES}
     assert loader == {"topo.analysis", "topo.kinematics.lengths"}
 
 

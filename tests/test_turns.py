@@ -102,7 +102,7 @@ def test_without_turns_a_full_turn_takes_the_shorter_way():
 
 def test_every_pose_of_a_turning_gait_assembles_and_covers_the_whole_turn():
     m = load("jansen-leg")
-    count = check_assembles(m, m.gait("walk"), rate=50.0)
+    count = check_assembles(assembly_plan(m), m.gait("walk"), rate=50.0)
     assert count == 100
     plan = assembly_plan(m)
     t = np.linspace(0.0, 2.0, 201)

@@ -369,7 +369,7 @@ def walk_side(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 4, dt: fl
     frame = side_frame(mechanism, forward, body_length)
     feet = feet_of(mechanism, gait)
     plan = assembly_plan(mechanism) if plan is None else plan
-    check_assembles(mechanism, gait, rate=max(50.0, 1.0 / dt))
+    check_assembles(plan, gait, rate=max(50.0, 1.0 / dt))
     stroke = kinematic_stroke(mechanism, gait, plan, forward)
 
     sim = Simulation(mechanism, plan, driver="servo", dt=dt, floating=True, iterations=iterations)

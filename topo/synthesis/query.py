@@ -41,6 +41,7 @@ from topo.loader import load_text
 from topo.loops import find_loops, loop_kind
 from topo.model import Mechanism
 from topo.structure.coupling import coupling_degree
+from topo.structure.mobility import analyze_mobility
 from topo.structure.poc import analyze_poc
 from topo.synthesis.atlas import KinematicChain
 from topo.synthesis.drawing import drawing
@@ -221,7 +222,7 @@ def query(chains: Iterable[KinematicChain], *, loops: str | None = None, drivers
             inversion = Inversion(chain, ground, mechanism, drivers, 0, text=text)
             if drivers_on_ground and not inversion.drivers_on_ground:
                 continue
-            value = coupling_degree(mechanism, drivers).kappa
+            value = coupling_degree(mechanism, drivers, analyze_mobility(mechanism)).kappa
             if kappa is not None and value != kappa:
                 continue
             outputs: tuple[int, ...] = ()
