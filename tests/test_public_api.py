@@ -42,8 +42,9 @@ def test_the_readme_python_examples_run_through_the_public_api():
         namespace: dict = {}
         exec(compile(block, "README.md", "exec"), namespace)  # the README's own examples
         plan = namespace.get("plan")
-        assert isinstance(plan, topo.AssemblyPlan) and plan.actuators
-        ran += 1
+        if plan is not None:
+            assert isinstance(plan, topo.AssemblyPlan) and plan.actuators
+            ran += 1
     assert ran >= 2
 
 

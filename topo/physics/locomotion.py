@@ -137,9 +137,9 @@ def body_frame(mechanism: Mechanism, length: float | None = None) -> BodyFrame:
     if length is None:
         length = extent
     if not (math.isfinite(length) and length > 0):
-        raise UsageError(f"{mechanism.name}: the body length must be positive; the pivots on {ground} "
-                         f"({', '.join(pivots) or 'none'}) span {extent:g} {mechanism.units} along +y, "
-                         "give the body length")
+        raise UsageError(f"must be given for {mechanism.name}: it must be positive, and the pivots on {ground} "
+                         f"({', '.join(pivots) or 'none'}) span {extent:g} {mechanism.units} along +y",
+                         option="body_length")
     return BodyFrame(ground, origin, float(length), tuple(pivots))
 
 
