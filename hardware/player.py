@@ -175,7 +175,7 @@ def _cycle_times(gait: Gait, rate: float) -> np.ndarray:
     count = math.ceil(gait.period * rate - 1e-9)
     if count + len(gait.frames) > MAX_CYCLE_POSES:
         raise UsageError(f"gait {gait.name!r} at {rate:g} poses/s is {count} poses per cycle, over the limit "
-                         f"of {MAX_CYCLE_POSES}; lower --rate")
+                         f"of {MAX_CYCLE_POSES}; lower the rate")
     grid = np.arange(count) / rate
     times = np.sort(np.concatenate([grid[grid < gait.period - _SAME_TIME_S], frame_times(gait)]))
     keep = np.concatenate([[True], np.diff(times) > _SAME_TIME_S])
@@ -243,9 +243,9 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
         A pose, key frame or interpolated, cannot be assembled (status 3).
     """
     if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 1:
-        raise UsageError(f"--cycles must be a whole number of at least 1, got {cycles!r}")
+        raise UsageError(f"must be a whole number of at least 1, got {cycles!r}", option="cycles")
     if not (math.isfinite(rate) and 0 < rate <= MAX_RATE_HZ):
-        raise UsageError(f"--rate must be a number of poses per second in (0, {MAX_RATE_HZ:g}], got {rate:g}")
+        raise UsageError(f"must be a number of poses per second in (0, {MAX_RATE_HZ:g}], got {rate:g}", option="rate")
     chosen = mechanism.gait(gait)
     actuators = list(chosen.frames[0])
     calibrations = calibrations_for(mechanism, actuators)

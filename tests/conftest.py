@@ -75,7 +75,7 @@ def firmware_build(tmp_path_factory):
     return BuiltFirmware(elf, out / "topo_servo.hex", out / "topo_servo_sim", sizes_of(elf), printed.getvalue())
 
 
-@pytest.fixture(params=["python", "avr"])
+@pytest.fixture(params=["python", pytest.param("avr", marks=pytest.mark.slow)])
 def board(request):
     """Start boards for a protocol test: the Python emulator, then the real firmware in simavr.
 

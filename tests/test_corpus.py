@@ -18,7 +18,7 @@ parallelograms and stretched or folded poses). For each one:
 * ``workspace`` at a small grid and (for every 30th case, every 20th in the
   slow run) the physics check run without an internal error.
 
-The normal suite runs :data:`FAST` cases; ``pytest -m slow`` runs
+The normal suite runs :data:`FAST` cases; ``pytest -m corpus`` runs
 :data:`SLOW` more. Each run prints its counts.
 """
 
@@ -158,7 +158,7 @@ def test_random_mechanism(seed, tally):
     _check(seed, tally, physics=seed % 30 == 0)
 
 
-@pytest.mark.slow
+@pytest.mark.corpus
 @pytest.mark.parametrize("seed", range(FAST, FAST + SLOW))
 def test_random_mechanism_slow(seed, tally):
     _check(seed, tally, physics=seed % 20 == 0)

@@ -314,7 +314,7 @@ def test_a_gait_plays_pauses_and_follows_its_key_frames(gui):
     assert [state["requested"][n] for n in PLAN.actuators] == pytest.approx(expected, abs=1e-9)
     assert moves(backend)[-1] == pulses_for(state["requested"])
     # Every command sent lies on the gait's path: its pulses are between two key frames'.
-    keys = np.array([list(pulses_for(dict(zip(PLAN.actuators, f))).values()) for f in frames])
+    keys = np.array([list(pulses_for(dict(zip(PLAN.actuators, f, strict=True))).values()) for f in frames])
     lo, hi = keys.min(axis=0), keys.max(axis=0)
     assert all(np.all((lo <= list(m.values())) & (list(m.values()) <= hi)) for m in moves(backend))
     state = client.post("/api/gait", {"action": "stop"})[1]

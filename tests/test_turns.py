@@ -7,8 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from topo.errors import MechanismFileError
 from topo.analysis import assembly_plan
+from topo.errors import MechanismFileError
 from topo.kinematics.gaits import check_assembles, interpolate, key_values, rates, sample
 from topo.loader import load, load_text
 from topo.physics.check import spread_poses
@@ -102,7 +102,7 @@ def test_without_turns_a_full_turn_takes_the_shorter_way():
 
 def test_every_pose_of_a_turning_gait_assembles_and_covers_the_whole_turn():
     m = load("jansen-leg")
-    count = check_assembles(m, m.gait("walk"), rate=50.0)
+    count = check_assembles(assembly_plan(m), m.gait("walk"), rate=50.0)
     assert count == 100
     plan = assembly_plan(m)
     t = np.linspace(0.0, 2.0, 201)

@@ -68,7 +68,8 @@ def build_parser() -> argparse.ArgumentParser:
         child.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                            help="show tracebacks of errors")
         command.configure(child)
-        child.set_defaults(_run=command.run)
+        flags = {a.dest: a.option_strings[-1] for a in child._actions if a.option_strings}
+        child.set_defaults(_run=command.run, _flags=flags)
     return parser
 
 
@@ -79,6 +80,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = [f"--forward={argv[i + 1]}" if a == "--forward" and i + 1 < len(argv) and argv[i + 1] in ("-x", "+x")
             else a for i, a in enumerate(argv) if not (i > 0 and argv[i - 1] == "--forward" and a in ("-x", "+x"))]
     debug = "--debug" in argv
+    args = None
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
@@ -87,7 +89,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except TopoError as exc:
         if debug:
             traceback.print_exc()
-        for line in exc.messages():
+        lines = exc.messages()
+        flag = getattr(args, "_flags", {}).get(getattr(exc, "option", None))
+        if isinstance(exc, UsageError) and flag:  # the library names the parameter, the command line its flag
+            lines = [exc.with_flag(flag)]
+        for line in lines:
             print(f"topo: error: {printable(line)}", file=sys.stderr)
         return exc.exit_status
     except Stopped as stopped:
