@@ -328,7 +328,7 @@ class Gait:
     period: float
     frames: tuple[Frame, ...]
     contacts: tuple[tuple[str, ...], ...] | None = None
-    turns: Mapping[str, int] = field(default_factory=lambda: Frame({}))
+    turns: Mapping[str, float] = field(default_factory=lambda: Frame({}))  # whole turns per cycle
     wrapping: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
