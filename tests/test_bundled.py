@@ -24,9 +24,11 @@ from topo.structure.dof import grubler
 EXPECTED = {
     "3-rrr": (8, 9, 2, 3),
     "five-bar": (5, 5, 1, 2),
+    "five-bar-leg": (5, 5, 1, 2),  # the hip: one pin, two pairs
     "four-bar": (4, 4, 1, 1),
     "jansen-leg": (8, 10, 3, 1),
     "klann-leg": (6, 7, 2, 1),
+    "klann-walker": (18, 25, 8, 1),  # frame, crank and four legs of 4 links each
     "lizard": (13, 16, 4, 4),
     "parallelogram": (4, 4, 1, 1),
     "slider-crank": (4, 4, 1, 1),
