@@ -73,6 +73,32 @@ def pulses(calibration: ServoCalibration, values) -> np.ndarray:
     return np.floor(c.min_us + (c.max_us - c.min_us) * frac + 0.5).astype(np.int64)
 
 
+def speed_pulses(calibration: ServoCalibration, speeds) -> np.ndarray:
+    """Pulse widths (µs, int64) of a continuous-rotation servo for actuator speeds (deg/s).
+
+    >>> from topo.model import ServoCalibration
+    >>> servo = ServoCalibration("O", 0, 3, kind="continuous", stop_us=1500, max_speed_deg_per_s=300)
+    >>> speed_pulses(servo, [0, 150, -300]).tolist()
+    [1500, 1950, 544]
+    """
+    c = calibration
+    turn = c.direction * np.asarray(speeds, dtype=np.float64) / c.max_speed_deg_per_s
+    span = np.where(turn >= 0, c.max_us - c.stop, c.stop - c.min_us)
+    return np.floor(c.stop + span * turn + 0.5).astype(np.int64)
+
+
+def command_pulses(calibration: ServoCalibration, values, speeds=None) -> np.ndarray:
+    """The pulse widths sent for actuator values moving at ``speeds`` (deg/s; default at rest).
+
+    A positional servo is sent its angle (:func:`pulses`); a continuous-rotation
+    servo its speed (:func:`speed_pulses`), the value itself being where the
+    crank should be by then.
+    """
+    if calibration.continuous:
+        return speed_pulses(calibration, np.zeros(np.shape(values)) if speeds is None else speeds)
+    return pulses(calibration, values)
+
+
 def degrees_of_pulse(calibration: ServoCalibration, us: float) -> float:
     """Servo angle (degrees) that a pulse width commands (the inverse map, unrounded).
 

@@ -48,11 +48,11 @@ from typing import Any
 import numpy as np
 
 from topo.errors import MechanismFileError, Problem, UnreachableError, UsageError
-from topo.kinematics.gaits import frame_times, interpolate, sample
+from topo.kinematics.gaits import frame_times, interpolate, key_values, rates, sample
 from topo.model import Gait, Mechanism, ServoCalibration
 
 from .base import Backend
-from .calibration import calibrations_for, pulses, servo_degrees, value_problems
+from .calibration import calibrations_for, command_pulses, servo_degrees, value_problems
 from .clock import Clock, SystemClock
 
 __all__ = ["Schedule", "plan_gait", "plan_pose", "play", "DEFAULT_RATE_HZ"]
@@ -169,8 +169,11 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
                     lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, times[i])}",
                     lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}"),
                     f"gait {chosen.name!r}", path=True)
+    speeds = rates(chosen, actuators, times)
+    for name in speeds:  # the last command ends the drive: continuous servos stop there
+        speeds[name][-1] = 0.0
     return Schedule(mechanism.name, chosen.name, calibrations, times, values,
-                    {c.channel: pulses(c, values[c.actuator]) for c in calibrations})
+                    {c.channel: command_pulses(c, values[c.actuator], speeds[c.actuator]) for c in calibrations})
 
 
 def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None) -> Schedule:
@@ -192,13 +195,17 @@ def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None)
         raise UsageError(f"{', '.join(map(repr, unknown))} {'is' if len(unknown) == 1 else 'are'} not "
                          f"an actuator; the actuators are {', '.join(actuators)}")
     calibrations = calibrations_for(mechanism, actuators)
+    turning = [c.actuator for c in calibrations if c.continuous and c.actuator in settings]
+    if turning:
+        raise UsageError(f"{', '.join(turning)} turns a continuous-rotation servo, which has no position to be "
+                         "sent to: play a gait to turn it (a pose holds it still)")
     values = {a: np.array([float(settings.get(a, plan.reference_inputs[a]))]) for a in actuators}
     problems = [text for c in calibrations for text in value_problems(mechanism, c, values[c.actuator])]
     if problems:
         raise UsageError("; ".join(problems))
     _check_assembly(mechanism, plan, values, lambda i: "", lambda i: None, "the pose")
     return Schedule(mechanism.name, None, calibrations, np.zeros(1), values,
-                    {c.channel: pulses(c, values[c.actuator]) for c in calibrations})
+                    {c.channel: command_pulses(c, values[c.actuator]) for c in calibrations})
 
 
 def play(schedule: Schedule, backend: Backend, clock: Clock | None = None) -> int:
@@ -234,8 +241,21 @@ def _check_slew(mechanism: Mechanism, gait: Gait, calibrations: tuple[ServoCalib
     step_s = gait.period / n
     problems = []
     for calib in calibrations:
-        degrees = servo_degrees(calib, [f[calib.actuator] for f in gait.frames])
-        speed = np.abs(np.roll(degrees, -1) - degrees) / step_s
+        keys = key_values(gait, calib.actuator, revolute=False)  # as played: unwrapped, turning cranks too
+        if calib.continuous:
+            speed = np.abs(np.diff(keys)) / step_s
+            too_fast = np.flatnonzero(speed > calib.max_speed_deg_per_s * (1 + 1e-12))
+            if too_fast.size:
+                i = int(too_fast[np.argmax(speed[too_fast])])
+                line, col = mechanism.location(f"gaits.{gait.name}.frames.{i}")
+                problems.append(Problem(
+                    mechanism.source, line, col,
+                    f"{calib.actuator} turns {abs(keys[i + 1] - keys[i]):g} deg from frame {i + 1} to frame "
+                    f"{(i + 1) % n + 1} of gait {gait.name!r} in {step_s:g} s ({speed[i]:.4g} deg/s), faster than "
+                    f"its continuous-rotation servo's max_speed_deg_per_s {calib.max_speed_deg_per_s:g}"))
+            continue
+        degrees = servo_degrees(calib, keys[:-1])
+        speed = np.abs(servo_degrees(calib, keys[1:]) - degrees) / step_s
         too_fast = np.flatnonzero(speed > calib.slew_deg_per_s)
         if not too_fast.size:
             continue
@@ -246,7 +266,7 @@ def _check_slew(mechanism: Mechanism, gait: Gait, calibrations: tuple[ServoCalib
             if too_fast.size > 1 else ""
         problems.append(Problem(
             mechanism.source, line, col,
-            f"{calib.actuator} turns its servo {abs(degrees[(i + 1) % n] - degrees[i]):g} deg from frame "
+            f"{calib.actuator} turns its servo {speed[i] * step_s:g} deg from frame "
             f"{i + 1} to frame {(i + 1) % n + 1} of gait {gait.name!r} in {step_s:g} s "
             f"({speed[i]:.4g} deg/s), faster than its slew_deg_per_s {calib.slew_deg_per_s:g}{more}: "
             f"the linkage would lag through unsolved poses (a period of {need:.3g} s or more would do)"))

@@ -36,6 +36,9 @@ points:
 actuators:
   O: {continuous: true}   # the crank turns round and round
 
+hardware:                 # a continuous-rotation servo: the pulse sets its speed
+  O: {channel: 0, pin: 9, kind: continuous, stop_us: 1500, max_speed_deg_per_s: 360}
+
 gaits:
   walk:                   # one clockwise turn of the crank per cycle: the foot pushes back (-x) in stance
     period: 2.0

@@ -53,7 +53,7 @@ JOINT_KEYS = ("type", "links", "at", "axis")
 POINT_KEYS = ("link", "at")
 ACTUATOR_KEYS = ("range", "toward", "from", "continuous")
 HARDWARE_KEYS = ("channel", "pin", "min_us", "max_us", "min_deg", "max_deg", "offset",
-                 "direction", "slew_deg_per_s")
+                 "direction", "slew_deg_per_s", "kind", "stop_us", "max_speed_deg_per_s")
 GAIT_KEYS = ("period", "frames", "contacts", "turns")
 
 #: A pulse width outside this band is not a hobby servo's; refuse it as a typo.
@@ -852,9 +852,18 @@ class _Checker:
                         self.error(fields[field_name], f"{field_name} of {name!r} must be within "
                                                        f"{PULSE_BAND_US[0]}..{PULSE_BAND_US[1]} us, found {us}")
                         values[field_name] = None
-            for field_name in ("min_deg", "max_deg", "offset", "slew_deg_per_s"):
+            for field_name in ("min_deg", "max_deg", "offset", "slew_deg_per_s", "max_speed_deg_per_s"):
                 if field_name in fields:
                     values[field_name] = self.number(fields[field_name], f"{field_name} of {name!r}")
+            if "stop_us" in fields:
+                values["stop_us"] = self.integer(fields["stop_us"], f"stop_us of {name!r}", low=1)
+            if "kind" in fields:
+                values["kind"] = self.text(fields["kind"], f"kind of {name!r}")
+                if values["kind"] not in (None, "positional", "continuous"):
+                    self.error(fields["kind"], f"kind of {name!r} must be 'positional' (a servo that holds an "
+                                               f"angle) or 'continuous' (a continuous-rotation servo or motor), "
+                                               f"found {values['kind']!r}")
+                    values["kind"] = None
             if "direction" in fields:
                 values["direction"] = self.integer(fields["direction"], f"direction of {name!r}")
                 if values["direction"] not in (None, 1, -1):
@@ -875,6 +884,8 @@ class _Checker:
             if calib.slew_deg_per_s <= 0:
                 self.error(fields["slew_deg_per_s"], f"slew_deg_per_s of {name!r} must be positive")
                 continue
+            if not self.servo_kind(calib, fields, value, actuators):
+                continue
             if calib.channel in channels:
                 self.error(fields["channel"], f"channel {calib.channel} of {name!r} is already used by "
                                               f"{channels[calib.channel]!r}")
@@ -882,6 +893,35 @@ class _Checker:
             channels[calib.channel] = name
             result.append(calib)
         return result
+
+    def servo_kind(self, calib: ServoCalibration, fields: dict[str, Node], value: Node,
+                   actuators: list[Actuator]) -> bool:
+        """A continuous actuator needs a continuous-rotation servo, and only it may have one."""
+        name = calib.actuator
+        act = next((a for a in actuators if a.joint == name), None)
+        turning = act is not None and act.continuous
+        if turning and not calib.continuous:
+            self.error(fields.get("kind", value), f"hardware of {name!r}: a positional servo cannot turn the "
+                                                  f"continuous actuator {name!r} round; give it kind: continuous "
+                                                  "(a continuous-rotation servo or motor, stop_us, "
+                                                  "max_speed_deg_per_s)")
+            return False
+        if calib.continuous and not turning:
+            self.error(fields["kind"], f"hardware of {name!r}: a continuous-rotation servo holds no angle; "
+                                       f"the actuator {name!r} must be continuous: true")
+            return False
+        for key in ("stop_us", "max_speed_deg_per_s"):
+            if key in fields and not calib.continuous:
+                self.error(fields[key], f"{key} of {name!r} is for kind: continuous")
+                return False
+        if not calib.max_speed_deg_per_s > 0:
+            self.error(fields["max_speed_deg_per_s"], f"max_speed_deg_per_s of {name!r} must be positive")
+            return False
+        if not calib.min_us < calib.stop < calib.max_us:
+            self.error(fields.get("stop_us", value), f"stop_us {calib.stop} of {name!r} must lie between "
+                                                     f"min_us {calib.min_us} and max_us {calib.max_us}")
+            return False
+        return True
 
     def gaits(self, node: Node | None, actuators: list[Actuator], hardware: list[ServoCalibration],
               joints: list[Joint], points: list[Point]) -> list[Gait]:

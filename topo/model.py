@@ -178,6 +178,13 @@ class ServoCalibration:
     ``servo_deg = offset + direction * value`` and the pulse width is linear
     in the servo angle between (``min_deg``, ``min_us``) and
     (``max_deg``, ``max_us``).
+
+    ``kind="continuous"`` is a continuous-rotation servo (or a motor behind a
+    speed controller) for a ``continuous: true`` actuator: the pulse sets a
+    speed, not an angle. ``stop_us`` holds it still (default: midway between
+    ``min_us`` and ``max_us``), and the pulse is linear in the servo's speed
+    ``direction * speed`` from ``stop_us`` at rest to ``max_us`` at
+    ``max_speed_deg_per_s`` (and to ``min_us`` at ``-max_speed_deg_per_s``).
     """
 
     actuator: str
@@ -190,6 +197,36 @@ class ServoCalibration:
     offset: float = 0.0
     direction: int = 1
     slew_deg_per_s: float = 300.0
+    kind: str = "positional"
+    stop_us: int | None = None
+    max_speed_deg_per_s: float = 360.0
+
+    @property
+    def continuous(self) -> bool:
+        """True for a continuous-rotation servo (the pulse sets a speed)."""
+        return self.kind == "continuous"
+
+    @property
+    def stop(self) -> int:
+        """The pulse width that holds a continuous-rotation servo still.
+
+        >>> ServoCalibration("O", 0, 3, kind="continuous").stop
+        1472
+        """
+        if self.stop_us is not None:
+            return self.stop_us
+        return int(math.floor(0.5 * (self.min_us + self.max_us) + 0.5))
+
+    def speed_pulse_us(self, speed: float) -> int:
+        """Pulse width in microseconds for an actuator speed in degrees per second (continuous servos).
+
+        >>> servo = ServoCalibration("O", 0, 3, kind="continuous", max_speed_deg_per_s=360)
+        >>> servo.speed_pulse_us(0.0), servo.speed_pulse_us(180.0), servo.speed_pulse_us(-360.0)
+        (1472, 1936, 544)
+        """
+        turn = self.direction * speed / self.max_speed_deg_per_s
+        span = (self.max_us - self.stop) if turn >= 0 else (self.stop - self.min_us)
+        return int(math.floor(self.stop + span * turn + 0.5))
 
     def servo_deg(self, value: float) -> float:
         """Servo angle for an actuator value.
@@ -210,7 +247,9 @@ class ServoCalibration:
         return int(math.floor(self.min_us + (self.max_us - self.min_us) * frac + 0.5))
 
     def accepts(self, value: float) -> bool:
-        """True when the servo angle of ``value`` lies within the servo's limits."""
+        """True when the servo angle of ``value`` lies within the servo's limits (any angle: continuous)."""
+        if self.continuous:
+            return True
         deg = self.servo_deg(value)
         return self.min_deg <= deg <= self.max_deg
 

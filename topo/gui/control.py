@@ -42,12 +42,12 @@ from typing import Any
 
 import numpy as np
 
-from hardware.calibration import calibrations_for
+from hardware.calibration import calibrations_for, command_pulses
 from solvers.base import Status
 from topo.errors import HardwareError, UnreachableError, UsageError
 from topo.gui.scene import describe, slider_specs
 from topo.kinematics.assembly import assembly_plan
-from topo.kinematics.gaits import check_assembles, interpolate
+from topo.kinematics.gaits import check_assembles, interpolate, rates
 from topo.model import Mechanism
 
 __all__ = ["Controller", "GAIT_TICK", "GAIT_CHECK_RATE"]
@@ -179,8 +179,13 @@ class Controller:
         gaps = {lid: float(solution.gap[lid][0]) for lid in loops}
         return pose, {"loops": loops, "gaps": gaps, "reason": str(error)}
 
-    def _pulses(self, values: Mapping[str, float]) -> tuple[dict[int, int], str | None]:
-        """Channel -> pulse width for the calibrated actuators, or why not."""
+    def _pulses(self, values: Mapping[str, float],
+                speeds: Mapping[str, float] | None = None) -> tuple[dict[int, int], str | None]:
+        """Channel -> pulse width for the calibrated actuators, or why not.
+
+        A continuous-rotation servo is sent its speed along the gait playing
+        (``speeds``), and held still (``stop_us``) for a pose set by hand.
+        """
         pulses = {}
         for calibration in self._calibrations or self.mechanism.hardware:
             if calibration.actuator not in values:
@@ -190,10 +195,11 @@ class Controller:
                 deg = calibration.servo_deg(value)
                 return {}, (f"{calibration.actuator}={value:g} needs servo angle {deg:g}, outside "
                             f"[{calibration.min_deg:g}, {calibration.max_deg:g}]")
-            pulses[calibration.channel] = calibration.pulse_us(value)
+            speed = (speeds or {}).get(calibration.actuator, 0.0)
+            pulses[calibration.channel] = int(command_pulses(calibration, [value], [speed])[0])
         return pulses, None
 
-    def _apply(self, values: dict[str, float], origin: str) -> bool:
+    def _apply(self, values: dict[str, float], origin: str, speeds: Mapping[str, float] | None = None) -> bool:
         """Solve ``values`` and send them if they may be sent; True when sent.
 
         Called with the lock held.
@@ -201,7 +207,7 @@ class Controller:
         self._requested = values
         described = ", ".join(f"{n}={v:.1f}" for n, v in values.items())
         pose, fault = self._solve(values)
-        pulses, limit = self._pulses(values)
+        pulses, limit = self._pulses(values, speeds)
         if fault is None and limit is not None:
             fault = {"loops": [], "gaps": {}, "reason": limit}
         self._fault = fault
@@ -350,8 +356,10 @@ class Controller:
                 last = now
                 self._gait["phase"] = phase
                 values = interpolate(gait, names, phase * gait.period)
+                speeds = rates(gait, names, phase * gait.period)
                 # Each step is solved again before it is sent: a fault pauses the gait.
-                if not self._apply({n: float(values[n]) for n in names}, f"gait {gait.name}"):
+                if not self._apply({n: float(values[n]) for n in names}, f"gait {gait.name}",
+                                   {n: float(speeds[n]) * self._gait["speed"] for n in names}):
                     self._gait["state"] = "paused"
                     self._seq += 1
                     return
