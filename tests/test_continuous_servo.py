@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from hardware.calibration import command_pulses, speed_pulses
+from hardware.commands import Motion, servo_commands
 from topo.errors import MechanismFileError
 from topo.loader import load, load_text
 from topo.model import ServoCalibration
@@ -42,10 +42,20 @@ def test_speed_to_pulse_is_linear_from_stop_to_the_limits():
                              max_speed_deg_per_s=240, direction=-1)
     speeds = np.array([-240.0, -120.0, 0.0, 60.0, 240.0])
     expected = [1520 + 480 * 1.0, 1520 + 480 * 0.5, 1520, 1520 - 520 * 0.25, 1000]  # direction -1 flips
-    assert speed_pulses(servo, speeds).tolist() == [int(np.floor(e + 0.5)) for e in expected]
-    assert [servo.speed_pulse_us(s) for s in speeds] == speed_pulses(servo, speeds).tolist()
-    assert command_pulses(servo, [123.0, 4567.0]).tolist() == [1520, 1520]  # a pose holds it still
+    assert servo.speed_pulses(speeds).tolist() == [int(np.floor(e + 0.5)) for e in expected]
+    assert [servo.speed_pulse_us(s) for s in speeds] == servo.speed_pulses(speeds).tolist()
     assert servo.accepts(1e6)  # any angle: it has none
+
+
+def test_the_command_path_sends_speeds_and_holds_a_pose_still():
+    m = load_text(crank(servo="{channel: 1, pin: 9, kind: continuous, stop_us: 1500, max_speed_deg_per_s: 300}"))
+    servo = m.hardware_for("A")
+    values = {"A": np.array([123.0, 4567.0])}
+    assert servo_commands(m, (servo,), Motion(values))[1].tolist() == [1500, 1500]  # a pose: stopped
+    moving = servo_commands(m, (servo,), Motion(values, speeds={"A": np.array([150.0, -300.0])}))
+    assert moving[1].tolist() == [1950, 544]
+    with pytest.raises(Exception, match="faster than its continuous-rotation servo"):
+        servo_commands(m, (servo,), Motion(values, speeds={"A": np.array([0.0, 301.0])}))
 
 
 def test_drive_turns_the_crank_at_the_gait_speed(tmp_path):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from topo.errors import MechanismFileError
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.kinematics.gaits import check_assembles, interpolate, key_values, rates, sample
 from topo.loader import load, load_text
 from topo.physics.check import spread_poses
@@ -102,9 +102,9 @@ def test_without_turns_a_full_turn_takes_the_shorter_way():
 
 def test_every_pose_of_a_turning_gait_assembles_and_covers_the_whole_turn():
     m = load("jansen-leg")
-    count = check_assembles(m, m.gait("walk"), rate=50.0)
-    assert count == 100
     plan = assembly_plan(m)
+    count = check_assembles(plan, m.gait("walk"), rate=50.0)
+    assert count == 100
     t = np.linspace(0.0, 2.0, 201)
     sol = plan.solve(interpolate(m.gait("walk"), ["O"], t), path=True)
     foot = np.asarray(sol.points["foot"])

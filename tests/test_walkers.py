@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from topo.kinematics.assembly import assembly_plan
+from topo.analysis import assembly_plan
 from topo.kinematics.gaits import interpolate
 from topo.loader import load
 from topo.physics.sideview import format_side_walk, kinematic_stroke, side_failures, walk_side

@@ -29,7 +29,9 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from topo.analysis import Analysis
 from topo.errors import MechanismFileError, Problem, UsageError
+from topo.kinematics.lengths import apply_lengths
 from topo.model import (
     UNIT_SCALE,
     Actuator,
@@ -40,10 +42,11 @@ from topo.model import (
     Mechanism,
     Point,
     ServoCalibration,
+    command_problems,
 )
 from topo.yamlsource import Node, is_number, parse_text
 
-__all__ = ["load", "load_file", "load_text", "resolve"]
+__all__ = ["load", "load_file", "load_text", "load_node", "resolve"]
 
 TOP_KEYS = ("name", "description", "units", "ground", "output", "include", "links", "joints",
             "points", "actuators", "hardware", "gaits")
@@ -53,7 +56,7 @@ JOINT_KEYS = ("type", "links", "at", "axis")
 POINT_KEYS = ("link", "at")
 ACTUATOR_KEYS = ("range", "toward", "from", "continuous")
 HARDWARE_KEYS = ("channel", "pin", "min_us", "max_us", "min_deg", "max_deg", "offset",
-                 "direction", "slew_deg_per_s", "kind", "stop_us", "max_speed_deg_per_s")
+                 "direction", "slew_deg_per_s", "torque_nm", "kind", "stop_us", "max_speed_deg_per_s")
 GAIT_KEYS = ("period", "frames", "contacts", "turns")
 
 #: A pulse width outside this band is not a hobby servo's; refuse it as a typo.
@@ -142,12 +145,15 @@ def load_text(text: str, file: str = "<string>", _including: frozenset[str] = fr
     ``include:`` paths are relative to the directory of ``file`` (the
     working directory for ``<string>``).
     """
-    root = parse_text(text, file)
-    mechanism = _Checker(file, _including).mechanism(root)
-    if any(link.length is not None for link in mechanism.links):
-        from topo.kinematics.assembly import apply_lengths  # length overrides: the reference pose is re-assembled
+    return load_node(parse_text(text, file), file, _including)
 
-        mechanism = apply_lengths(mechanism)
+
+def load_node(root: Node, file: str = "<string>", _including: frozenset[str] = frozenset()) -> Mechanism:
+    """Validate a parsed document (:func:`topo.yamlsource.parse_text`) into a mechanism."""
+    mechanism = _Checker(file, _including).mechanism(root)
+    if any(link.length is not None for link in mechanism.links):  # the reference pose is re-assembled
+        drawn = Analysis(mechanism)
+        mechanism = apply_lengths(mechanism, drawn.actuators, drawn.loops, source=drawn.driving_source)
     return mechanism
 
 
@@ -172,6 +178,7 @@ class _Checker:
         # (links without joints, defaults of actuators) report follow-on noise.
         self.broken = False
         self.locations: dict[str, tuple[int, int]] = {}
+        self.joint_keys: dict[str, Node] = {}  # every joint key given, loaded or not
 
     # -- reporting -----------------------------------------------------
     def error(self, node: Node, message: str) -> None:
@@ -331,6 +338,7 @@ class _Checker:
         for name, value in items.items():
             key = node.keys[name]
             self.mark(f"joints.{name}", key)
+            self.joint_keys[name] = key
             if not self.name(key, name, "joint"):
                 self.broken = True
                 continue
@@ -538,7 +546,7 @@ class _Checker:
         fields = self.mapping(node, f"set of {what}")
         if fields is None:
             return None
-        from topo.kinematics.assembly import assembly_plan
+        from topo.analysis import assembly_plan
 
         plan = assembly_plan(leg)
         values = {}
@@ -691,6 +699,18 @@ class _Checker:
             elif link.length is not None and len(degree[link.name]) != 2:
                 self.error(key, f"length is only for binary links; link {link.name!r} has "
                                 f"{len(degree[link.name])} joints")
+        at_link: dict[tuple[str, tuple[float, float]], str] = {}
+        for joint in joints:  # a binary link drawn with both R pins at one point has no length
+            if joint.kind is not JointKind.R:
+                continue
+            for member in joint.links:
+                first = at_link.setdefault((member, joint.at), joint.pin)
+                if first != joint.pin:
+                    self.error(self.joint_keys.get(joint.pin) or self.included_at[joint.pin],
+                               f"joints {first!r} and {joint.pin!r} of link {member!r} are both at "
+                               f"({_fmt(joint.at[0])}, {_fmt(joint.at[1])}): a link of zero length; draw one "
+                               f"pin through the links it joins instead (links: [a, b, c])")
+                    at_link[(member, joint.at)] = joint.pin
         if ground not in degree or not joints:
             return
         adjacency: dict[str, set[str]] = {name: set() for name in degree}
@@ -723,7 +743,9 @@ class _Checker:
             key = node.keys[name]
             self.mark(f"actuators.{name}", key)
             if name not in by_name:
-                self.error(key, f"actuator {name!r} is not a joint{_suggest(name, by_name)}")
+                pin = name.split("#")[0]
+                if pin not in self.joint_keys:  # a joint that failed to load is reported once, there
+                    self.error(key, f"actuator {name!r} is not a joint{_suggest(name, by_name)}")
                 continue
             joint = by_name[name]
             fields: dict[str, Node] = {}
@@ -852,7 +874,7 @@ class _Checker:
                         self.error(fields[field_name], f"{field_name} of {name!r} must be within "
                                                        f"{PULSE_BAND_US[0]}..{PULSE_BAND_US[1]} us, found {us}")
                         values[field_name] = None
-            for field_name in ("min_deg", "max_deg", "offset", "slew_deg_per_s", "max_speed_deg_per_s"):
+            for field_name in ("min_deg", "max_deg", "offset", "slew_deg_per_s", "torque_nm", "max_speed_deg_per_s"):
                 if field_name in fields:
                     values[field_name] = self.number(fields[field_name], f"{field_name} of {name!r}")
             if "stop_us" in fields:
@@ -883,6 +905,10 @@ class _Checker:
                 continue
             if calib.slew_deg_per_s <= 0:
                 self.error(fields["slew_deg_per_s"], f"slew_deg_per_s of {name!r} must be positive")
+                continue
+            if calib.torque_nm is not None and not calib.torque_nm > 0:
+                self.error(fields["torque_nm"], f"torque_nm of {name!r} must be positive (the servo's rated "
+                                                "torque in N*m)")
                 continue
             if not self.servo_kind(calib, fields, value, actuators):
                 continue
@@ -1026,16 +1052,10 @@ class _Checker:
                     ok = False
                     continue
                 act = declared.get(key)
-                if act is not None and not act.accepts(number):
-                    self.error(value, f"{key} = {_fmt(number)} in {where} is outside its range "
-                                      f"[{_fmt(act.range[0])}, {_fmt(act.range[1])}]")
-                    ok = False
-                    continue
-                servo = calib.get(key)
-                if servo is not None and not servo.accepts(number):
-                    self.error(value, f"{key} = {_fmt(number)} in {where} gives servo angle "
-                                      f"{_fmt(servo.servo_deg(number))}, outside the servo's "
-                                      f"[{_fmt(servo.min_deg)}, {_fmt(servo.max_deg)}]")
+                span = None if act is None or act.full_turn else act.range
+                problem = command_problems(key, number, span, calib.get(key), f" in {where}")
+                if problem:
+                    self.error(value, problem[0][1])
                     ok = False
                     continue
                 frame[key] = number

@@ -37,7 +37,6 @@ Examples
 from __future__ import annotations
 
 import enum
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -49,6 +48,7 @@ __all__ = [
     "Point",
     "Actuator",
     "ServoCalibration",
+    "command_problems",
     "Gait",
     "Mechanism",
     "UNIT_SCALE",
@@ -177,7 +177,8 @@ class ServoCalibration:
 
     ``servo_deg = offset + direction * value`` and the pulse width is linear
     in the servo angle between (``min_deg``, ``min_us``) and
-    (``max_deg``, ``max_us``).
+    (``max_deg``, ``max_us``). ``torque_nm`` is the servo's rated torque
+    (N*m for an R actuator, N for a P one), None when not given.
 
     ``kind="continuous"`` is a continuous-rotation servo (or a motor behind a
     speed controller) for a ``continuous: true`` actuator: the pulse sets a
@@ -197,6 +198,7 @@ class ServoCalibration:
     offset: float = 0.0
     direction: int = 1
     slew_deg_per_s: float = 300.0
+    torque_nm: float | None = None
     kind: str = "positional"
     stop_us: int | None = None
     max_speed_deg_per_s: float = 360.0
@@ -215,18 +217,33 @@ class ServoCalibration:
         """
         if self.stop_us is not None:
             return self.stop_us
-        return int(math.floor(0.5 * (self.min_us + self.max_us) + 0.5))
+        return (self.min_us + self.max_us + 1) // 2  # midway, rounded half up
+
+    def speed_pulses(self, speeds):
+        """Pulse widths (µs, int64 array) of a continuous-rotation servo for actuator speeds (deg/s).
+
+        ``turn = direction * speed / max_speed_deg_per_s``, then
+        ``floor(stop + (max_us - stop) * turn + 0.5)`` for ``turn >= 0`` and
+        ``floor(stop + (stop - min_us) * turn + 0.5)`` below, in float64.
+
+        >>> servo = ServoCalibration("O", 0, 3, kind="continuous", stop_us=1500, max_speed_deg_per_s=300)
+        >>> servo.speed_pulses([0, 150, -300]).tolist()
+        [1500, 1950, 544]
+        """
+        import numpy as np
+
+        turn = self.direction * np.asarray(speeds, dtype=np.float64) / self.max_speed_deg_per_s
+        span = np.where(turn >= 0, self.max_us - self.stop, self.stop - self.min_us)
+        return np.floor(self.stop + span * turn + 0.5).astype(np.int64)
 
     def speed_pulse_us(self, speed: float) -> int:
-        """Pulse width in microseconds for an actuator speed in degrees per second (continuous servos).
+        """Pulse width in microseconds for one actuator speed in degrees per second (continuous servos).
 
         >>> servo = ServoCalibration("O", 0, 3, kind="continuous", max_speed_deg_per_s=360)
         >>> servo.speed_pulse_us(0.0), servo.speed_pulse_us(180.0), servo.speed_pulse_us(-360.0)
         (1472, 1936, 544)
         """
-        turn = self.direction * speed / self.max_speed_deg_per_s
-        span = (self.max_us - self.stop) if turn >= 0 else (self.stop - self.min_us)
-        return int(math.floor(self.stop + span * turn + 0.5))
+        return int(self.speed_pulses(speed))
 
     def servo_deg(self, value: float) -> float:
         """Servo angle for an actuator value.
@@ -236,15 +253,28 @@ class ServoCalibration:
         """
         return float(self.offset + self.direction * value)
 
+    def pulses(self, values):
+        """Pulse widths (µs, int64 array) of actuator values: the one pulse formula.
+
+        ``floor(min_us + (max_us - min_us) * (servo_deg - min_deg) / (max_deg - min_deg) + 0.5)``
+        in float64 (round half up); :meth:`pulse_us` is this for one value.
+
+        >>> ServoCalibration("R1", 0, 3).pulses([0, 90, 180]).tolist()
+        [544, 1472, 2400]
+        """
+        import numpy as np
+
+        deg = self.offset + self.direction * np.asarray(values, dtype=np.float64)
+        frac = (deg - self.min_deg) / (self.max_deg - self.min_deg)
+        return np.floor(self.min_us + (self.max_us - self.min_us) * frac + 0.5).astype(np.int64)
+
     def pulse_us(self, value: float) -> int:
         """Pulse width in microseconds for an actuator value (round half up).
 
         >>> ServoCalibration("R1", 0, 3).pulse_us(90)
         1472
         """
-        deg = self.servo_deg(value)
-        frac = (deg - self.min_deg) / (self.max_deg - self.min_deg)
-        return int(math.floor(self.min_us + (self.max_us - self.min_us) * frac + 0.5))
+        return int(self.pulses(value))
 
     def accepts(self, value: float) -> bool:
         """True when the servo angle of ``value`` lies within the servo's limits (any angle: continuous)."""
@@ -252,6 +282,42 @@ class ServoCalibration:
             return True
         deg = self.servo_deg(value)
         return self.min_deg <= deg <= self.max_deg
+
+
+def command_problems(name: str, values, span: tuple[float, float] | None,
+                     calibration: ServoCalibration | None, where: str = "",
+                     limit: int = 1) -> list[tuple[int, str]]:
+    """Why values cannot be commanded to actuator ``name``: the one value check.
+
+    A value must lie in the actuator's ``span`` (its declared range, if any)
+    and give a servo angle within the calibration's ``[min_deg, max_deg]``
+    (if it has a servo). Returns ``(index, message)`` for the first
+    ``limit`` offending values (the loader checks gait frames with it, the
+    command path every pose it sends); ``where`` goes after the value in
+    the message (``" in frame 2 of gait 'walk'"``).
+
+    >>> servo = ServoCalibration("R12", 3, 9, direction=-1, offset=180)
+    >>> command_problems("R12", [100, 90, 200], (60, 150), servo, limit=2)
+    [(2, 'R12 = 200 is outside its range [60, 150]')]
+    >>> command_problems("R12", [-5], None, servo)
+    [(0, "R12 = -5 gives servo angle 185, outside the servo's [0, 180]")]
+    """
+    import numpy as np
+
+    v = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    outside = np.zeros(v.shape, dtype=bool) if span is None else ~((span[0] <= v) & (v <= span[1]))
+    # A continuous-rotation servo holds no angle: any value is a crank position it can turn to.
+    deg = None if calibration is None or calibration.continuous else calibration.offset + calibration.direction * v
+    beyond = np.zeros(v.shape, dtype=bool) if deg is None else \
+        ~outside & ~((calibration.min_deg <= deg) & (deg <= calibration.max_deg))
+    problems = []
+    for i in np.flatnonzero(outside | beyond)[:limit].tolist():
+        if outside[i]:
+            problems.append((i, f"{name} = {v[i]:g}{where} is outside its range [{span[0]:g}, {span[1]:g}]"))
+        else:
+            problems.append((i, f"{name} = {v[i]:g}{where} gives servo angle {deg[i]:g}, outside the servo's "
+                                f"[{calibration.min_deg:g}, {calibration.max_deg:g}]"))
+    return problems
 
 
 @dataclass(frozen=True, slots=True)

@@ -13,9 +13,27 @@ exits 5 when it misses the walking criteria.
 
 from __future__ import annotations
 
-import sys
-
+from topo.analysis import assembly_plan
 from topo.commands import Output, add_mechanism_argument, to_json
+
+#: Most pymunk steps of one gait run (--cycles x period / --dt); more is refused, status 2.
+MAX_STEPS = 1_000_000
+#: Steps per second pymunk manages for the lizard on a slow machine: the basis of the estimate.
+STEPS_PER_S = 1500.0
+#: Most poses of the pose check.
+MAX_POSES = 1000
+
+
+def check_steps(gait, cycles: int, dt: float) -> None:
+    """Refuse (status 2) a gait run of more than :data:`MAX_STEPS` simulation steps, naming its size."""
+    from topo.errors import UsageError
+
+    steps = cycles * gait.period / dt
+    if steps > MAX_STEPS:
+        hours = steps / STEPS_PER_S / 3600
+        raise UsageError(f"{cycles} cycles of gait {gait.name!r} ({gait.period:g} s) at --dt {dt:g} are "
+                         f"{steps:.3g} simulation steps, over the limit of {MAX_STEPS:,} (about {hours:.3g} h "
+                         f"at {STEPS_PER_S:,.0f} steps/s); fewer --cycles or a larger --dt")
 
 
 def configure(parser) -> None:
@@ -68,25 +86,27 @@ def run(args) -> Output:
         raise UsageError(f"{given[0]} goes with --walk")
     args.driver = args.driver or "kinematic"
     args.cycles = 1 if args.cycles is None else args.cycles
+    if not 1 <= args.poses <= MAX_POSES:
+        raise UsageError(f"--poses must be in 1..{MAX_POSES}, not {args.poses}")
     if args.plot:
         from topo.plot.animation import output_path
 
         output_path(args.plot, ".png", "--plot")
     mechanism = load(args.file)
-    from topo.kinematics.assembly import assembly_plan
     from topo.physics.check import check, gait_named, play_gait
 
     plan = assembly_plan(mechanism)
     gait = None
-    if args.gait is not None:  # fail fast on an unknown gait, before the pose check
-        gait_named(mechanism, args.gait)
-    bar = _progress(args.poses, "poses")
+    if args.gait is not None:  # fail fast on an unknown gait or a run too long, before the pose check
+        check_steps(gait_named(mechanism, args.gait), args.cycles, args.dt)
+    from topo.commands.progress import Progress
+
+    bar = Progress(args.poses, "simulating", "pose")
     try:
         report = check(mechanism, poses=args.poses, tolerance=args.tolerance, driver=args.driver, plan=plan,
-                       dt=args.dt, progress=None if bar is None else bar.update)
+                       dt=args.dt, progress=bar.update)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     if args.gait is not None:
         gait = play_gait(mechanism, args.gait, cycles=args.cycles, driver=args.driver, plan=plan, dt=args.dt)
     if args.plot:
@@ -142,7 +162,10 @@ def _walk(args) -> Output:
         if getattr(args, option.lstrip("-").replace("-", "_")) is not None:
             raise UsageError(f"{option} goes with --view side")
     mechanism = load(args.file)
-    run = walk(mechanism, args.gait, cycles=6 if args.cycles is None else args.cycles, dt=args.dt, floor=floor,
+    cycles = 6 if args.cycles is None else args.cycles
+    if args.gait in {g.name for g in mechanism.gaits}:
+        check_steps(mechanism.gait(args.gait), cycles, args.dt)
+    run = walk(mechanism, args.gait, cycles=cycles, dt=args.dt, floor=floor,
                body_length=args.body_length, poses_per_cycle=1 if args.plot else 0)
     if args.plot:
         from topo.plot.locomotion import plot_walk
@@ -190,15 +213,6 @@ def _walk_side(args, floor, max_drift: float) -> Output:
 
 def _worst(report):
     return max(report.poses, key=lambda p: p.max_deviation)
-
-
-def _progress(total: int, unit: str):
-    """A tqdm bar on a terminal, else None."""
-    if not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit=unit, desc="simulating", leave=False, file=sys.stderr)
 
 
 def format_report(report, gait, units: str) -> str:

@@ -146,7 +146,7 @@ def kinematic_stroke(mechanism: Mechanism, gait: Gait, plan: Any = None, forward
     >>> round(kinematic_stroke(m, m.gait("walk")), 1)
     66.0
     """
-    from topo.kinematics.assembly import assembly_plan
+    from topo.analysis import assembly_plan
     from topo.kinematics.gaits import stance_at
 
     plan = assembly_plan(mechanism) if plan is None else plan
@@ -353,7 +353,7 @@ def walk_side(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 4, dt: fl
     """
     import pymunk
 
-    from topo.kinematics.assembly import assembly_plan
+    from topo.analysis import assembly_plan
     from topo.physics.locomotion import _gait
     from topo.physics.simulation import Simulation
 
@@ -369,7 +369,7 @@ def walk_side(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 4, dt: fl
     frame = side_frame(mechanism, forward, body_length)
     feet = feet_of(mechanism, gait)
     plan = assembly_plan(mechanism) if plan is None else plan
-    check_assembles(mechanism, gait, rate=max(50.0, 1.0 / dt))
+    check_assembles(plan, gait, rate=max(50.0, 1.0 / dt))
     stroke = kinematic_stroke(mechanism, gait, plan, forward)
 
     sim = Simulation(mechanism, plan, driver="servo", dt=dt, floating=True, iterations=iterations)
