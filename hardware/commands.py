@@ -13,14 +13,18 @@ only if none objects:
   ``slew_deg_per_s`` between two consecutive poses of a timed motion (it
   would lag, and the linkage would pass through poses nobody solved);
 * :func:`speed_check`: no continuous-rotation servo asked for more than its
-  ``max_speed_deg_per_s``.
+  ``max_speed_deg_per_s``;
+* :func:`torque_check`: with loads on the motion (``topo drive --load``),
+  no servo asked for more than its ``torque_nm`` to hold them at any pose
+  (the statics of :mod:`topo.kinematics.statics`).
 
 The pulse widths come from :meth:`topo.model.ServoCalibration.pulses`, the
 one pulse formula, or for a continuous-rotation servo (``kind: continuous``,
 a turning crank) from :meth:`topo.model.ServoCalibration.speed_pulses` of
-the motion's ``speeds`` (held still, ``stop_us``, where it gives none). A further check (a torque limit, say) is one more
-function ``check(mechanism, calibrations, motion) -> list[Refusal]`` added
-to the ``checks`` given to :func:`servo_commands`.
+the motion's ``speeds`` (held still, ``stop_us``, where it gives none). A
+further check is one more function
+``check(mechanism, calibrations, motion) -> list[Refusal]`` added to the
+``checks`` given to :func:`servo_commands`.
 
 Examples
 --------
@@ -48,10 +52,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from topo.errors import MechanismFileError, Problem, UsageError
+from topo.errors import MechanismFileError, Problem, UnknownNameError, UsageError
 from topo.model import Mechanism, ServoCalibration, command_problems
 
-__all__ = ["Motion", "Refusal", "Check", "CHECKS", "servo_commands", "value_check", "slew_check", "speed_check"]
+__all__ = ["Motion", "Refusal", "Check", "CHECKS", "servo_commands", "value_check", "slew_check",
+           "speed_check", "torque_check"]
 
 
 def _pose_segment(i: int, j: int) -> str:
@@ -84,6 +89,12 @@ class Motion:
     speeds : dict[str, ndarray (S,)], optional
         Actuator speeds (deg/s) at each pose, for continuous-rotation servos
         (whose pulse sets a speed); an actuator not in it is held still.
+    loads : mapping, optional
+        Forces (N) at joints or points to hold at every pose, ``{NAME: (fx, fy)}``.
+    moments : mapping, optional
+        Moments (N*m) on links, ``{LINK: m}``.
+    pose : callable
+        ``pose(i)`` names pose i in messages (``"frame 3 of gait 'walk'"``).
     """
 
     values: Mapping[str, np.ndarray]
@@ -93,6 +104,9 @@ class Motion:
     locate: Callable[[int], tuple[int, int] | None] = field(default=lambda i: None)
     remedy: Callable[[float], str] | None = None
     speeds: Mapping[str, np.ndarray] | None = None
+    loads: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    moments: Mapping[str, float] = field(default_factory=dict)
+    pose: Callable[[int], str] = field(default=lambda i: f"pose {i + 1}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -114,7 +128,7 @@ def value_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], 
         try:
             act = mechanism.actuator(calib.actuator)
             span = None if act.full_turn else act.range  # a full turn takes any value modulo 360
-        except KeyError:
+        except UnknownNameError:
             span = None
         for index, text in command_problems(calib.actuator, motion.values[calib.actuator], span, calib):
             refusals.append(Refusal(text, motion.locate(index)))
@@ -176,8 +190,45 @@ def speed_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], 
     return refusals
 
 
+def torque_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion) -> list[Refusal]:
+    """No servo needs more than its ``torque_nm`` to hold the motion's loads at any pose.
+
+    Poses that do not assemble are left to the assembly check; a singular
+    pose (unbounded efforts) raises :class:`topo.errors.UnreachableError`.
+    """
+    rated = {c.actuator: c.torque_nm for c in calibrations if c.torque_nm is not None}
+    if not rated or not (motion.loads or motion.moments):
+        return []
+    from topo.analysis import assembly_plan
+    from topo.kinematics.statics import statics
+
+    plan = assembly_plan(mechanism)
+    values = {a: np.asarray(v, dtype=np.float64) for a, v in motion.values.items() if a in plan.actuators}
+    solution = plan.solve(values)
+    ok = np.flatnonzero(solution.reachable)
+    if not ok.size:
+        return []
+    held = statics(plan, plan.solve({a: v[ok] for a, v in values.items()}), motion.loads, motion.moments)
+    loads = ", ".join([f"{k} ({fx:g}, {fy:g}) N" for k, (fx, fy) in motion.loads.items()]
+                      + [f"{k} {m:g} N*m" for k, m in motion.moments.items()])
+    refusals = []
+    for calib in calibrations:
+        rating = rated.get(calib.actuator)
+        if rating is None or calib.actuator not in held.efforts:
+            continue
+        need = np.abs(held.efforts[calib.actuator])
+        worst = int(np.argmax(need))
+        if need[worst] > rating:
+            unit = held.units[calib.actuator]
+            i = int(ok[worst])
+            refusals.append(Refusal(
+                f"{calib.actuator} needs {need[worst]:.4g} {unit} at {motion.pose(i)} to hold the loads ({loads}), "
+                f"more than its servo's torque_nm {rating:g}", motion.locate(i)))
+    return refusals
+
+
 #: The checks every command passes, in order.
-CHECKS: tuple[Check, ...] = (value_check, slew_check, speed_check)
+CHECKS: tuple[Check, ...] = (value_check, slew_check, speed_check, torque_check)
 
 
 def servo_commands(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion,

@@ -379,9 +379,14 @@ def pair_sets(mechanism: Mechanism, rigid: Iterable[str] = ()) -> dict[str, PocS
     """POC set of every pair (:data:`ZERO` for ``rigid`` ones)."""
     rigid = set(rigid)
     classes = parallel_classes(mechanism, rigid)
+    # two R pins drawn at one point between the same two links (a redundant bearing) turn
+    # about one axis for good: one axis key, so the rules see them coaxial
+    axis: dict[tuple[frozenset, tuple[float, float]], str] = {}
+    keys = {j.name: axis.setdefault((frozenset(j.links), j.at), j.pin)
+            for j in mechanism.joints if j.kind is JointKind.R}
     return {
         j.name: ZERO if j.name in rigid
-        else revolute(j.pin) if j.kind is JointKind.R else prismatic(classes[j.name])
+        else revolute(keys[j.name]) if j.kind is JointKind.R else prismatic(classes[j.name])
         for j in mechanism.joints
     }
 
@@ -425,6 +430,10 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
     from topo.structure.mobility import loop_walk
 
     walks = {loop.id: loop_walk(mechanism, loop) for loop in loops}
+    # the links a loop's pairs touch: through a pin of three or more links a loop
+    # crosses the pin's first link too (u -> w through E of (ground, u, w) is E#2 - E),
+    # so it reaches the built part there although that link is not among its own
+    touches = {lid: {m.start for m in walk} | {m.end for m in walk} for lid, walk in walks.items()}
     in_loops = {move.pair for walk in walks.values() for move in walk}
     built_links: set[str] = set()
     built_pairs: set[str] = set()
@@ -438,10 +447,10 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
 
     remaining = list(loops)
     if remaining:
-        first = next((l for l in remaining if mechanism.ground in l.links), remaining[0])
+        first = next((l for l in remaining if mechanism.ground in touches[l.id]), remaining[0])
         remaining.remove(first)
         walk = walks[first.id]
-        base = mechanism.ground if mechanism.ground in first.links else walk[0].start
+        base = mechanism.ground if mechanism.ground in touches[first.id] else walk[0].start
         i0 = next(i for i, move in enumerate(walk) if move.start == base)
         walk = walk[i0:] + walk[:i0]
         ends = [move.end for move in walk[:-1]]
@@ -479,7 +488,7 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
         return False
 
     while remaining:
-        ready = next((l for l in remaining if built_links.intersection(l.links)), None)
+        ready = next((l for l in remaining if built_links.intersection(touches[l.id])), None)
         if ready is None:
             if not grow_open_chain():  # cannot happen for a connected mechanism
                 raise RuntimeError("loops not connected to the built part")
