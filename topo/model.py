@@ -378,12 +378,14 @@ class Gait:
     period: float
     frames: tuple[Frame, ...]
     contacts: tuple[tuple[str, ...], ...] | None = None
-    turns: Mapping[str, int] = field(default_factory=lambda: MappingProxyType({}))
+    turns: Mapping[str, int] = field(default_factory=lambda: Frame({}))
     wrapping: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
         # frames of any mapping are kept as Frame: immutable, so a mechanism with gaits is hashable
         object.__setattr__(self, "frames", tuple(f if isinstance(f, Frame) else Frame(f) for f in self.frames))
+        if not isinstance(self.turns, Frame):  # turns too (a Frame of whole numbers)
+            object.__setattr__(self, "turns", Frame(self.turns))
         if self.contacts is not None:
             object.__setattr__(self, "contacts", tuple(tuple(c) for c in self.contacts))
 
