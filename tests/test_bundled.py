@@ -31,6 +31,7 @@ EXPECTED = {
     "klann-walker": (18, 25, 8, 1),  # frame, crank and four legs of 4 links each
     "lizard": (13, 16, 4, 4),
     "parallelogram": (4, 4, 1, 1),
+    "quadruped": (17, 20, 4, 8),  # body and four five-bar legs of 4 links, 5 pairs each
     "slider-crank": (4, 4, 1, 1),
     "stephenson-six-bar": (6, 7, 2, 1),
     "strandbeest": (38, 55, 18, 1),  # frame, crank and six legs of 6 links each
