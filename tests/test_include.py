@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from topo.errors import MechanismFileError
 from topo.analysis import assembly_plan
+from topo.errors import MechanismFileError
 from topo.loader import load, load_text
 
 DATA = Path(__file__).parent / "data" / "include"

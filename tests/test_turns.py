@@ -7,8 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from topo.errors import MechanismFileError
 from topo.analysis import assembly_plan
+from topo.errors import MechanismFileError
 from topo.kinematics.gaits import check_assembles, interpolate, key_values, rates, sample
 from topo.loader import load, load_text
 from topo.physics.check import spread_poses
