@@ -12,12 +12,17 @@ only if none objects:
 * :func:`slew_check`: no servo asked to turn faster than its
   ``slew_deg_per_s`` between two consecutive poses of a timed motion (it
   would lag, and the linkage would pass through poses nobody solved);
+* :func:`speed_check`: no continuous-rotation servo asked for more than its
+  ``max_speed_deg_per_s``;
 * :func:`torque_check`: with loads on the motion (``topo drive --load``),
   no servo asked for more than its ``torque_nm`` to hold them at any pose
   (the statics of :mod:`topo.kinematics.statics`).
 
 The pulse widths come from :meth:`topo.model.ServoCalibration.pulses`, the
-one pulse formula. A further check is one more function
+one pulse formula, or for a continuous-rotation servo (``kind: continuous``,
+a turning crank) from :meth:`topo.model.ServoCalibration.speed_pulses` of
+the motion's ``speeds`` (held still, ``stop_us``, where it gives none). A
+further check is one more function
 ``check(mechanism, calibrations, motion) -> list[Refusal]`` added to the
 ``checks`` given to :func:`servo_commands`.
 
@@ -51,7 +56,7 @@ from topo.errors import MechanismFileError, Problem, UnknownNameError, UsageErro
 from topo.model import Mechanism, ServoCalibration, command_problems
 
 __all__ = ["Motion", "Refusal", "Check", "CHECKS", "servo_commands", "value_check", "slew_check",
-           "torque_check"]
+           "speed_check", "torque_check"]
 
 
 def _pose_segment(i: int, j: int) -> str:
@@ -81,6 +86,9 @@ class Motion:
     remedy : callable, optional
         ``remedy(k)`` says what would do when the motion must be k times
         slower (``"a period of 5.7 s or more would do"``).
+    speeds : dict[str, ndarray (S,)], optional
+        Actuator speeds (deg/s) at each pose, for continuous-rotation servos
+        (whose pulse sets a speed); an actuator not in it is held still.
     loads : mapping, optional
         Forces (N) at joints or points to hold at every pose, ``{NAME: (fx, fy)}``.
     moments : mapping, optional
@@ -95,6 +103,7 @@ class Motion:
     segment: Callable[[int, int], str] = field(default=_pose_segment)
     locate: Callable[[int], tuple[int, int] | None] = field(default=lambda i: None)
     remedy: Callable[[float], str] | None = None
+    speeds: Mapping[str, np.ndarray] | None = None
     loads: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     moments: Mapping[str, float] = field(default_factory=dict)
     pose: Callable[[int], str] = field(default=lambda i: f"pose {i + 1}")
@@ -143,6 +152,8 @@ def slew_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], m
     starts = times[: len(ends)]
     refusals = []
     for calib in calibrations:
+        if calib.continuous:  # its pulse is a speed: speed_check
+            continue
         deg = calib.offset + calib.direction * np.asarray(motion.values[calib.actuator], dtype=np.float64)
         turn = np.abs(deg[following] - deg[: len(following)])
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -160,6 +171,22 @@ def slew_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], m
             f"{ends[i] - starts[i]:g} s ({speed[i]:.4g} deg/s), faster than its slew_deg_per_s "
             f"{calib.slew_deg_per_s:g}{more}: the linkage would lag through unsolved poses{remedy}",
             motion.locate(i)))
+    return refusals
+
+
+def speed_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion) -> list[Refusal]:
+    """No continuous-rotation servo is asked to turn faster than its ``max_speed_deg_per_s``."""
+    refusals = []
+    for calib in calibrations:
+        if not calib.continuous or motion.speeds is None or calib.actuator not in motion.speeds:
+            continue
+        speed = np.abs(np.asarray(motion.speeds[calib.actuator], dtype=np.float64))
+        too_fast = np.flatnonzero(speed > calib.max_speed_deg_per_s * (1.0 + 1e-12))
+        if too_fast.size:
+            i = int(too_fast[np.argmax(speed[too_fast])])
+            refusals.append(Refusal(
+                f"{calib.actuator} turns at {speed[i]:.4g} deg/s at pose {i + 1}, faster than its continuous-"
+                f"rotation servo's max_speed_deg_per_s {calib.max_speed_deg_per_s:g}", motion.locate(i)))
     return refusals
 
 
@@ -201,7 +228,7 @@ def torque_check(mechanism: Mechanism, calibrations: Sequence[ServoCalibration],
 
 
 #: The checks every command passes, in order.
-CHECKS: tuple[Check, ...] = (value_check, slew_check, torque_check)
+CHECKS: tuple[Check, ...] = (value_check, slew_check, speed_check, torque_check)
 
 
 def servo_commands(mechanism: Mechanism, calibrations: Sequence[ServoCalibration], motion: Motion,
@@ -234,4 +261,12 @@ def servo_commands(mechanism: Mechanism, calibrations: Sequence[ServoCalibration
         if all(r.location is not None for r in refusals):
             raise MechanismFileError([Problem(mechanism.source, *r.location, r.message) for r in refusals])
         raise UsageError("; ".join(r.message for r in refusals))
-    return {c.channel: c.pulses(motion.values[c.actuator]) for c in calibrations}
+    out = {}
+    for c in calibrations:
+        values = np.asarray(motion.values[c.actuator], dtype=np.float64)
+        if c.continuous:
+            speeds = (motion.speeds or {}).get(c.actuator)
+            out[c.channel] = c.speed_pulses(np.zeros(values.shape) if speeds is None else speeds)
+        else:
+            out[c.channel] = c.pulses(values)
+    return out

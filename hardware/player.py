@@ -58,7 +58,7 @@ import numpy as np
 
 from topo.analysis import assembly_plan
 from topo.errors import HardwareError, UnreachableError, UsageError
-from topo.kinematics.gaits import frame_times, interpolate
+from topo.kinematics.gaits import frame_times, interpolate, key_values, rates
 from topo.model import Gait, Mechanism, ServoCalibration
 
 from .base import Backend
@@ -136,8 +136,13 @@ class Schedule:
 
     def command(self, index: int) -> dict[int, int]:
         """The pose ``index`` as ``{channel: us}`` (channels in increasing order)."""
-        j = self._split(index)[1]
-        return {ch: int(self.cycle_pulses[ch][j]) for ch in sorted(self.cycle_pulses)}
+        cycle, j = self._split(index)
+        closing = self._stops() if self.gait is not None and cycle == self.cycles else {}
+        return {ch: closing.get(ch, int(self.cycle_pulses[ch][j])) for ch in sorted(self.cycle_pulses)}
+
+    def _stops(self) -> dict[int, int]:
+        """Continuous-rotation servos stop on the closing pose (the crank is back where it started)."""
+        return {c.channel: c.stop for c in self.calibrations if c.continuous}
 
     def poses(self) -> Iterator[tuple[float, dict[int, int]]]:
         """Every ``(time, {channel: us})`` in order, generated (nothing is built up)."""
@@ -149,7 +154,8 @@ class Schedule:
             for j, dt in enumerate(offsets):
                 yield base + dt, {ch: col[j] for ch, col in zip(channels, columns, strict=True)}
         if self.gait is not None:
-            yield self.duration, {ch: col[0] for ch, col in zip(channels, columns, strict=True)}
+            stops = self._stops()
+            yield self.duration, {ch: stops.get(ch, col[0]) for ch, col in zip(channels, columns, strict=True)}
 
     @property
     def times(self) -> np.ndarray:
@@ -203,9 +209,11 @@ def gait_motion(mechanism: Mechanism, gait: Gait, speed: float = 1.0) -> Motion:
         remedy = lambda k: f"a period of {gait.period * k:.3g} s or more would do"  # noqa: E731
     else:
         remedy = lambda k: f"a speed of {speed / k:.3g} or less would do"  # noqa: E731
+    keys = {a: key_values(gait, a, revolute=False) for a in names}  # as played: a turning crank unwrapped
     return Motion(
         {a: np.array([f[a] for f in gait.frames], dtype=np.float64) for a in names},
         times=frame_times(gait) / speed, period=period,
+        speeds={a: np.diff(k) * (n * speed / gait.period) for a, k in keys.items()},
         segment=lambda i, j: f"from frame {i + 1} to frame {j + 1} of gait {gait.name!r}",
         locate=lambda i: mechanism.location(f"gaits.{gait.name}.frames.{i}"),
         remedy=remedy) if n > 1 else Motion({a: np.array([gait.frames[0][a]]) for a in names})
@@ -258,7 +266,7 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
                     lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}"),
                     f"gait {chosen.name!r}", path=True)
     pulses = servo_commands(mechanism, calibrations, Motion(
-        values, loads=dict(loads or {}), moments=dict(moments or {}),
+        values, speeds=rates(chosen, actuators, times), loads=dict(loads or {}), moments=dict(moments or {}),
         pose=lambda i: f"t = {times[i]:.6g} s, {_where(chosen, times[i])} of gait {chosen.name!r}",
         locate=lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}")))
     return Schedule(mechanism.name, chosen.name, calibrations, times, values, pulses, int(cycles), chosen.period)
@@ -285,6 +293,10 @@ def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None,
         raise UsageError(f"{', '.join(map(repr, unknown))} {'is' if len(unknown) == 1 else 'are'} not "
                          f"an actuator; the actuators are {', '.join(actuators)}")
     calibrations = calibrations_for(mechanism, actuators)
+    turning = [c.actuator for c in calibrations if c.continuous and c.actuator in settings]
+    if turning:
+        raise UsageError(f"{', '.join(turning)} turns a continuous-rotation servo, which has no position to be "
+                         "sent to: play a gait to turn it (a pose holds it still)")
     values = {a: np.array([float(settings.get(a, plan.reference_inputs[a]))]) for a in actuators}
     pulses = servo_commands(mechanism, calibrations, Motion(values, loads=dict(loads or {}),
                                                             moments=dict(moments or {}), pose=lambda i: "the pose"))

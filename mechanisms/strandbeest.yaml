@@ -14,10 +14,13 @@ links:
   frame: {}          # crank axle O and the six pivots B
   crank: {}          # one crank, three crank pins
 
-include:             # each leg: the leg's ground is the frame, its crank this crank, its axle O this O
+include:             # each leg: the leg's ground is the frame, its crank this crank, its axle O this O;
+                     # the legs on one side turn about one pivot B (one pin through them all)
   - {file: jansen-leg.yaml, prefix: r0., links: {ground: frame, crank: crank}, pins: {O: O}}
-  - {file: jansen-leg.yaml, prefix: r1., links: {ground: frame, crank: crank}, pins: {O: O, B: r0.B}, set: {O: 120}}
-  - {file: jansen-leg.yaml, prefix: r2., links: {ground: frame, crank: crank}, pins: {O: O, B: r0.B}, set: {O: -120}}
+  - {file: jansen-leg.yaml, prefix: r1., links: {ground: frame, crank: crank}, pins: {O: O, B: r0.B},
+     set: {O: 120}}
+  - {file: jansen-leg.yaml, prefix: r2., links: {ground: frame, crank: crank}, pins: {O: O, B: r0.B},
+     set: {O: -120}}
   - {file: jansen-leg.yaml, prefix: f0., links: {ground: frame, crank: crank}, pins: {O: O, A: r0.A},
      mirror: x, set: {O: 180}}
   - {file: jansen-leg.yaml, prefix: f1., links: {ground: frame, crank: crank}, pins: {O: O, A: r1.A, B: f0.B},

@@ -68,10 +68,12 @@ def test_strandbeest_is_six_jansen_legs_on_one_crank():
     crank_pins = [p for p in m.link_pins("crank") if p != "O"]
     assert crank_pins == ["r0.A", "r1.A", "r2.A"]  # the mirrored legs share their partner's crank pin
     assert m.pin_links("r0.A") == ("crank", "r0.bar_j", "r0.bar_k", "f0.bar_j", "f0.bar_k")
-    # placed and mirrored legs keep every length of the leg (pins A and O merged onto the crank's)
-    for prefix in ("r1.", "f1."):
-        def here(pin, prefix=prefix):
-            return {"O": "O", "A": "r1.A"}.get(pin, prefix + pin)
+    assert m.pin_links("r0.B") == ("frame", "r0.triangle_bde", "r0.bar_c", "r1.triangle_bde", "r1.bar_c",
+                                   "r2.triangle_bde", "r2.bar_c")  # one pivot for the legs behind the crank
+    # placed and mirrored legs keep every length of the leg (pins O, A and B merged onto shared ones)
+    for prefix, pivot in (("r1.", "r0.B"), ("f1.", "f0.B")):
+        def here(pin, prefix=prefix, pivot=pivot):
+            return {"O": "O", "A": "r1.A", "B": pivot}.get(pin, prefix + pin)
 
         for link in leg.links:
             pins = leg.link_pins(link.name)

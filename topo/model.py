@@ -189,6 +189,13 @@ class ServoCalibration:
     in the servo angle between (``min_deg``, ``min_us``) and
     (``max_deg``, ``max_us``). ``torque_nm`` is the servo's rated torque
     (N*m for an R actuator, N for a P one), None when not given.
+
+    ``kind="continuous"`` is a continuous-rotation servo (or a motor behind a
+    speed controller) for a ``continuous: true`` actuator: the pulse sets a
+    speed, not an angle. ``stop_us`` holds it still (default: midway between
+    ``min_us`` and ``max_us``), and the pulse is linear in the servo's speed
+    ``direction * speed`` from ``stop_us`` at rest to ``max_us`` at
+    ``max_speed_deg_per_s`` (and to ``min_us`` at ``-max_speed_deg_per_s``).
     """
 
     actuator: str
@@ -202,6 +209,51 @@ class ServoCalibration:
     direction: int = 1
     slew_deg_per_s: float = 300.0
     torque_nm: float | None = None
+    kind: str = "positional"
+    stop_us: int | None = None
+    max_speed_deg_per_s: float = 360.0
+
+    @property
+    def continuous(self) -> bool:
+        """True for a continuous-rotation servo (the pulse sets a speed)."""
+        return self.kind == "continuous"
+
+    @property
+    def stop(self) -> int:
+        """The pulse width that holds a continuous-rotation servo still.
+
+        >>> ServoCalibration("O", 0, 3, kind="continuous").stop
+        1472
+        """
+        if self.stop_us is not None:
+            return self.stop_us
+        return (self.min_us + self.max_us + 1) // 2  # midway, rounded half up
+
+    def speed_pulses(self, speeds: ArrayLike) -> NDArray[np.int64]:
+        """Pulse widths (µs, int64 array) of a continuous-rotation servo for actuator speeds (deg/s).
+
+        ``turn = direction * speed / max_speed_deg_per_s``, then
+        ``floor(stop + (max_us - stop) * turn + 0.5)`` for ``turn >= 0`` and
+        ``floor(stop + (stop - min_us) * turn + 0.5)`` below, in float64.
+
+        >>> servo = ServoCalibration("O", 0, 3, kind="continuous", stop_us=1500, max_speed_deg_per_s=300)
+        >>> servo.speed_pulses([0, 150, -300]).tolist()
+        [1500, 1950, 544]
+        """
+        import numpy as np
+
+        turn = self.direction * np.asarray(speeds, dtype=np.float64) / self.max_speed_deg_per_s
+        span = np.where(turn >= 0, self.max_us - self.stop, self.stop - self.min_us)
+        return np.floor(self.stop + span * turn + 0.5).astype(np.int64)
+
+    def speed_pulse_us(self, speed: float) -> int:
+        """Pulse width in microseconds for one actuator speed in degrees per second (continuous servos).
+
+        >>> servo = ServoCalibration("O", 0, 3, kind="continuous", max_speed_deg_per_s=360)
+        >>> servo.speed_pulse_us(0.0), servo.speed_pulse_us(180.0), servo.speed_pulse_us(-360.0)
+        (1472, 1936, 544)
+        """
+        return int(self.speed_pulses(speed))
 
     def servo_deg(self, value: float) -> float:
         """Servo angle for an actuator value.
@@ -235,7 +287,9 @@ class ServoCalibration:
         return int(self.pulses(value))
 
     def accepts(self, value: float) -> bool:
-        """True when the servo angle of ``value`` lies within the servo's limits."""
+        """True when the servo angle of ``value`` lies within the servo's limits (any angle: continuous)."""
+        if self.continuous:
+            return True
         deg = self.servo_deg(value)
         return self.min_deg <= deg <= self.max_deg
 
@@ -262,9 +316,13 @@ def command_problems(name: str, values: ArrayLike, span: tuple[float, float] | N
 
     v = np.atleast_1d(np.asarray(values, dtype=np.float64))
     outside = np.zeros(v.shape, dtype=bool) if span is None else ~((span[0] <= v) & (v <= span[1]))
-    deg = np.zeros(v.shape) if calibration is None else calibration.offset + calibration.direction * v
-    beyond = np.zeros(v.shape, dtype=bool) if calibration is None else \
-        ~outside & ~((calibration.min_deg <= deg) & (deg <= calibration.max_deg))
+    # A continuous-rotation servo holds no angle: any value is a crank position it can turn to.
+    if calibration is None or calibration.continuous:
+        deg = np.zeros(v.shape)
+        beyond = np.zeros(v.shape, dtype=bool)
+    else:
+        deg = calibration.offset + calibration.direction * v
+        beyond = ~outside & ~((calibration.min_deg <= deg) & (deg <= calibration.max_deg))
     problems = []
     for i in np.flatnonzero(outside | beyond)[:limit].tolist():
         if outside[i] and span is not None:

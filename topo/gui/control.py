@@ -60,7 +60,7 @@ from solvers.base import Status
 from topo.analysis import assembly_plan
 from topo.errors import HardwareError, MechanismFileError, TopoError, UnknownNameError, UnreachableError, UsageError
 from topo.gui.scene import describe, slider_specs
-from topo.kinematics.gaits import check_assembles, interpolate
+from topo.kinematics.gaits import check_assembles, interpolate, rates
 from topo.model import Mechanism
 
 __all__ = ["Controller", "GAIT_TICK", "GAIT_CHECK_RATE", "SPEED_RANGE"]
@@ -212,18 +212,26 @@ class Controller:
         gaps = {lid: float(solution.gap[lid][0]) for lid in loops}
         return pose, {"loops": loops, "gaps": gaps, "reason": str(error)}
 
-    def _pulses(self, values: Mapping[str, float]) -> tuple[dict[int, int], str | None]:
-        """Channel -> pulse width through the one command path, or why not."""
+    def _pulses(self, values: Mapping[str, float],
+                speeds: Mapping[str, float] | None = None) -> tuple[dict[int, int], str | None]:
+        """Channel -> pulse width through the one command path, or why not.
+
+        ``speeds`` (deg/s, along the gait playing) drive continuous-rotation
+        servos; a pose set by hand holds them still.
+        """
         servos = [c for c in self._servos if c.actuator in values]
+        turning = {c.actuator: np.array([speeds[c.actuator]]) for c in servos if speeds and c.actuator in speeds}
         try:
             pulses = servo_commands(self.mechanism, servos,
                                     Motion({c.actuator: np.array([values[c.actuator]]) for c in servos},
-                                           loads=self._loads, moments=self._moments, pose=lambda i: "this pose"))
+                                           speeds=turning, loads=self._loads, moments=self._moments,
+                                           pose=lambda i: "this pose"))
         except (UsageError, MechanismFileError, UnreachableError) as exc:  # unreachable: a singular pose
             return {}, "; ".join(exc.messages())
         return {ch: int(us[0]) for ch, us in pulses.items()}, None
 
-    def _apply(self, values: dict[str, float], origin: str, player: _Player | None = None) -> bool:
+    def _apply(self, values: dict[str, float], origin: str, player: _Player | None = None,
+               speeds: Mapping[str, float] | None = None) -> bool:
         """Solve ``values`` and send them if they may be sent; True when sent.
 
         Called with the lock held. ``player``: the gait sending this step
@@ -232,7 +240,7 @@ class Controller:
         self._requested = values
         described = ", ".join(f"{n}={v:.1f}" for n, v in values.items())
         pose, fault = self._solve(values)
-        pulses, limit = self._pulses(values)
+        pulses, limit = self._pulses(values, speeds)
         if fault is None and limit is not None:
             fault = {"loops": [], "gaps": {}, "reason": limit}
         self._fault = fault
@@ -443,8 +451,10 @@ class Controller:
                 last = now
                 self._gait["phase"] = phase
                 values = interpolate(gait, names, phase * gait.period)
+                speeds = rates(gait, names, phase * gait.period)  # continuous-rotation servos are sent these
                 # Each step is solved again before it is sent: a fault pauses the gait.
-                if not self._apply({n: float(values[n]) for n in names}, f"gait {gait.name}", player):
+                if not self._apply({n: float(values[n]) for n in names}, f"gait {gait.name}", player,
+                                   {n: float(speeds[n]) * self._gait["speed"] for n in names}):
                     if self._player is player:
                         self._halt_player("paused")
                     return
