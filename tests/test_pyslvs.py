@@ -77,7 +77,8 @@ def test_round_trip_keeps_the_analysis_and_the_positions(name, run_cli, tmp_path
         for a in original.actuators:
             joint = original.joint(a.joint)
             dx, dy = place[a.toward] - place[joint.pin]
-            inputs[rename[joint.pin]] = math.degrees(math.atan2(dy, dx))
+            pair = rename[joint.pin] + joint.name[len(joint.pin):]  # J0, or J0#2 for the pin's second pair
+            inputs[pair] = math.degrees(math.atan2(dy, dx))
         if not original.actuators:
             inputs = {rename[k]: v[0] for k, v in sol.inputs.items()}  # auto pairs are chosen alike
         got = back.solve(inputs)
