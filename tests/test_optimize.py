@@ -226,3 +226,26 @@ def test_walk_distance_of_the_lizard_gait_improves(tmp_path):
             "objective:\n  walk_distance: {gait: walk, cycles: 3}\nsearch: {popsize: 4}\n")
     result = optimize(load_spec_text(text, "s.yaml"), budget=12, seed=0)
     assert result.sense == "max" and result.best >= result.initial > 1.0
+
+
+def test_gait_objectives_agree_with_their_own_modules():
+    from topo.kinematics.gaitloads import gait_efforts
+    from topo.kinematics.margins import gait_margin
+    from topo.optimize.objectives import min_margin, peak_effort, walk_distance
+    from topo.physics.sideview import walk_side
+
+    lizard = load("lizard")
+    walk = lizard.gait("walk")
+    efforts = gait_efforts(lizard, walk, friction=1.23)
+    assert peak_effort(lizard, gait="walk", friction=1.23) == max(efforts.peaks().values()) > 0
+    assert 0 < min_margin(lizard, gait="walk") == gait_margin(lizard, walk)["margin"] < 1
+    beest = load("strandbeest")
+    side = walk_side(beest, "walk", cycles=2)
+    assert walk_distance(beest, gait="walk", view="side", cycles=2) == side.distance_per_cycle > 0
+
+
+def test_a_torque_search_lowers_the_peak_effort():
+    text = ("mechanism: lizard\nparameters:\n  walk.R1.amplitude: [5, 40]\n  walk.R5.amplitude: [5, 40]\n"
+            "objective:\n  peak_effort: {gait: walk, friction: 1.23}\nsearch: {popsize: 6}\n")
+    result = optimize(load_spec_text(text, "s.yaml"), budget=18, seed=0)
+    assert result.sense == "min" and result.best <= result.initial

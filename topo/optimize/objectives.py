@@ -21,10 +21,21 @@ Built in:
     position at that value instead (path generation with prescribed timing).
 ``walk_distance`` (max)
     Distance per cycle walked by ``gait`` on the floor of
-    :mod:`topo.physics.locomotion`, over ``cycles`` cycles. A walk whose
-    heading drifts more than ``max_drift`` degrees per cycle (default 5, the
-    criterion of ``topo simulate --walk``) is infeasible: a gait that walks
-    in circles does not count.
+    :mod:`topo.physics.locomotion` (``view: top``) or seen from the side
+    (``view: side``, :mod:`topo.physics.sideview`), over ``cycles`` cycles.
+    A walk whose heading (top) or pitch (side) drifts more than
+    ``max_drift`` degrees per cycle (default 5, the criterion of ``topo
+    simulate --walk``) is infeasible: a gait that walks in circles does not
+    count.
+``min_margin`` (max)
+    The smallest margin to singularity of any loop over one cycle of
+    ``gait`` (:func:`topo.kinematics.margins.gait_margin`): keeps a motion
+    away from its dead points.
+``peak_effort`` (min)
+    The largest actuator effort (N*m or N) over one cycle of ``gait`` with
+    ``friction`` newtons of stance friction shared by the feet in stance
+    (:func:`topo.kinematics.gaitloads.gait_efforts`): the servo a design
+    needs.
 ``workspace_area`` (max)
     Area swept by ``point`` over the grid of every actuator range
     (``grid`` values per actuator), counted on square cells of 1/100 of the
@@ -54,7 +65,7 @@ from topo.errors import TopoError, UnreachableError
 from topo.model import JointKind, Mechanism
 
 __all__ = ["Objective", "OBJECTIVES", "OptionError", "Infeasible", "register_objective", "objective",
-           "path_error", "walk_distance", "workspace_area"]
+           "path_error", "walk_distance", "workspace_area", "min_margin", "peak_effort"]
 
 
 class Infeasible(TopoError, ValueError):
@@ -237,13 +248,18 @@ def walk_distance(mechanism: Mechanism, *, gait: str, view: str = "top", cycles:
 
     if gait not in {g.name for g in mechanism.gaits}:
         raise OptionError("gait", f"gait: {mechanism.name} has no gait {gait!r}")
-    if view != "top":
-        raise OptionError("view", f"view: {view!r} is not available (top)")
+    if view not in ("top", "side"):
+        raise OptionError("view", f"view: expected top or side, found {view!r}")
     if not isinstance(cycles, int) or isinstance(cycles, bool) or not 2 <= cycles <= 100:
         raise OptionError("cycles", "cycles: expected a whole number from 2 to 100")
     if not isinstance(max_drift, (int, float)) or isinstance(max_drift, bool) or not max_drift > 0:
         raise OptionError("max_drift", "max_drift: expected a positive number of degrees per cycle")
-    run = walk(mechanism, gait, cycles=cycles)
+    if view == "side":
+        from topo.physics.sideview import walk_side
+
+        run = walk_side(mechanism, gait, cycles=cycles)
+    else:
+        run = walk(mechanism, gait, cycles=cycles)
     drift = abs(run.drift_per_cycle)
     if drift > max_drift:
         raise Infeasible(f"the heading drifts {drift:.3g} degrees per cycle, over {max_drift:g}",
@@ -271,3 +287,28 @@ def workspace_area(mechanism: Mechanism, *, point: str, grid: int = 24) -> float
     cell = plan.scale / 100.0
     cells = {tuple(c) for c in np.floor(xy / cell).astype(np.int64)}
     return len(cells) * cell * cell if math.isfinite(cell) else 0.0
+
+
+def _gait_of(mechanism: Mechanism, gait: Any):
+    if gait not in {g.name for g in mechanism.gaits}:
+        raise OptionError("gait", f"gait: {mechanism.name} has no gait {gait!r}")
+    return mechanism.gait(gait)
+
+
+@register_objective("min_margin", sense="max")
+def min_margin(mechanism: Mechanism, *, gait: str) -> float:
+    """The smallest loop margin to singularity over one cycle of ``gait``."""
+    from topo.kinematics.margins import gait_margin
+
+    return float(gait_margin(mechanism, _gait_of(mechanism, gait))["margin"])
+
+
+@register_objective("peak_effort", sense="min")
+def peak_effort(mechanism: Mechanism, *, gait: str, friction: float = 0.0) -> float:
+    """The largest actuator effort over one cycle of ``gait`` under stance friction."""
+    from topo.kinematics.gaitloads import gait_efforts
+
+    chosen = _gait_of(mechanism, gait)
+    if not isinstance(friction, (int, float)) or isinstance(friction, bool) or not friction >= 0:
+        raise OptionError("friction", "friction: expected a force in newtons, at least 0")
+    return float(gait_efforts(mechanism, chosen, friction=float(friction)).peak()[2])
