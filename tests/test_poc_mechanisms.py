@@ -131,7 +131,12 @@ def _structural_dof(mechanism, seed: int) -> int:
     return system.shape[1] - rank_and_null(system)[0]
 
 
-@pytest.mark.parametrize("source", [*bundled_names(), *[p.name for p in DATA_FILES]])
+#: Two pins drawn at one point (a redundant coaxial bearing) share one axis for
+#: Yang's rules; the random geometry of the structural rank draws them apart.
+COINCIDENT_PINS = {"redundant-bearing.yaml"}
+
+
+@pytest.mark.parametrize("source", [*bundled_names(), *[p.name for p in DATA_FILES if p.name not in COINCIDENT_PINS]])
 def test_set_rules_equal_the_structural_rank(source):
     # Yang's rules are about structure: at random geometry they must agree with the rank
     m = load(DATA / source if source.endswith(".yaml") else source)
