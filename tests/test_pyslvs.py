@@ -63,6 +63,7 @@ def test_round_trip_keeps_the_analysis_and_the_positions(name, run_cli, tmp_path
     imported = _round_trip(name, run_cli, tmp_path)
     assert _summary(analyze(imported)) == _summary(analyze(original))
     rename = _names(original)
+    back_name = {new: old for old, new in rename.items()}
     plan, poses = _poses(original)
     back = assembly_plan(imported)
     scale = max(np.ptp([j.at for j in original.joints], axis=0))
@@ -73,12 +74,13 @@ def test_round_trip_keeps_the_analysis_and_the_positions(name, run_cli, tmp_path
             continue
         place = {**{k: v[0] for k, v in sol.joints.items()}, **{k: v[0] for k, v in sol.points.items()}}
         # pyslvs measures an input as the direction from the base joint to the driver, from the x axis
+        # (each imported actuator as the imported file defines it: its pin and the driver it points at)
         inputs = {}
-        for a in original.actuators:
-            joint = original.joint(a.joint)
-            dx, dy = place[a.toward] - place[joint.pin]
-            pair = rename[joint.pin] + joint.name[len(joint.pin):]  # J0, or J0#2 for the pin's second pair
-            inputs[pair] = math.degrees(math.atan2(dy, dx))
+        if original.actuators:
+            for a in imported.actuators:
+                pin = back_name[imported.joint(a.joint).pin]
+                dx, dy = place[back_name[a.toward]] - place[pin]
+                inputs[a.joint] = math.degrees(math.atan2(dy, dx))
         if not original.actuators:
             inputs = {rename[k]: v[0] for k, v in sol.inputs.items()}  # auto pairs are chosen alike
         got = back.solve(inputs)
