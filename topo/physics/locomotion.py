@@ -143,8 +143,52 @@ def body_frame(mechanism: Mechanism, length: float | None = None) -> BodyFrame:
     return BodyFrame(ground, origin, float(length), tuple(pivots))
 
 
+class CycleMeasures:
+    """Per-cycle figures of a walk, shared by the top view (:class:`WalkRun`) and the side view.
+
+    A subclass holds ``times``, ``period``, ``dt``, ``cycles``, ``feet`` and
+    the cumulative ``slip`` per foot, and gives :meth:`per_cycle` with at
+    least ``forward``, ``turn`` and ``slip``; averages leave out cycle 1,
+    which starts from rest.
+    """
+
+    __slots__ = ()
+
+    @property
+    def steps(self) -> int:
+        return len(self.times) - 1
+
+    def boundaries(self) -> np.ndarray:
+        """Row of ``times`` at the start of each cycle and the end of the last, shape (C + 1,)."""
+        return np.array([int(round(k * self.period / self.dt)) for k in range(self.cycles + 1)])
+
+    def _average(self, key: str) -> float:
+        return float(np.mean(self.per_cycle()[key][1:]))
+
+    @property
+    def distance_per_cycle(self) -> float:
+        """Forward distance per cycle, averaged over cycles 2 to C."""
+        return self._average("forward")
+
+    @property
+    def drift_per_cycle(self) -> float:
+        """Turn per cycle in degrees, counter-clockwise (the heading from above, the pitch from the side)."""
+        return self._average("turn")
+
+    @property
+    def slip_per_cycle(self) -> float:
+        """Distance slipped by all the feet per cycle, averaged over cycles 2 to C."""
+        return self._average("slip")
+
+    def slip_per_foot(self) -> dict[str, float]:
+        """Distance slipped by each foot per cycle, averaged over cycles 2 to C."""
+        rows = self.boundaries()
+        total = self.slip[rows[-1]] - self.slip[rows[1]]
+        return {foot: float(v) / (self.cycles - 1) for foot, v in zip(self.feet, total, strict=True)}
+
+
 @dataclass(frozen=True, slots=True)
-class WalkRun:
+class WalkRun(CycleMeasures):
     """The outcome of :func:`walk`.
 
     Arrays have one row per instant ``times`` (S + 1 of them: the start and
@@ -173,14 +217,6 @@ class WalkRun:
     poses: tuple[Mapping[str, tuple[float, float]], ...] = ()
     stances: tuple[tuple[str, ...], ...] = ()
 
-    @property
-    def steps(self) -> int:
-        return len(self.times) - 1
-
-    def boundaries(self) -> np.ndarray:
-        """Row of ``times`` at the start of each cycle and the end of the last, shape (C + 1,)."""
-        return np.array([int(round(k * self.period / self.dt)) for k in range(self.cycles + 1)])
-
     def per_cycle(self) -> dict[str, np.ndarray]:
         """Per cycle, shape (C,): ``forward``, ``lateral``, ``turn`` (degrees) and ``slip``."""
         rows = self.boundaries()
@@ -191,34 +227,10 @@ class WalkRun:
         return {"forward": -s * d[:, 0] + c * d[:, 1], "lateral": c * d[:, 0] + s * d[:, 1],
                 "turn": np.degrees(end[:, 2] - start[:, 2]), "slip": slip}
 
-    def _average(self, key: str) -> float:
-        return float(np.mean(self.per_cycle()[key][1:]))
-
-    @property
-    def distance_per_cycle(self) -> float:
-        """Forward distance per cycle, averaged over cycles 2 to C."""
-        return self._average("forward")
-
     @property
     def lateral_per_cycle(self) -> float:
         """Displacement to the body's right per cycle, averaged over cycles 2 to C."""
         return self._average("lateral")
-
-    @property
-    def drift_per_cycle(self) -> float:
-        """Heading change per cycle in degrees (counter-clockwise), averaged over cycles 2 to C."""
-        return self._average("turn")
-
-    @property
-    def slip_per_cycle(self) -> float:
-        """Distance slipped by all the feet per cycle, averaged over cycles 2 to C."""
-        return self._average("slip")
-
-    def slip_per_foot(self) -> dict[str, float]:
-        """Distance slipped by each foot per cycle, averaged over cycles 2 to C."""
-        rows = self.boundaries()
-        total = self.slip[rows[-1]] - self.slip[rows[1]]
-        return {foot: float(v) / (self.cycles - 1) for foot, v in zip(self.feet, total, strict=True)}
 
     def to_dict(self, min_distance: float | None = None, max_drift: float = 5.0) -> dict[str, Any]:
         """The JSON report of ``topo simulate --walk --json`` (see the README)."""

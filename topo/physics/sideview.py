@@ -65,7 +65,7 @@ import numpy as np
 from topo.errors import CheckFailedError, UsageError
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import UNIT_SCALE, Gait, JointKind, Mechanism
-from topo.physics.locomotion import Floor
+from topo.physics.locomotion import CycleMeasures, Floor
 
 __all__ = ["SideFrame", "SideWalk", "side_frame", "feet_of", "kinematic_stroke", "walk_side",
            "side_failures", "format_side_walk", "DEFAULT_MAX_PITCH"]
@@ -170,7 +170,7 @@ def kinematic_stroke(mechanism: Mechanism, gait: Gait, plan: Any = None, forward
 
 
 @dataclass(frozen=True, slots=True)
-class SideWalk:
+class SideWalk(CycleMeasures):
     """The outcome of :func:`walk_side`.
 
     ``path`` holds, per instant of ``times``, the reference point's position
@@ -200,14 +200,6 @@ class SideWalk:
     poses: tuple[Mapping[str, tuple[float, float]], ...] = ()
     stances: tuple[tuple[str, ...], ...] = ()
 
-    @property
-    def steps(self) -> int:
-        return len(self.times) - 1
-
-    def boundaries(self) -> np.ndarray:
-        """Row of ``times`` at the start of each cycle and the end of the last, shape (C + 1,)."""
-        return np.array([int(round(k * self.period / self.dt)) for k in range(self.cycles + 1)])
-
     def per_cycle(self) -> dict[str, np.ndarray]:
         """Per cycle, shape (C,): ``forward``, ``lateral`` (0), ``turn`` (pitch change, degrees), ``slip``, ``work``."""
         rows = self.boundaries()
@@ -217,23 +209,6 @@ class SideWalk:
         return {"forward": forward, "lateral": np.zeros_like(forward),
                 "turn": np.degrees(end[:, 2] - start[:, 2]), "slip": slip,
                 "work": self.work[rows[1:]] - self.work[rows[:-1]]}
-
-    def _average(self, key: str) -> float:
-        return float(np.mean(self.per_cycle()[key][1:]))
-
-    @property
-    def distance_per_cycle(self) -> float:
-        """Forward distance per cycle, averaged over cycles 2 to C."""
-        return self._average("forward")
-
-    @property
-    def drift_per_cycle(self) -> float:
-        """Mean change of body pitch per cycle, degrees."""
-        return self._average("turn")
-
-    @property
-    def slip_per_cycle(self) -> float:
-        return self._average("slip")
 
     @property
     def work_per_cycle(self) -> float:
@@ -257,11 +232,6 @@ class SideWalk:
         if not metres > 0:
             return None
         return self.work_per_cycle / (self.floor.weight * metres)
-
-    def slip_per_foot(self) -> dict[str, float]:
-        rows = self.boundaries()
-        total = self.slip[rows[-1]] - self.slip[rows[1]]
-        return {foot: float(v) / (self.cycles - 1) for foot, v in zip(self.feet, total, strict=True)}
 
     def duty(self) -> dict[str, float]:
         """Fraction of cycles 2 to C each foot touched the floor."""
