@@ -514,8 +514,9 @@ def hostile_lever(monkeypatch) -> tuple:
     import yaml
 
     from topo import loader
+    from topo.loading import fields
 
-    monkeypatch.setattr(loader, "name_problem", lambda name: None)
+    monkeypatch.setattr(fields, "name_problem", lambda name: None)
     n = {key: hostile(key) for key in ("ground", "crank", "coupler", "rocker", "A", "B", "C", "D", "tip", "wave")}
     doc = {
         "name": hostile("mechanism"), "description": hostile("description"), "ground": n["ground"],

@@ -10,10 +10,12 @@ function), so a rule cannot be broken by an import that happens to run late:
    ``plot``) never imports ``hardware``, ``topo.commands``, ``topo.gui`` or
    ``topo.cli``: the application layer is their only importer.
 3. The flat base (model, errors, yamlsource, graph, cycles, loops, geometry)
-   imports nothing above it. The loader is the one base module that
-   reaches up: it re-assembles the reference pose of a file with
-   ``length:`` overrides (``topo.analysis`` for the driving pairs, then
-   ``topo.kinematics.lengths``); the gait file writer loads what it wrote.
+   imports nothing above it. The loader (``topo.loader`` and its sections,
+   ``topo.loading``) is the one base module that reaches up: it re-assembles
+   the reference pose of a file with ``length:`` overrides (``topo.analysis``
+   for the driving pairs, then ``topo.kinematics.lengths``), and checks a
+   gait's steps as ``topo.kinematics.gaits`` interpolates them; the gait
+   file writer loads what it wrote.
 4. ``solvers`` never imports ``topo`` (nor ``hardware``): it is usable alone.
 5. Inside the core and ``solvers``, first-party imports are at module level;
    only heavy third-party packages are imported inside functions. The
@@ -38,6 +40,8 @@ BASE = {"topo", "topo.model", "topo.errors", "topo.yamlsource", "topo.graph", "t
 #: Base modules that sit on the loader or the analysis: the loader itself, the gait file writer (it loads
 #: what it wrote), the analysis and its report.
 ON_TOP = {"topo.loader", "topo.gaitfile", "topo.analysis", "topo.report"}
+#: The loader and the package of its section checks.
+LOADER = ("topo.loader", "topo.loading")
 
 
 def _modules() -> dict[str, Path]:
@@ -115,9 +119,6 @@ KNOWN_BREACHES = {
     "topo.kinematics.margins imports topo.kinematics.gaitloads (in a function)",
     "topo.kinematics.margins imports topo.kinematics.gaits (in a function)",
     "topo.kinematics.workspace imports topo.kinematics.margins (in a function)",
-    "topo.loader imports topo.include (in a function)",
-    "topo.loader imports topo.analysis (in a function)",
-    "topo.loader imports topo.kinematics.gaits (in a function)",
     "topo.physics.sideview imports topo.analysis (in a function)",
     "topo.physics.sideview imports topo.kinematics.gaits (in a function)",
     "topo.physics.sideview imports topo.physics.locomotion (in a function)",
@@ -126,7 +127,7 @@ KNOWN_BREACHES = {
 
 
 def _core(name: str) -> bool:
-    return name in BASE or name in ON_TOP or _within(name, *CORE)
+    return name in BASE or name in ON_TOP or _within(name, *CORE, *LOADER)
 
 
 def test_structure_and_kinematics_never_import_each_other():
@@ -142,11 +143,11 @@ def test_the_core_never_imports_the_application():
 
 def test_the_base_imports_nothing_above_it_but_the_loader_re_assembles():
     above = ("topo.structure", "topo.kinematics", "topo.physics", "topo.plot", "topo.analysis", "topo.report",
-             "topo.loader")
+             *LOADER)
     assert _violations(lambda n, i, _: n in BASE and n != "topo" and _within(i, *above)) == []
-    loader = {i for i, top in _imports(MODULES["topo.loader"]) if _within(i, *above)
-              and f"topo.loader imports {i}" + ("" if top else " (in a function)") not in KNOWN_BREACHES}
-    assert loader == {"topo.analysis", "topo.kinematics.lengths"}
+    reached = {i for name, path in MODULES.items() if _within(name, *LOADER)
+               for i, _ in _imports(path) if _within(i, *above) and not _within(i, *LOADER)}
+    assert reached == {"topo.analysis", "topo.kinematics.lengths", "topo.kinematics.gaits"}
 
 
 def test_solvers_stand_alone():
@@ -160,7 +161,8 @@ def test_first_party_imports_are_at_module_level_in_the_core_and_solvers():
 
 def test_the_rules_see_every_package():
     assert {"topo.kinematics.assembly", "topo.structure.mobility", "solvers.newton", "hardware.player",
-            "topo.commands.drive", "topo.loader"} <= set(MODULES)
+            "topo.commands.drive", "topo.loader",
+            "topo.loading.gaits"} <= set(MODULES)
     # and they would see a breach: hardware.player imports the core, as the application may
     assert any(_within(i, "topo") for i, _ in _imports(MODULES["hardware.player"]))
 

@@ -1,0 +1,85 @@
+"""Finding and reading a mechanism file.
+
+A mechanism is named by a path or by the name of a bundled one
+(:mod:`mechanisms`); :func:`resolve` turns either into the file, and
+:func:`read_text` reads it as UTF-8 text within :data:`MAX_FILE_BYTES`,
+refusing a larger or a binary file with a located problem.
+
+>>> resolve("four-bar").name
+'four-bar.yaml'
+>>> resolve("fuor-bar")
+Traceback (most recent call last):
+    ...
+topo.errors.UsageError: fuor-bar: no such file or bundled mechanism (did you mean 'four-bar'?)
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+from pathlib import Path
+
+from mechanisms import bundled_names, bundled_path
+from topo.errors import MechanismFileError, Problem, UsageError
+
+#: Largest mechanism file read (bytes): the lizard is 4 kB; parsing a megabyte takes seconds.
+MAX_FILE_BYTES = 1_000_000
+
+
+def shown(path: str, limit: int = 120) -> str:
+    """A path for a message, its middle cut out when it is very long."""
+    return path if len(path) <= limit else f"{path[:40]}...{path[-60:]} ({len(path)} characters)"
+
+
+def resolve(name_or_path: str | os.PathLike) -> Path:
+    """Return the file of a path or of a bundled mechanism name.
+
+    Raises
+    ------
+    UsageError
+        If it is neither an existing file nor a bundled name.
+    """
+    path = Path(name_or_path)
+    text = str(name_or_path)
+    try:
+        if path.is_file():
+            return path
+        exists = path.exists()
+    except OSError as exc:   # a name too long for the file system, a loop of links...
+        raise UsageError(f"{shown(text)}: cannot read: {exc.strerror or exc}") from None
+    if text in bundled_names():
+        return bundled_path(text)
+    if exists:
+        raise UsageError(f"{text}: not a file")
+    close = difflib.get_close_matches(text, bundled_names(), n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else "; 'topo list' shows the bundled ones"
+    raise UsageError(f"{text}: no such file or bundled mechanism{hint}")
+
+
+def read_text(path: str | os.PathLike) -> str:
+    """The text of a mechanism file.
+
+    Raises
+    ------
+    MechanismFileError
+        If it is larger than :data:`MAX_FILE_BYTES` or not UTF-8, located.
+    UsageError
+        If the file cannot be read.
+    """
+    display = str(path)
+    try:
+        with open(path, "rb") as stream:
+            raw = stream.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise UsageError(f"{shown(display)}: cannot read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        line = raw.count(b"\n", 0, MAX_FILE_BYTES) + 1
+        col = MAX_FILE_BYTES - (raw.rfind(b"\n", 0, MAX_FILE_BYTES) + 1) + 1
+        raise MechanismFileError([Problem(display, line, col, f"the file is larger than {MAX_FILE_BYTES:,} bytes "
+                                                              "(the limit of a mechanism file); refused")])
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise MechanismFileError([Problem(display, line, col, "the file is not UTF-8 text")]) from None

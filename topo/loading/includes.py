@@ -1,0 +1,259 @@
+"""The ``include:`` entries of a mechanism file: repeated sub-mechanisms.
+
+Each entry names a file (a path relative to the including file, or a
+bundled name), loaded and checked on its own (its problems are located in
+it), then placed with :func:`topo.include.place` under a prefix, its links
+and pins mapped onto this file's and, with ``set:``, re-drawn at other
+actuator values. An include cycle is an error.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from topo.analysis import assembly_plan
+from topo.errors import MechanismFileError, UsageError
+from topo.include import place
+from topo.loading.fields import FileChecker, kind_of, suggest
+from topo.loading.files import resolve
+from topo.model import Joint, JointKind, Link, Mechanism, Point
+from topo.yamlsource import Node
+
+INCLUDE_KEYS = ("file", "prefix", "links", "pins", "set", "mirror", "rotate", "offset")
+
+
+class IncludeChecks(FileChecker):
+    """The ``include`` section; ``load_included`` loads an included file (the loader's ``load_file``)."""
+
+    load_included: Callable[[Path], Mechanism]
+
+    def includes(self, node: Node | None, body_links: list[Link], units: str) -> list[tuple[Any, Node, dict]]:
+        """Read every ``include:`` entry into a placed :class:`topo.include.Part` (in order)."""
+        if node is None:
+            return []
+        if not node.is_seq:
+            self.error(node, f"include must be a list of entries (file, prefix, ...), found {kind_of(node)}")
+            return []
+        taken = {link.name for link in body_links}
+        parts = []
+        for index, entry in enumerate(node.value):
+            found = self.include(entry, index, taken, units)
+            if found is None:
+                self.broken = True
+                continue
+            parts.append(found)
+            for link in found[0].links:
+                taken.add(link.name)
+                self.mark(f"links.{link.name}", entry)
+        return parts
+
+    def include(self, entry: Node, index: int, taken: set[str], units: str) -> tuple[Any, Node, dict] | None:
+        what = f"include {index + 1}"
+        fields = self.mapping(entry, what, INCLUDE_KEYS, required=("file", "prefix"))
+        if fields is None or "file" not in fields or "prefix" not in fields:
+            return None
+        leg = self.included_file(fields["file"], what)
+        prefix = self.text(fields["prefix"], f"prefix of {what}")
+        if leg is None or prefix is None:
+            return None
+        if not prefix or "#" in prefix:
+            self.error(fields["prefix"], f"prefix of {what} must be non-empty text without '#', found {prefix!r}")
+            return None
+        ok = True
+        if leg.units != units:
+            self.error(fields["file"], f"{what}: {leg.source} is in {leg.units}, this file in {units}: "
+                                       "an included file must use the same units")
+            ok = False
+        link_map = self.name_map(fields.get("links"), f"links of {what}", [k.name for k in leg.links],
+                                 "a link of", leg.source, sorted(taken))
+        pin_map = self.name_map(fields.get("pins"), f"pins of {what}", list(leg.pins), "a pin of", leg.source, None)
+        if link_map is None or pin_map is None:
+            return None
+        for pin in pin_map:
+            if any(j.kind is JointKind.P for j in leg.joints if j.pin == pin):
+                self.error(fields["pins"].keys[pin], f"pins of {what}: {pin!r} is a P joint; only revolute "
+                                                     "pins can be merged")
+                ok = False
+        for pin in leg.pins:  # a pin between mapped links only would double a pair of the body
+            members = leg.pin_links(pin)
+            if pin not in pin_map and all(m in link_map for m in members):
+                self.error(fields.get("links", entry), f"{what}: pin {pin!r} of {leg.source} joins only links "
+                                                       f"mapped onto this file's ({', '.join(members)}); map it "
+                                                       f"onto a pin here with pins: {{{pin}: PIN}}")
+                ok = False
+        mirror = None
+        if "mirror" in fields:
+            mirror = self.text(fields["mirror"], f"mirror of {what}")
+            if mirror not in ("x", "y"):
+                if mirror is not None:
+                    self.error(fields["mirror"], f"mirror of {what} must be 'x' (x -> -x) or 'y' (y -> -y), "
+                                                 f"found {mirror!r}")
+                ok = False
+        rotate = self.number(fields["rotate"], f"rotate of {what}") if "rotate" in fields else 0.0
+        offset = self.vector(fields["offset"], f"offset of {what}") if "offset" in fields else (0.0, 0.0)
+        drawn = self.redrawn(fields.get("set"), what, leg)
+        if not ok or rotate is None or offset is None or drawn is None:
+            return None
+        part = place(leg, prefix=prefix, links=link_map, pins=pin_map, drawn=drawn[0], axes=drawn[1],
+                     mirror=mirror, rotate=rotate, offset=offset)
+        for link in part.links:
+            if link.name in taken:
+                self.error(fields["prefix"], f"{what}: link {link.name!r} is already a link of this file; "
+                                             "choose another prefix")
+                return None
+        for name in [link.name for link in part.links] + [j.name for j in part.joints] + [p.name for p in part.points]:
+            self.included_at.setdefault(name, entry)
+        return part, entry, fields
+
+    def included_file(self, node: Node, what: str) -> Mechanism | None:
+        text = self.text(node, f"file of {what}")
+        if text is None:
+            return None
+        here = Path(self.file).parent if self.file != "<string>" else Path.cwd()
+        candidate = Path(text) if Path(text).is_absolute() else here / text
+        try:
+            path = candidate if candidate.is_file() else resolve(text)
+        except UsageError as exc:
+            self.error(node, f"file of {what}: {exc}")
+            return None
+        real = os.path.realpath(path)
+        if real in self.including:
+            self.error(node, f"{what}: {text} includes itself (an include cycle)")
+            return None
+        try:
+            return self.load_included(path)
+        except MechanismFileError as exc:  # located in the included file itself
+            self.problems.extend(exc.problems)
+        except UsageError as exc:
+            self.error(node, f"file of {what}: {exc}")
+        return None
+
+    def name_map(self, node: Node | None, what: str, keys: list[str], kind: str, source: str,
+                 values: list[str] | None) -> dict[str, str] | None:
+        """``{INCLUDED_NAME: NAME_HERE}``; ``values`` (when given) are the names allowed here."""
+        if node is None:
+            return {}
+        fields = self.mapping(node, what)
+        if fields is None:
+            return None
+        result: dict[str, str] | None = {}
+        for key, value in fields.items():
+            target = self.text(value, f"{what}: {key}")
+            if key not in keys:
+                self.error(node.keys[key], f"{what}: {key!r} is not {kind} {source}{suggest(key, keys)}")
+                result = None
+            elif target is not None and values is not None and target not in values:
+                self.error(value, f"{what}: {target!r} is not a link of this file{suggest(target, values)}")
+                result = None
+            elif target is None:
+                result = None
+            elif result is not None:
+                result[key] = target
+        return result
+
+    def redrawn(self, node: Node | None, what: str, leg: Mechanism):
+        """``set: {ACTUATOR: value}``: the included file's pins and points re-drawn there (its assembly)."""
+        if node is None:
+            return {}, {}
+        fields = self.mapping(node, f"set of {what}")
+        if fields is None:
+            return None
+        plan = assembly_plan(leg)
+        values = {}
+        for key, value in fields.items():
+            if key not in plan.actuators:
+                self.error(node.keys[key], f"set of {what}: {key!r} is not an actuator of {leg.source}"
+                                           f"{suggest(key, plan.actuators)}")
+                return None
+            number = self.number(value, f"set of {what}: {key}")
+            if number is None:
+                return None
+            values[key] = number
+        try:
+            plan.check(values)
+        except UsageError as exc:
+            self.error(node, f"set of {what}: {exc}")
+            return None
+        sol = plan.solve(values)
+        if not bool(sol.reachable[0]):
+            self.error(node, f"set of {what}: {plan.failure(sol, 0)}")
+            return None
+        drawn = {pin: tuple(float(v) for v in sol.joints[pin][0]) for pin in leg.pins}
+        for pair in leg.joints:
+            if pair.kind is JointKind.P:
+                drawn[pair.pin] = tuple(float(v) for v in sol.joints[pair.name][0])
+        drawn.update({p.name: tuple(float(v) for v in sol.points[p.name][0]) for p in leg.points})
+        axes = {}
+        for pair in leg.joints:
+            if pair.kind is JointKind.P:
+                turn = float(sol.angles[pair.links[0]][0])
+                c, s = math.cos(turn), math.sin(turn)
+                axes[pair.name] = (c * pair.axis[0] - s * pair.axis[1], s * pair.axis[0] + c * pair.axis[1])
+        return drawn, axes
+
+    def merge(self, joints: list[Joint], parts: list[tuple[Any, Node, dict]]) -> list[Joint]:
+        """Add the included pins, and the included links of merged pins to the pins they merge onto."""
+        result = list(joints)
+        for part, entry, fields in parts:
+            names = {j.pin for j in result}
+            for joint in part.joints:
+                if joint.pin in names:
+                    self.error(fields["prefix"], f"pin {joint.pin!r} of the included file is already a joint of "
+                                                 "this file; choose another prefix")
+                    self.broken = True
+                    return result
+            result.extend(part.joints)
+            for j in part.joints:
+                self.mark(f"joints.{j.name}", entry)
+            pin_nodes = fields["pins"].value if "pins" in fields else {}
+            by_target = {target: leg_pin for leg_pin, target in
+                         ((k, v.value) for k, v in pin_nodes.items())}
+            for target, members, where in part.merges:
+                node = pin_nodes[by_target[target]]
+                pairs = [i for i, j in enumerate(result) if j.pin == target]
+                if not pairs:
+                    self.error(node, f"pins of the include: {target!r} is not a joint of this file"
+                                     f"{suggest(target, sorted(names))}")
+                    self.broken = True
+                    continue
+                first = result[pairs[0]]
+                if first.kind is JointKind.P:
+                    self.error(node, f"pins of the include: {target!r} is a P joint; only revolute pins merge")
+                    self.broken = True
+                    continue
+                size = max(1e-300, *(abs(v) for j in result for v in j.at))
+                if math.dist(first.at, where) > 1e-6 * size:
+                    self.error(node, f"pins of the include: the included pin lands at "
+                                     f"({where[0]:.6g}, {where[1]:.6g}), pin {target!r} is at "
+                                     f"({first.at[0]:.6g}, {first.at[1]:.6g}); they must coincide")
+                    self.broken = True
+                    continue
+                on_pin = [first.links[0]] + [result[i].links[1] for i in pairs]
+                added = []
+                for link in members:
+                    if link not in on_pin:
+                        name = f"{target}#{len(on_pin)}"
+                        added.append(Joint(name, JointKind.R, (first.links[0], link), first.at, target))
+                        self.mark(f"joints.{name}", entry)
+                        on_pin.append(link)
+                result[pairs[-1] + 1:pairs[-1] + 1] = added
+        return result
+
+    def included_points(self, points: list[Point], parts: list[tuple[Any, Node, dict]],
+                        joints: list[Joint]) -> list[Point]:
+        result = list(points)
+        pins = {j.pin for j in joints}
+        for part, entry, fields in parts:
+            names = {p.name for p in result}
+            for point in part.points:
+                if point.name in names or point.name in pins:
+                    self.error(fields["prefix"], f"point {point.name!r} of the included file is already a "
+                                                 "point or joint of this file; choose another prefix")
+                    continue
+                self.mark(f"points.{point.name}", entry)
+                result.append(point)
+        return result
