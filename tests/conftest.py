@@ -1,4 +1,4 @@
-"""Shared fixtures: bundled mechanisms, a runner for the CLI in-process, the built firmware."""
+"""Shared fixtures: the lizard, a runner for the CLI in-process, the built firmware."""
 
 from __future__ import annotations
 
@@ -16,8 +16,16 @@ from hardware.firmware import __main__ as firmware_cli
 from hardware.firmware.build import BuildError, Sizes, find_core, sizes_of
 from mechanisms import bundled_names
 from topo.cli import main
+from topo.loader import load
+from topo.model import Mechanism
 
 BUNDLED = bundled_names()
+
+
+@pytest.fixture(scope="session")
+def lizard() -> Mechanism:
+    """The bundled lizard, loaded once for the session (the model is immutable, so the tests share it)."""
+    return load("lizard")
 
 
 @pytest.fixture

@@ -55,8 +55,8 @@ def test_analyze_computes_loops_and_mobility_once(calls, source):
     assert calls == {"find_loops": 1, "fast_loops": 0, "analyze_mobility": 1}
 
 
-def test_planning_a_declared_mechanism_needs_no_mobility(calls):
-    mechanism = replace(load("lizard"), name="planned lizard")
+def test_planning_a_declared_mechanism_needs_no_mobility(lizard, calls):
+    mechanism = replace(lizard, name="planned lizard")
     calls.update(dict.fromkeys(calls, 0))
     Analysis(mechanism).plan()
     assert calls == {"find_loops": 1, "fast_loops": 0, "analyze_mobility": 0}
@@ -86,8 +86,8 @@ def test_one_analysis_per_mechanism_and_it_is_read_only():
     assert "edited" not in analyze(mechanism)["warnings"]
 
 
-def test_the_report_agrees_with_the_derived_objects():
-    analysis = Analysis(load("lizard"))
+def test_the_report_agrees_with_the_derived_objects(lizard):
+    analysis = Analysis(lizard)
     report = analysis.report
     assert report["counts"]["loops"] == len(analysis.loops)
     assert report["dof"]["numeric"] == analysis.mobility.dof == 4
@@ -96,8 +96,7 @@ def test_the_report_agrees_with_the_derived_objects():
     assert report["driving"]["joints"] == list(analysis.driving.joints) == ["R1", "R5", "R11", "R12"]
 
 
-def test_mechanisms_with_gaits_are_hashable_values():
-    lizard = load("lizard")
+def test_mechanisms_with_gaits_are_hashable_values(lizard):
     assert lizard.gaits and hash(lizard) == hash(load("lizard")) and lizard == load("lizard")
     walk = lizard.gait("walk")
     assert replace(lizard, gaits=(replace(walk, period=3.0),)) != lizard

@@ -7,7 +7,6 @@ import pytest
 from PIL import Image
 
 from topo.geometry import convex_hull as hull
-from topo.loader import load
 from topo.plot.animation import _outline, link_shapes
 
 
@@ -63,8 +62,8 @@ def test_hull_is_counter_clockwise_and_drops_inner_points():
     assert 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) == pytest.approx(4.0)
 
 
-def test_links_are_bars_or_polygons():
-    m = load("lizard")
+def test_links_are_bars_or_polygons(lizard):
+    m = lizard
     pose = {p: m.pin_position(p) for p in m.pins} | {p.name: p.at for p in m.points}
     kinds = {link: _outline(pose, names)[1] for link, names in link_shapes(m)}
     assert kinds["a"] and kinds["body"]           # bell-crank and frame: filled polygons

@@ -85,8 +85,8 @@ def test_analytic_and_numeric_agree(name):
     assert b.residual[both].max() < 1e-9
 
 
-def test_plan_of_the_lizard_is_four_independent_dyads():
-    plan = assembly_plan(load("lizard"))
+def test_plan_of_the_lizard_is_four_independent_dyads(lizard):
+    plan = assembly_plan(lizard)
     assert plan.actuators == ("R1", "R5", "R11", "R12") and plan.source == "declared"
     assert plan.solvers == {"L1": "dyad-rrr", "L2": "dyad-rrr", "L3": "dyad-rrr", "L4": "dyad-rrr"}
     assert plan.reference_inputs == pytest.approx({"R1": 110, "R5": 70, "R11": 70, "R12": 110})
@@ -101,8 +101,8 @@ def test_plan_is_cached_per_mechanism_and_solver():
     assert assembly_plan(m, "newton") is not assembly_plan(m)
 
 
-def test_unset_actuators_keep_their_reference_value_and_arrays_broadcast():
-    plan = assembly_plan(load("lizard"))
+def test_unset_actuators_keep_their_reference_value_and_arrays_broadcast(lizard):
+    plan = assembly_plan(lizard)
     sol = plan.solve({"R1": np.array([100.0, 110.0, 120.0]), "R5": 70.0})
     assert sol.samples == 3
     assert np.all(sol.inputs["R11"] == 70.0) and np.all(sol.inputs["R5"] == 70.0)
@@ -125,8 +125,8 @@ def test_angles_are_link_rotations():
     assert np.isclose(np.angle(np.exp(1j * (solved - drawn - sol.angles["coupler_a"][0]))), 0.0, atol=1e-12)
 
 
-def test_solve_pose_names_the_loop_and_the_gap():
-    m = load("lizard")
+def test_solve_pose_names_the_loop_and_the_gap(lizard):
+    m = lizard
     with pytest.raises(UnreachableError) as info:
         solve_pose(m, {"R1": 160.0, "R5": 0.0})
     err = info.value

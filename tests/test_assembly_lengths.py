@@ -85,7 +85,7 @@ def test_an_override_that_cannot_close_is_a_located_file_error(run_cli, tmp_path
     assert status == 2 and out == "" and f"short.yaml:{line}:" in err
 
 
-def test_overrides_on_a_ternary_link_are_still_refused():
-    text = Path(load("lizard").source).read_text().replace("  a: {}", "  a: {length: 2}", 1)
+def test_overrides_on_a_ternary_link_are_still_refused(lizard):
+    text = Path(lizard.source).read_text().replace("  a: {}", "  a: {length: 2}", 1)
     with pytest.raises(MechanismFileError, match="only for binary links"):
         load_text(text)

@@ -219,8 +219,8 @@ def test_prismatic_slider():
     assert place(m, "C")[1] == pytest.approx(10.0) == slide.at[1]
 
 
-def test_lizard_loops_are_the_papers_five_bars():
-    loops = find_loops(load("lizard"))
+def test_lizard_loops_are_the_papers_five_bars(lizard):
+    loops = find_loops(lizard)
     expected = {
         frozenset({"R1", "R2", "R3", "R4", "R5"}),  # head
         frozenset({"R1", "R7", "R8", "R10", "R11"}),  # body, left

@@ -20,7 +20,7 @@ def test_analyze_lizard_text(run_cli):
     assert "Grübler-Kutzbach 3(n - 1) - 2j = 4" in out
 
 
-def test_analyze_json_keys_and_loop_contract(run_cli):
+def test_analyze_json_keys_and_loop_contract(lizard, run_cli):
     status, out, _ = run_cli("analyze", "lizard", "--json")
     report = json.loads(out)
     assert status == 0
@@ -35,9 +35,8 @@ def test_analyze_json_keys_and_loop_contract(run_cli):
     ]
     assert all(loop["kind"] == "five-bar" for loop in loops)
     # joints[i] connects links[i] and links[i + 1 mod k]
-    from topo.loader import load
 
-    mech = load("lizard")
+    mech = lizard
     for loop in loops:
         k = len(loop["links"])
         for i, pin in enumerate(loop["joints"]):

@@ -77,11 +77,10 @@ def test_curves_default_grid_keeps_within_the_row_limit_and_refuses_more(run_cli
     assert 17 ** 4 <= MAX_ROWS < 18 ** 4
 
 
-def test_gait_trace_is_a_cyclic_path_through_the_key_frames(run_cli, tmp_path):
+def test_gait_trace_is_a_cyclic_path_through_the_key_frames(lizard, run_cli, tmp_path):
     out = tmp_path / "walk.csv"
     status, text, err = run_cli("solve", "lizard", "--gait", "walk", "--trace", out, "--trace-rate", "20")
     assert status == 0, err
-    lizard = load("lizard")
     gait = lizard.gait("walk")
     rows = _read(out)
     t = [float(r["t"]) for r in rows]

@@ -169,8 +169,8 @@ def test_inactive_pairs_are_those_that_never_move():
     assert all(analyze_mobility(load(name)).inactive() == () for name in ("lizard", "five-bar"))
 
 
-def test_convenience_functions():
-    assert poc_dof(load("lizard")) == numeric_dof(load("lizard")) == 4
+def test_convenience_functions(lizard):
+    assert poc_dof(lizard) == numeric_dof(lizard) == 4
     assert numeric_label(np.zeros((0, 3))) == (0, 0, 0)
     # a four-bar coupler is instantaneously t^1 r^1 (seed-math 3.6)
     m = load("four-bar")
@@ -178,8 +178,8 @@ def test_convenience_functions():
     assert report["poc"]["platform_numeric"] == {"set": "t^1 r^1", "dim": 1}
 
 
-def test_structure_separates_private_and_shared_pairs():
-    m = load("lizard")
+def test_structure_separates_private_and_shared_pairs(lizard):
+    m = lizard
     kin = Kinematics.build(m, find_loops(m))
     st = Structure.of(kin)
     shared = {kin.pairs[i] for i in st.shared}

@@ -96,9 +96,9 @@ def test_constraint_degrees_and_coupling(row):
     assert all(sum(c.deltas) == 0 for c in result.chains)  # a BKC has F = 0
 
 
-def test_lizard_counter_example_drivers():
+def test_lizard_counter_example_drivers(lizard):
     # seed-math 2.4: {R1, R2, R3, R4} give ξ = [1,3,3,3] and F* = 2, invalid
-    m = load("lizard")
+    m = lizard
     check = check_driving_pairs(m, ["R1", "R2", "R3", "R4"], analyze_mobility(m))
     assert (check.valid, check.f_star, check.f_star_poc) == (False, 2, 2)
 

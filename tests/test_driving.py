@@ -50,8 +50,8 @@ def test_lizard_head_drivers_over_actuate_the_head_and_leave_two_freedoms():
 
 
 @pytest.mark.slow
-def test_lizard_valid_sets_at_home_and_the_greedy_choice_among_them():
-    m = load("lizard")
+def test_lizard_valid_sets_at_home_and_the_greedy_choice_among_them(lizard):
+    m = lizard
     mob = analyze_mobility(m)
     names = [j.name for j in m.joints]
     valid = [c for c in itertools.combinations(names, 4)
@@ -98,8 +98,8 @@ def test_inactive_pairs_cannot_drive():
     assert choose_driving_pairs(m, mob) == ("A",)
 
 
-def test_wrong_number_of_pairs_is_explained():
-    m = load("lizard")
+def test_wrong_number_of_pairs_is_explained(lizard):
+    m = lizard
     mob = analyze_mobility(m)
     few = check_driving_pairs(m, ["R1", "R5", "R11"], mob)
     assert not few.valid and few.f_star == 1 and "3 pairs for F = 4" in few.reason

@@ -108,12 +108,12 @@ def test_dxf_holes_are_the_joint_distances_at_the_reference(name, run_cli, tmp_p
         assert (ahi < blo).any() or (bhi < alo).any(), f"plates {a} and {b} overlap"
 
 
-def test_dxf_at_a_solved_pose_assembled_puts_the_holes_on_the_joints(run_cli, tmp_path):
+def test_dxf_at_a_solved_pose_assembled_puts_the_holes_on_the_joints(lizard, run_cli, tmp_path):
     out = tmp_path / "lizard.dxf"
     status, _, err = run_cli("export", "lizard", "--format", "dxf", "--out", out, "--assembled",
                              "--set", "R1=100", "--set", "R12=120", "--width", "1.0", "--hole", "0.3")
     assert status == 0, err
-    mechanism = load("lizard")
+    mechanism = lizard
     solution = solve_pose(mechanism, {"R1": 100.0, "R12": 120.0})
     positions = {k: tuple(v[0]) for k, v in solution.joints.items()}
     assert positions["R2"] != pytest.approx(mechanism.pin_position("R2"))  # a pose other than the drawing

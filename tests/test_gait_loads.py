@@ -12,8 +12,7 @@ from topo.kinematics.motion import differential
 from topo.kinematics.statics import statics
 
 
-def test_constant_loads_along_the_walk_match_statics_at_each_pose():
-    lizard = topo.load("lizard")
+def test_constant_loads_along_the_walk_match_statics_at_each_pose(lizard):
     run = gait_efforts(lizard, lizard.gait("walk"), loads={"foot_fl": (0.2, -0.1)}, moments={"h": 0.01})
     plan = assembly_plan(lizard)
     for i in (0, 17, 50, 99):
@@ -23,8 +22,7 @@ def test_constant_loads_along_the_walk_match_statics_at_each_pose():
             assert run.efforts[a][i] == pytest.approx(held.efforts[a][0], abs=1e-12)
 
 
-def test_stance_friction_opposes_each_foot_and_the_worst_direction_bounds_it():
-    lizard = topo.load("lizard")
+def test_stance_friction_opposes_each_foot_and_the_worst_direction_bounds_it(lizard):
     walk = lizard.gait("walk")
     force = 0.5 * 0.25 * 9.81
     opposing = gait_efforts(lizard, walk, friction=force)
@@ -51,7 +49,7 @@ def test_stance_friction_opposes_each_foot_and_the_worst_direction_bounds_it():
     assert frame_label(walk, 0.5) == "frame 2" and frame_label(walk, 0.75).startswith("between frames 2 and 3")
 
 
-def test_readme_servo_torque_figures():
+def test_readme_servo_torque_figures(lizard):
     """The README's table of the walk's peak servo torques (4 significant digits)."""
     import re
     from pathlib import Path
@@ -60,7 +58,6 @@ def test_readme_servo_torque_figures():
     rows = dict((m.group(1), (float(m.group(2)), float(m.group(3))))
                 for m in re.finditer(r"^\| (R\d+) \| ([\d.]+) N\*m \| ([\d.]+) N\*m \|$", text, re.M))
     assert set(rows) == {"R1", "R5", "R11", "R12"}
-    lizard = topo.load("lizard")
     force = 0.5 * 0.25 * 9.81
     opposing = gait_efforts(lizard, lizard.gait("walk"), friction=force).peaks()
     worst = gait_efforts(lizard, lizard.gait("walk"), friction=force, direction="worst").peaks()

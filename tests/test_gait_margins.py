@@ -6,15 +6,13 @@ import json
 
 import numpy as np
 
-import topo
 from topo.analysis import assembly_plan
 from topo.cli import main
 from topo.kinematics.gaits import interpolate
 from topo.kinematics.margins import gait_margin, loop_margins
 
 
-def test_gait_margin_is_the_minimum_over_a_fine_sampling():
-    lizard = topo.load("lizard")
+def test_gait_margin_is_the_minimum_over_a_fine_sampling(lizard):
     walk = lizard.gait("walk")
     low = gait_margin(lizard, walk)
     plan = assembly_plan(lizard)
@@ -27,10 +25,10 @@ def test_gait_margin_is_the_minimum_over_a_fine_sampling():
     assert low["where"].startswith(("frame", "between frames"))
 
 
-def test_drive_and_gait_print_the_smallest_margin(capsys, tmp_path):
+def test_drive_and_gait_print_the_smallest_margin(lizard, capsys, tmp_path):
     assert main(["drive", "lizard", "--backend", "fake", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    expected = gait_margin(topo.load("lizard"), topo.load("lizard").gait("walk"))
+    expected = gait_margin(lizard, lizard.gait("walk"))
     assert out["margin"] == expected
     assert main(["drive", "lizard", "--backend", "fake"]) == 0
     line = f"smallest margin to singularity: {expected['margin']:.3g} (loop {expected['loop']})"

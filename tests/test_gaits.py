@@ -24,8 +24,8 @@ def test_interpolation_is_linear_and_cyclic():
     np.testing.assert_allclose(v["B"], [10, 10, 10, -5, 5, 10, 10])
 
 
-def test_sample_covers_cycles_and_ends_at_the_start():
-    walk = load("lizard").gait("walk")
+def test_sample_covers_cycles_and_ends_at_the_start(lizard):
+    walk = lizard.gait("walk")
     t, v = sample(walk, ["R1"], rate=50, cycles=3)
     assert t.size == 301 and t[-1] == pytest.approx(6.0)
     assert v["R1"][0] == v["R1"][-1] == walk.frames[0]["R1"]
@@ -33,15 +33,14 @@ def test_sample_covers_cycles_and_ends_at_the_start():
     assert v["R1"][25] == walk.frames[1]["R1"]
 
 
-def test_stance_follows_the_key_frame_in_force():
-    walk = load("lizard").gait("walk")
+def test_stance_follows_the_key_frame_in_force(lizard):
+    walk = lizard.gait("walk")
     assert stance_at(walk, 0.0) == ("foot_fl", "foot_rr")
     assert stance_at(walk, 1.2) == ("foot_fr", "foot_rl")
     assert stance_at(walk, 2.0 + 0.1) == ("foot_fl", "foot_rr")
 
 
-def test_generate_defaults_for_the_lizard():
-    lizard = load("lizard")
+def test_generate_defaults_for_the_lizard(lizard):
     g = generate(lizard, "trot", frames=8)
     assert len(g.frames) == 8 and g.period == 2.0
     r1 = np.array([f["R1"] for f in g.frames])
@@ -53,8 +52,7 @@ def test_generate_defaults_for_the_lizard():
     assert g.contacts[0] == ("foot_fl", "foot_rr") and g.contacts[7] == ("foot_fr", "foot_rl")
 
 
-def test_generate_refuses_bad_parameters():
-    lizard = load("lizard")
+def test_generate_refuses_bad_parameters(lizard):
     with pytest.raises(UsageError, match="'R99' is not an actuator"):
         generate(lizard, "g", amplitude={"R99": 3})
     with pytest.raises(UsageError, match=r"R1: 150 ± 20 leaves its range \[45, 160\]"):
@@ -91,8 +89,7 @@ def test_write_is_validated_and_atomic(tmp_path):
     assert load_file(path).gait("trot").frames == good.frames
 
 
-def test_check_assembles_counts_poses_and_names_the_loop():
-    lizard = load("lizard")
+def test_check_assembles_counts_poses_and_names_the_loop(lizard):
     assert check_assembles(assembly_plan(lizard), lizard.gait("walk"), rate=50) == 100
     bad = Gait("bad", 1.0, ({"R1": 110.0, "R5": 70.0, "R11": 70.0, "R12": 110.0},
                             {"R1": 160.0, "R5": 0.0, "R11": 70.0, "R12": 110.0}))
@@ -102,14 +99,14 @@ def test_check_assembles_counts_poses_and_names_the_loop():
     assert info.value.gap > 0
 
 
-def test_gait_command_writes_a_checked_gait(run_cli, tmp_path):
+def test_gait_command_writes_a_checked_gait(lizard, run_cli, tmp_path):
     out = tmp_path / "lizard.yaml"
     status, text, err = run_cli("gait", "lizard", "--name", "trot", "--out", out, "--amplitude", "R1=10")
     assert status == 0, err
     assert "poses checked to assemble" in text and str(out) in text
     trot = load_file(out).gait("trot")
     assert max(f["R1"] for f in trot.frames) == pytest.approx(120.0, abs=1e-6)
-    assert load_file(out).gait("walk") == load("lizard").gait("walk")
+    assert load_file(out).gait("walk") == lizard.gait("walk")
 
 
 def test_gait_command_refuses_to_edit_a_bundled_file(run_cli):

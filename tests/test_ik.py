@@ -68,9 +68,9 @@ def test_ik_round_trips_solve(name):
         assert np.abs(got - goal).max() < 1e-9, n
 
 
-def test_fewer_coordinates_than_actuators_is_a_least_squares_fit():
+def test_fewer_coordinates_than_actuators_is_a_least_squares_fit(lizard):
     """The lizard's front-left foot alone: 2 coordinates, 4 actuators; reached, the others kept near the start."""
-    plan = assembly_plan(topo.load("lizard"))
+    plan = assembly_plan(lizard)
     goal = plan.solve({"R1": 100.0, "R11": 80.0}).points["foot_fl"][0]
     found = inverse(plan, {"foot_fl": goal})
     assert found.reached[0]

@@ -11,7 +11,7 @@ import time
 import pytest
 
 from topo.errors import MechanismFileError
-from topo.loader import load, load_file, load_text
+from topo.loader import load_file, load_text
 from topo.model import JointKind
 
 FOUR_BAR = """\
@@ -312,8 +312,8 @@ def test_length_override_is_validated():
     assert any("only for binary links" in m for _, _, m in found)
 
 
-def test_bundled_lizard_loads_with_everything():
-    m = load("lizard")
+def test_bundled_lizard_loads_with_everything(lizard):
+    m = lizard
     assert (len(m.links), len(m.joints), len(m.points)) == (13, 16, 4)
     assert [a.joint for a in m.actuators] == ["R1", "R5", "R11", "R12"]
     assert m.actuator("R11").origin == 180.0 and m.actuator("R12").origin == "R11"

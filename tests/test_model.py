@@ -25,8 +25,8 @@ def test_one_size_everywhere():
     assert Simulation(m).scale == m.size
 
 
-def test_positions_by_name():
-    m = load("lizard")
+def test_positions_by_name(lizard):
+    m = lizard
     assert m.position("R3") == m.pin_position("R3") == m.joint("R3").at
     assert m.position("foot_fl") == m.point("foot_fl").at
     with pytest.raises(UnknownNameError, match="no pin or point 'nose'"):
@@ -37,8 +37,8 @@ def test_positions_by_name():
     ("link", "link"), ("pair", "joint"), ("point", "point"), ("actuator", "actuator"), ("gait", "gait"),
     ("pin", "pin_position"), ("pin", "pin_links"),
 ])
-def test_every_name_lookup_raises_the_one_lookup_error(kind, lookup):
-    m = load("lizard")
+def test_every_name_lookup_raises_the_one_lookup_error(lizard, kind, lookup):
+    m = lizard
     with pytest.raises(UnknownNameError) as info:
         getattr(m, lookup)("nonesuch")
     error = info.value
@@ -47,8 +47,8 @@ def test_every_name_lookup_raises_the_one_lookup_error(kind, lookup):
     assert error.kind == kind and error.name == "nonesuch" and error.known
 
 
-def test_the_gait_message_names_the_gaits():
+def test_the_gait_message_names_the_gaits(lizard):
     with pytest.raises(UnknownNameError, match=r"lizard has no gait 'run' \(gaits: walk\)"):
-        load("lizard").gait("run")
+        lizard.gait("run")
     with pytest.raises(UnknownNameError, match=r"five-bar has no gait 'run' \(gaits: none\)"):
         load("five-bar").gait("run")

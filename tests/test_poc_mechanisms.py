@@ -41,9 +41,9 @@ def test_five_bar_branches_match_the_spec_example():
     assert str(result.platform) == "t^2(⊥R) r^1(∥R)" and result.platform.dim == 2
 
 
-def test_lizard_socs_hold_only_new_pairs_and_follow_the_loop_order():
+def test_lizard_socs_hold_only_new_pairs_and_follow_the_loop_order(lizard):
     # seed-math 2.2: SOC1 (R1 R2 R3), SOC2 (R4 R5), then the new pairs of each later loop
-    m = load("lizard")
+    m = lizard
     branches = decompose(m, find_loops(m))
     assert [b.joints for b in branches[:2]] == [("R1", "R2", "R3"), ("R4", "R5")]
     assert [set(b.joints) for b in branches[2:]] == [{"R7", "R8", "R10", "R11"},
@@ -54,10 +54,10 @@ def test_lizard_socs_hold_only_new_pairs_and_follow_the_loop_order():
     assert sorted(every) == sorted(j.name for j in m.joints)  # each pair in exactly one SOC
 
 
-def test_lizard_xi_and_yang_f_star():
+def test_lizard_xi_and_yang_f_star(lizard):
     # seed-math 2.4: ξ = [3,3,3,3], F = 4; drivers R1,R5,R11,R12 give F* = 0,
     # R1,R2,R3,R4 give ξ = [1,3,3,3] and F* = 2
-    m = load("lizard")
+    m = lizard
     loops = find_loops(m)
     plain = analyze_poc(m, loops)
     assert list(plain.loop_xi.values()) == [3, 3, 3, 3] and plain.dof == 4
@@ -93,10 +93,10 @@ def test_relative_poc_reduces_series_and_parallel_and_refuses_a_bridge():
     assert relative_poc(chain, "g", "nowhere") is None
 
 
-def test_a_bridge_falls_back_on_the_generic_rank_and_agrees_with_the_jacobian():
+def test_a_bridge_falls_back_on_the_generic_rank_and_agrees_with_the_jacobian(lizard):
     # the lizard plus a bar from crank g to crank j: its loop closes on the lizard,
     # which is not series-parallel between g and j
-    text = (Path(load("lizard").source).read_text()
+    text = (Path(lizard.source).read_text()
             .replace("  l: {}      # tail coupler, right", "  l: {}\n  bar: {}")
             .replace("  R16: {links: [k, l], at: [0.0, -10.845178177640113]}",
                      "  R16: {links: [k, l], at: [0.0, -10.845178177640113]}\n"

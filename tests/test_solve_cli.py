@@ -24,12 +24,12 @@ def test_json_is_the_solution_object_at_the_reference(name, run_cli):
         assert pose["joints"][joint.pin] == pytest.approx(list(joint.at), abs=1e-9)
 
 
-def test_text_names_the_actuators_kept_at_reference(run_cli):
+def test_text_names_the_actuators_kept_at_reference(lizard, run_cli):
     status, out, _ = run_cli("solve", "lizard", "--set", "R1=100", "--set", "R12=120")
     assert status == 0
     assert "R1 = 100," in out and "R5 = 70 (reference)" in out
     assert "kept at the reference value: R5, R11" in out
-    expected = solve_pose(load("lizard"), {"R1": 100.0, "R12": 120.0}).joints["R3"][0]
+    expected = solve_pose(lizard, {"R1": 100.0, "R12": 120.0}).joints["R3"][0]
     line = next(l for l in out.splitlines() if l.strip().startswith("R3 "))
     assert [float(v) for v in line.split()[1:]] == pytest.approx(list(expected), abs=1e-6)
 

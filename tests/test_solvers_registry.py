@@ -44,8 +44,8 @@ def test_builtins_and_protocol():
     assert [s.analytic for s in solvers.BUILTIN.values()] == [True, True, True, True, False]
 
 
-def test_a_solver_registered_at_run_time_is_used_by_name_and_recorded(counting):
-    m = load("lizard")
+def test_a_solver_registered_at_run_time_is_used_by_name_and_recorded(lizard, counting):
+    m = lizard
     plan = Analysis(m).plan("counting-rrr")
     assert set(plan.solvers.values()) == {"counting-rrr"}
     sol = plan.solve({"R1": [100.0, 120.0]})
