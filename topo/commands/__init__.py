@@ -30,3 +30,11 @@ def to_json(data: Any) -> str:
 def add_mechanism_argument(parser) -> None:
     """The ``FILE`` argument: a path or the name of a bundled mechanism."""
     parser.add_argument("file", metavar="FILE", help="mechanism file, or the name of a bundled mechanism")
+
+
+def add_pose_arguments(parser, solver_help: str) -> None:
+    """``FILE``, ``--set J=VALUE`` (repeatable) and ``--solver``: one pose of a mechanism to solve."""
+    add_mechanism_argument(parser)
+    parser.add_argument("--set", dest="settings", action="append", default=[], metavar="J=VALUE",
+                        help="an actuator value (degrees for R, length units for P); repeatable")
+    parser.add_argument("--solver", default="auto", help=solver_help)

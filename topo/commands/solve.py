@@ -13,15 +13,11 @@ reports each loop's margin to singularity (:mod:`topo.kinematics.margins`).
 from __future__ import annotations
 
 from topo.analysis import assembly_plan
-from topo.commands import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_pose_arguments, to_json
 
 
 def configure(parser) -> None:
-    add_mechanism_argument(parser)
-    parser.add_argument("--set", dest="settings", action="append", default=[], metavar="J=VALUE",
-                        help="an actuator value (degrees for R, length units for P); repeatable")
-    parser.add_argument("--solver", default="auto",
-                        help="'auto' (analytic before numeric, per loop) or a solver name, e.g. 'newton'")
+    add_pose_arguments(parser, "'auto' (analytic before numeric, per loop) or a solver name, e.g. 'newton'")
     parser.add_argument("--rate", dest="rates", action="append", default=[], metavar="J=W",
                         help="an actuator rate (deg/s for R, units/s for P; unset rates are 0): adds velocities")
     parser.add_argument("--accel", dest="accels", action="append", default=[], metavar="J=A",

@@ -10,18 +10,15 @@ singular pose, where the efforts are unbounded, exits with status 3.
 
 from __future__ import annotations
 
-from topo.commands import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_pose_arguments, to_json
 
 
 def configure(parser) -> None:
-    add_mechanism_argument(parser)
-    parser.add_argument("--set", dest="settings", action="append", default=[], metavar="J=VALUE",
-                        help="an actuator value (degrees for R, length units for P); repeatable")
+    add_pose_arguments(parser, "'auto' or a solver name, as for solve")
     parser.add_argument("--load", dest="loads", action="append", default=[], metavar="NAME=FX,FY",
                         help="a force in newtons at a joint or point; repeatable")
     parser.add_argument("--moment", dest="moments", action="append", default=[], metavar="LINK=M",
                         help="a moment in N*m on a link, counter-clockwise; repeatable")
-    parser.add_argument("--solver", default="auto", help="'auto' or a solver name, as for solve")
     parser.add_argument("--json", action="store_true", help="print inputs, efforts, units, reactions as JSON")
 
 

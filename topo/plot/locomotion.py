@@ -50,15 +50,7 @@ def plot_walk(mechanism: Mechanism, run: WalkRun, out: str | os.PathLike, *, min
         prints = np.array([(x, y) for f, _, x, y in run.touchdowns if f == foot], float).reshape(-1, 2)
         ax.scatter(prints[:, 0], prints[:, 1], s=16, marker="s", color=palette[i % len(palette)],
                    zorder=7, label=f"{foot} footprints")
-    ax.plot(run.path[:, 0], run.path[:, 1], color="black", linewidth=1.6, zorder=8, label="path of the body")
-    rows = run.boundaries()
-    ax.scatter(run.path[rows, 0], run.path[rows, 1], s=22, color="black", zorder=9)
-    ax.set_xlim(lo[0] - pad, hi[0] + pad)
-    ax.set_ylim(lo[1] - pad, hi[1] + pad)
-    ax.set_aspect("equal")
-    ax.grid(True, linewidth=0.3, alpha=0.5)
-    ax.tick_params(labelsize=7)
-    ax.set_xlabel(run.units, fontsize=8)
+    _body_path(ax, run, lo, hi, pad, linewidth=1.6)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     verdict = "FAILED" if criteria_failures(run, min_distance, max_drift) else "passed"
     ax.set_title(f"{run.mechanism}: gait {run.gait}, {run.cycles} cycles on the floor (pymunk)\n"
@@ -91,15 +83,7 @@ def plot_side_walk(mechanism: Mechanism, run: SideWalk, out: str | os.PathLike, 
         draw_pose(ax, mechanism, pose, kind="kinematic")
         feet = np.array([pose[f] for f in touching], float).reshape(-1, 2)
         ax.scatter(feet[:, 0], feet[:, 1], s=80, facecolor="none", edgecolor="black", linewidths=1.4, zorder=9)
-    ax.plot(run.path[:, 0], run.path[:, 1], color="black", linewidth=1.4, zorder=8, label="path of the body")
-    rows = run.boundaries()
-    ax.scatter(run.path[rows, 0], run.path[rows, 1], s=22, color="black", zorder=9)
-    ax.set_xlim(lo[0] - pad, hi[0] + pad)
-    ax.set_ylim(lo[1] - pad, hi[1] + pad)
-    ax.set_aspect("equal")
-    ax.grid(True, linewidth=0.3, alpha=0.5)
-    ax.tick_params(labelsize=7)
-    ax.set_xlabel(run.units, fontsize=8)
+    _body_path(ax, run, lo, hi, pad, linewidth=1.4)
     ax.legend(fontsize=7, loc="upper left", frameon=False)
     verdict = "FAILED" if side_failures(run, min_distance, max_drift, max_pitch) else "passed"
     ax.set_title(f"{run.mechanism}: gait {run.gait}, {run.cycles} cycles seen from the side (pymunk), feet on the "
@@ -116,3 +100,16 @@ def plot_side_walk(mechanism: Mechanism, run: SideWalk, out: str | os.PathLike, 
     fig.tight_layout()
     fig.savefig(out, bbox_inches="tight")
     plt.close(fig)
+
+
+def _body_path(ax, run: WalkRun | SideWalk, lo: np.ndarray, hi: np.ndarray, pad: float, linewidth: float) -> None:
+    """The body's path, a dot at each cycle's start, on equal axes fitted to ``lo``..``hi`` plus ``pad``."""
+    ax.plot(run.path[:, 0], run.path[:, 1], color="black", linewidth=linewidth, zorder=8, label="path of the body")
+    rows = run.boundaries()
+    ax.scatter(run.path[rows, 0], run.path[rows, 1], s=22, color="black", zorder=9)
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.set_aspect("equal")
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    ax.tick_params(labelsize=7)
+    ax.set_xlabel(run.units, fontsize=8)
