@@ -98,9 +98,17 @@ class ArduinoBackend(Backend):
         self._quit = threading.Event()
         self._pinger: threading.Thread | None = None
 
+    @property
+    def _open_link(self) -> SerialLink:
+        """The port's link; only called between ``_open`` and ``_close``."""
+        if self._link is None:
+            raise HardwareError(f"{self.name} backend is not open")
+        return self._link
+
     # -- lifecycle hooks -------------------------------------------------
     def _open(self) -> str:
         self._quit.clear()                      # reopened after a close
+        assert self.port is not None  # needs_port: the constructor refused none
         self._link = SerialLink(self.port, self.baudrate, self.timeout)
         try:
             name, version, channels = self._handshake()
@@ -182,7 +190,7 @@ class ArduinoBackend(Backend):
 
     # -- protocol --------------------------------------------------------
     def _handshake(self) -> tuple[str, int, int]:
-        link = self._link
+        link = self._open_link
         start = time.monotonic()
         deadline = start + self.connect_timeout
         self._seq = protocol.next_seq(self._seq)
@@ -250,9 +258,10 @@ class ArduinoBackend(Backend):
                 self._healthy, self._down = False, "interrupted with a frame in flight"
                 raise
 
-    def _await_reply(self, seq: int, word: str):
+    def _await_reply(self, seq: int, word: str) -> Frame | object | None:
+        """The board's ``OK`` frame, :data:`_RESEND` when it asks for the frame again, None on silence."""
         deadline = time.monotonic() + self.timeout
-        while (line := self._link.read_line(deadline, protocol.MAX_LINE)) is not None:
+        while (line := self._open_link.read_line(deadline, protocol.MAX_LINE)) is not None:
             try:
                 reply = protocol.parse(line)
             except FrameError:

@@ -44,14 +44,17 @@ import abc
 import functools
 import importlib
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from importlib import metadata
-from typing import Any, ClassVar
+from types import TracebackType
+from typing import Any, ClassVar, TypeVar
 
 from topo.errors import HardwareError, TopoError, UnknownNameError, UsageError, printable
 from topo.model import ServoCalibration
 
 from .calibration import avr_limit_problems
+
+T = TypeVar("T")
 
 __all__ = [
     "Backend",
@@ -183,7 +186,8 @@ class Backend(abc.ABC):
     def __enter__(self) -> Backend:
         return self.open()
 
-    def __exit__(self, exc_type, exc, tb) -> None:
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
         try:
             if self._connected:
                 try:
@@ -215,7 +219,7 @@ class Backend(abc.ABC):
         if not self._connected:
             raise HardwareError(f"{self.name} backend is not open")
 
-    def _guard(self, method, *args):
+    def _guard(self, method: Callable[..., T], *args: Any) -> T:
         try:
             return method(*args)
         except TopoError as exc:

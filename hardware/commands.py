@@ -259,7 +259,8 @@ def servo_commands(mechanism: Mechanism, calibrations: Sequence[ServoCalibration
     refusals = [r for check in checks for r in check(mechanism, calibrations, motion)]
     if refusals:
         if all(r.location is not None for r in refusals):
-            raise MechanismFileError([Problem(mechanism.source, *r.location, r.message) for r in refusals])
+            raise MechanismFileError([Problem(mechanism.source, *r.location, r.message) for r in refusals
+                                      if r.location is not None])
         raise UsageError("; ".join(r.message for r in refusals))
     out = {}
     for c in calibrations:

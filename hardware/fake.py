@@ -121,5 +121,6 @@ class FakeBackend(Backend):
     def lag(self) -> dict[int, float]:
         """How far (degrees) each pulsed servo still is from its commanded angle."""
         now = self.clock.now()
-        return {ch: abs(s.target - s.angle(now)) for ch, s in sorted(self._servos.items())
-                if s.target is not None}
+        angles = {ch: (s.target, s.angle(now)) for ch, s in sorted(self._servos.items())}
+        return {ch: abs(target - angle) for ch, (target, angle) in angles.items()
+                if target is not None and angle is not None}

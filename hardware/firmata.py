@@ -29,6 +29,7 @@ a HardwareError when no answer comes within ``timeout``.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 
 from topo.errors import HardwareError
 from topo.model import ServoCalibration
@@ -85,8 +86,16 @@ class FirmataBackend(Backend):
                                   reason="StandardFirmata sends pulses through Servo.write, "
                                          "which reads values below 544 as degrees")
 
+    @property
+    def _open_link(self) -> SerialLink:
+        """The port's link; only called between ``_open`` and ``_close``."""
+        if self._link is None:
+            raise HardwareError(f"{self.name} backend is not open")
+        return self._link
+
     # -- lifecycle hooks -------------------------------------------------
     def _open(self) -> str:
+        assert self.port is not None  # needs_port: the constructor refused none
         self._link = SerialLink(self.port, self.baudrate, self.timeout)
         try:
             major, minor = self._connect()
@@ -124,7 +133,7 @@ class FirmataBackend(Backend):
                 out += fp.servo_config(calib.pin, calib.min_us, calib.max_us)
                 out += fp.set_pin_mode(calib.pin, fp.MODE_SERVO)
             out += fp.analog_write(calib.pin, us)
-        self._link.write(bytes(out))
+        self._open_link.write(bytes(out))
         self._configured.update(self._attached[ch].pin for ch in pulses)
 
     def keepalive(self) -> None:
@@ -136,7 +145,7 @@ class FirmataBackend(Backend):
         pins = sorted({c.pin for c in self._attached.values()} | self._configured)
         self._configured.clear()
         if pins:
-            self._link.write(b"".join(fp.set_pin_mode(pin, fp.MODE_OUTPUT) for pin in pins))
+            self._open_link.write(b"".join(fp.set_pin_mode(pin, fp.MODE_OUTPUT) for pin in pins))
 
     def _close(self) -> None:
         link, self._link = self._link, None
@@ -155,14 +164,14 @@ class FirmataBackend(Backend):
                     f"{self.port}: no Firmata board answered within {self.connect_timeout:g} s "
                     "(is StandardFirmata flashed, at 57600 baud? the topo sketch needs the arduino backend)")
             if now >= next_query:
-                self._link.write(fp.report_version_query())
+                self._open_link.write(fp.report_version_query())
                 next_query = now + QUERY_INTERVAL_S
             for message in self._receive(min(next_query, deadline)):
                 if message.command == fp.REPORT_VERSION:
                     return message.data[0], message.data[1]
 
     def _ask(self, query: bytes, reply: int, what: str) -> bytes:
-        self._link.write(query)
+        self._open_link.write(query)
         deadline = time.monotonic() + self.timeout
         while time.monotonic() < deadline:
             for message in self._receive(deadline):
@@ -172,7 +181,7 @@ class FirmataBackend(Backend):
 
     def _receive(self, deadline: float | None) -> list[fp.Message]:
         """Messages that arrived (waiting until ``deadline`` for some, or not at all)."""
-        data = self._link.read_available() if deadline is None else self._link.read_some(deadline)
+        data = self._open_link.read_available() if deadline is None else self._open_link.read_some(deadline)
         return self._decoder.feed(data)
 
     def _check_alive(self) -> None:
@@ -183,11 +192,11 @@ class FirmataBackend(Backend):
             raise HardwareError(f"{self.port}: the board stopped answering (no version reply within "
                                 f"{self.timeout:g} s)")
         if self._asked is None and now - self._last_answer >= self.heartbeat:
-            self._link.write(fp.report_version_query())
+            self._open_link.write(fp.report_version_query())
             self._asked = now
 
 
-def _ranges(pins) -> str:
+def _ranges(pins: Iterable[int]) -> str:
     """``2..13, 18`` for a set of pins."""
     runs: list[list[int]] = []
     for pin in sorted(pins):

@@ -58,6 +58,7 @@ import numpy as np
 
 from topo.analysis import assembly_plan
 from topo.errors import HardwareError, UnreachableError, UsageError
+from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.gaits import frame_times, interpolate, key_values, rates
 from topo.model import Gait, Mechanism, ServoCalibration
 
@@ -185,7 +186,7 @@ def _cycle_times(gait: Gait, rate: float) -> np.ndarray:
     grid = np.arange(count) / rate
     times = np.sort(np.concatenate([grid[grid < gait.period - _SAME_TIME_S], frame_times(gait)]))
     keep = np.concatenate([[True], np.diff(times) > _SAME_TIME_S])
-    return times[keep]
+    return np.asarray(times[keep])
 
 
 def _frame_of(gait: Gait, t: float) -> tuple[int, bool]:
@@ -220,7 +221,7 @@ def gait_motion(mechanism: Mechanism, gait: Gait, speed: float = 1.0) -> Motion:
 
 
 def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ, cycles: int = 1,
-              plan=None, loads: Mapping[str, tuple[float, float]] | None = None,
+              plan: AssemblyPlan | None = None, loads: Mapping[str, tuple[float, float]] | None = None,
               moments: Mapping[str, float] | None = None) -> Schedule:
     """Plan and check every pose of a gait (nothing is sent).
 
@@ -262,8 +263,8 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
     times = _cycle_times(chosen, rate)
     values = interpolate(chosen, actuators, times)
     _check_assembly(mechanism, plan, values,
-                    lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, times[i])}",
-                    lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}"),
+                    lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, float(times[i]))}",
+                    lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, float(times[i]))[0]}"),
                     f"gait {chosen.name!r}", path=True)
     pulses = servo_commands(mechanism, calibrations, Motion(
         values, speeds=rates(chosen, actuators, times), loads=dict(loads or {}), moments=dict(moments or {}),
@@ -272,7 +273,7 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
     return Schedule(mechanism.name, chosen.name, calibrations, times, values, pulses, int(cycles), chosen.period)
 
 
-def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None,
+def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan: AssemblyPlan | None = None,
               loads: Mapping[str, tuple[float, float]] | None = None,
               moments: Mapping[str, float] | None = None) -> Schedule:
     """Plan and check one pose (``topo drive --set J=V ...``); unset actuators keep their reference values.
@@ -348,7 +349,8 @@ def _where(gait: Gait, t: float) -> str:
     return f"between frames {index + 1} and {(index + 1) % n + 1}"
 
 
-def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: str,
+def _check_assembly(mechanism: Mechanism, plan: AssemblyPlan | None, values: Mapping[str, np.ndarray],
+                    describe: Callable[[int], str], locate: Callable[[int], tuple[int, int] | None], what: str,
                     path: bool = False) -> None:
     """Solve every pose at once (as a path for a gait); refuse all of them if one does not assemble.
 
@@ -364,6 +366,7 @@ def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: 
         return
     i = int(bad[0])
     reason = plan.failure(solution, i)
+    assert reason is not None  # pose i is unreachable, so the plan names why
     spot = locate(i)
     prefix = f"{mechanism.source}:{spot[0]}:{spot[1]}: " if spot is not None else ""
     count = f"{bad.size} of {len(solution.reachable)} poses fail, " if len(solution.reachable) > 1 else ""

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import time
+from collections.abc import Iterator
 
 import serial
 
@@ -30,7 +31,7 @@ def positive(name: str, value: float) -> float:
     return float(value)
 
 
-def open_serial(port: str, baudrate: int, write_timeout: float) -> serial.SerialBase:
+def open_serial(port: str, baudrate: int, write_timeout: float) -> serial.Serial:
     """Open ``port`` (path or pyserial URL) at ``baudrate``, 8N1.
 
     Raises
@@ -46,7 +47,7 @@ def open_serial(port: str, baudrate: int, write_timeout: float) -> serial.Serial
 
 
 @contextlib.contextmanager
-def io_errors(port: str, what: str):
+def io_errors(port: str, what: str) -> Iterator[None]:
     """Turn pyserial and OS errors inside the block into HardwareError."""
     try:
         yield

@@ -118,10 +118,10 @@ class PtyDevice(abc.ABC):
                 os.close(fd)
                 setattr(self, name, -1)
 
-    def __enter__(self):
+    def __enter__(self) -> PtyDevice:
         return self.start()
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def _serve(self) -> None:

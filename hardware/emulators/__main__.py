@@ -20,7 +20,9 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from ..firmware.build import DEFAULT_OUT, BuildError, build, up_to_date
 from .firmata import FirmataEmulator
@@ -38,12 +40,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.kind == "avr":
         return _run_avr(args.elf, args.vcd)
+    board: TopoServoEmulator | FirmataEmulator
     if args.kind == "topo-servo":
-        board = TopoServoEmulator(resets_on_open=not args.no_reset)
-        poses = lambda: board.moves  # noqa: E731 - both emulators log differently
+        servo = board = TopoServoEmulator(resets_on_open=not args.no_reset)
+        poses: Callable[[], list[Any]] = lambda: servo.moves  # noqa: E731 - both emulators log differently
     else:
-        board = FirmataEmulator(board=args.board, resets_on_open=not args.no_reset)
-        poses = lambda: board.writes  # noqa: E731
+        firmata = board = FirmataEmulator(board=args.board, resets_on_open=not args.no_reset)
+        poses = lambda: firmata.writes  # noqa: E731
     with board:
         print(f"{args.kind} emulator on {board.port} (Ctrl-C to stop)", flush=True)
         shown = 0

@@ -105,7 +105,7 @@ class FirmataEmulator(PtyDevice):
         self.servos: dict[int, _Servo] = {}
         self.handled = 0
         self._message = bytearray()
-        self._booted_at: float | None = time.monotonic()
+        self._booted_at = time.monotonic()
         self._banner_due = False
         self._system_reset()
 

@@ -157,7 +157,7 @@ class TopoServoEmulator(PtyDevice):
         self.attached.clear()
         self.pulses.clear()
 
-    def _answer(self, seq: int, fields: tuple, executed: bool = False) -> None:
+    def _answer(self, seq: int, fields: tuple[object, ...], executed: bool = False) -> None:
         reply = _frame(seq, *fields)
         if executed:                                     # only executed frames are replayed
             self._last_seq, self._last_reply = seq, reply
@@ -202,7 +202,7 @@ class TopoServoEmulator(PtyDevice):
         self.frames.append((seq, word, args))
         self._answer(seq, self._execute(word, args), executed=True)
 
-    def _execute(self, word: str, args: tuple[str, ...]) -> tuple:
+    def _execute(self, word: str, args: tuple[str, ...]) -> tuple[object, ...]:
         def numbers(count: int) -> list[int] | None:
             if len(args) != count or not all(a.isdigit() for a in args):
                 return None
@@ -237,10 +237,10 @@ class TopoServoEmulator(PtyDevice):
         if word == "MOVE":
             pose = {}
             for arg in args:
-                ch, sep, us = arg.partition(":")
-                if not (sep and ch.isdigit() and us.isdigit()):
+                channel, sep, width = arg.partition(":")
+                if not (sep and channel.isdigit() and width.isdigit()):
                     return ("ERR", "SYNTAX", "MOVE needs ch:us")
-                pose[int(ch)] = int(us)
+                pose[int(channel)] = int(width)
             if not pose:
                 return ("ERR", "SYNTAX", "MOVE needs ch:us")
             for ch, us in pose.items():

@@ -191,7 +191,7 @@ class AvrBoard:
             self.command += ["--cut-after", str(cut_after)]
         self.port = ""
         self.returncode: int | None = None
-        self._process: subprocess.Popen | None = None
+        self._process: subprocess.Popen[bytes] | None = None
         self._stderr = tempfile.TemporaryFile()  # noqa: SIM115 - the harness writes it while it runs
 
     def start(self, timeout: float = 10.0) -> AvrBoard:
@@ -253,6 +253,6 @@ class AvrBoard:
     def __enter__(self) -> AvrBoard:
         return self.start()
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
         self.remove_trace()
