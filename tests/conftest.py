@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import shutil
 import subprocess
@@ -22,10 +23,25 @@ from topo.model import Mechanism
 BUNDLED = bundled_names()
 
 
+@functools.cache
+def loaded(name_or_path: str) -> Mechanism:
+    """``load(name_or_path)`` once per session: the model is immutable, so tests share it (and the analyses
+    cached for it). Tests of the loader itself call ``load``."""
+    return load(name_or_path)
+
+
 @pytest.fixture(scope="session")
 def lizard() -> Mechanism:
-    """The bundled lizard, loaded once for the session (the model is immutable, so the tests share it)."""
-    return load("lizard")
+    """The bundled lizard, loaded once for the session."""
+    return loaded("lizard")
+
+
+def run_in_process(*argv: object) -> subprocess.CompletedProcess[str]:
+    """``topo ARGV`` run by its ``main()`` in this process, returned as the console script's would be."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        status = main([str(a) for a in argv])
+    return subprocess.CompletedProcess(["topo", *map(str, argv)], status, out.getvalue(), err.getvalue())
 
 
 @pytest.fixture

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import BUNDLED
+from conftest import BUNDLED, loaded
 
 from topo.analysis import Analysis, assembly_plan, solve_pose
 from topo.errors import UnreachableError, UsageError
@@ -27,7 +27,7 @@ def _random_inputs(plan, count, seed):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_reference_inputs_give_the_drawn_pose(name):
-    m = load(name)
+    m = loaded(name)
     plan = assembly_plan(m)
     sol = plan.solve({})
     assert sol.samples == 1 and sol.reachable[0]
@@ -43,7 +43,7 @@ def test_reference_inputs_give_the_drawn_pose(name):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_every_pin_and_point_once_and_no_nan(name):
-    m = load(name)
+    m = loaded(name)
     plan = assembly_plan(m)
     sol = plan.solve(_random_inputs(plan, 64, 3))
     assert set(sol.joints) == set(m.pins)
@@ -60,7 +60,7 @@ def test_every_pin_and_point_once_and_no_nan(name):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_closure_residuals_are_round_off(name):
-    plan = assembly_plan(load(name))
+    plan = assembly_plan(loaded(name))
     sol = plan.solve(_random_inputs(plan, 500, 7))
     assert sol.reachable.any()
     assert sol.residual[sol.reachable].max() < 1e-9
@@ -70,7 +70,7 @@ def test_closure_residuals_are_round_off(name):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_analytic_and_numeric_agree(name):
-    m = load(name)
+    m = loaded(name)
     auto, numeric = assembly_plan(m), assembly_plan(m, "newton")
     assert set(numeric.solvers.values()) == {"newton"}
     inputs = _random_inputs(auto, 150, 11)
@@ -165,7 +165,7 @@ def test_solution_type():
 def test_analyze_reports_the_solved_reference_pose(name, run_cli):
     import json
 
-    m = load(name)
+    m = loaded(name)
     status, out, err = run_cli("analyze", name, "--json")
     assert status == 0, err
     solution = json.loads(out)["solution"]
@@ -198,7 +198,7 @@ def test_analytic_work_never_imports_sympy():
 def _without_actuators(name):
     import re
 
-    text = Path(load(name).source).read_text()
+    text = Path(loaded(name).source).read_text()
     for section in ("actuators", "hardware", "gaits"):
         text = re.sub(rf"\n{section}:\n((  |    ).*\n|\s*\n)+", "\n", text)
     return text
@@ -221,7 +221,7 @@ def test_without_declared_actuators_topo_chooses_driving_pairs(name):
     for joint in m.joints:
         assert np.allclose(sol.joints[joint.pin][0], joint.at, atol=1e-9)
     # the chosen pairs are set by name like declared ones; the same pose as with the file's actuators
-    declared = assembly_plan(load(name))
+    declared = assembly_plan(loaded(name))
     if declared.actuators == plan.actuators:
         first = plan.actuators[0]
         turn = {first: plan.reference_inputs[first] + 5.0}

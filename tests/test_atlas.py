@@ -5,13 +5,12 @@ from __future__ import annotations
 import itertools
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import networkx as nx
 import numpy as np
 import pytest
+from conftest import run_in_process
 
 from topo.analysis import analyze
 from topo.cli import main
@@ -226,10 +225,9 @@ def test_a_sample_of_ten_link_files_analyze_with_one_dof(tmp_path):
 
 
 def test_written_file_passes_topo_analyze_command(tmp_path):
-    subprocess.run([sys.executable, "-m", "topo", "atlas", "--links", "7", "--dof", "2", "--out", str(tmp_path)],
-                   check=True, capture_output=True)
-    done = subprocess.run([sys.executable, "-m", "topo", "analyze", str(tmp_path / "C3.yaml"), "--json"],
-                          check=True, capture_output=True, text=True)
+    assert run_in_process("atlas", "--links", "7", "--dof", "2", "--out", tmp_path).returncode == 0
+    done = run_in_process("analyze", tmp_path / "C3.yaml", "--json")
+    assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["dof"] == {"grubler": 2, "poc": 2, "numeric": 2}
 
 

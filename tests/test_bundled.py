@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import loaded
 
 from mechanisms import bundled_names, bundled_path
 from topo.loader import load
@@ -124,7 +125,7 @@ def test_counts_match_the_chain(name):
 
 @pytest.mark.parametrize("name", bundled_names())
 def test_loop_basis(name):
-    m = load(name)
+    m = loaded(name)
     loops = find_loops(m)
     assert len(loops) == len(m.joints) - len(m.links) + 1
     assert [loop.id for loop in loops] == [f"L{i}" for i in range(1, len(loops) + 1)]
@@ -143,7 +144,7 @@ def test_loop_basis(name):
 
 @pytest.mark.parametrize("name", bundled_names())
 def test_file_identity(name):
-    m = load(name)
+    m = loaded(name)
     assert m.name == bundled_path(name).stem == name
     assert m.description.strip()
     assert m.units in UNIT_SCALE
@@ -153,7 +154,7 @@ def test_file_identity(name):
 
 @pytest.mark.parametrize("name", bundled_names())
 def test_actuators_match_the_mobility_and_start_inside_their_range(name):
-    m = load(name)
+    m = loaded(name)
     assert len(m.actuators) == grubler(m)
     for actuator in m.actuators:
         if actuator.continuous:  # a crank that turns round: every value is valid, reported in [-180, 180)
@@ -167,14 +168,14 @@ def test_actuators_match_the_mobility_and_start_inside_their_range(name):
 
 @pytest.mark.parametrize("name", sorted(REFERENCE_VALUES))
 def test_reference_values_of_the_drawn_poses(name):
-    m = load(name)
+    m = loaded(name)
     values = {a.joint: reference_value(m, a) for a in m.actuators}
     assert values == pytest.approx(REFERENCE_VALUES[name], abs=1e-9)
 
 
 @pytest.mark.parametrize("name", sorted(DIMENSIONS))
 def test_dimensions_are_the_cited_ones(name):
-    m = load(name)
+    m = loaded(name)
     scale = max(np.ptp([place(m, p) for p in list(m.pins) + [p.name for p in m.points]], axis=0))
     for a, b, length in DIMENSIONS[name]:
         assert np.linalg.norm(place(m, a) - place(m, b)) == pytest.approx(length, abs=1e-9 * scale), (a, b)
@@ -206,7 +207,7 @@ def test_klann_keeps_the_patent_assembly_mode():
 
 def test_walking_legs_carry_their_foot_on_the_output_link():
     for name in ("jansen-leg", "klann-leg"):
-        m = load(name)
+        m = loaded(name)
         assert m.point("foot").link == m.output
 
 

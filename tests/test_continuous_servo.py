@@ -1,11 +1,10 @@
 """A continuous actuator on a continuous-rotation servo: the pulse sets its speed (the same send path)."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import run_in_process
 
 from hardware.commands import Motion, servo_commands
 from topo.errors import MechanismFileError
@@ -33,8 +32,7 @@ def crank(actuator="{continuous: true}", servo="{channel: 0, pin: 9, kind: conti
     return CRANK.replace("ACTUATOR", actuator).replace("SERVO", servo).replace("PERIOD", period)
 
 
-def topo_cli(*args):
-    return subprocess.run([sys.executable, "-m", "topo", *args], capture_output=True, text=True, timeout=120)
+topo_cli = run_in_process  # main() in-process; tests/test_cli.py runs the real console script
 
 
 def test_speed_to_pulse_is_linear_from_stop_to_the_limits():

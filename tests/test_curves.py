@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import loaded
 
 from tests.conftest import BUNDLED
 from topo.analysis import assembly_plan
@@ -131,10 +132,10 @@ def test_every_bundled_mechanism_writes_its_curves(name, run_cli, tmp_path):
     status, report, err = run_cli("workspace", name, "--grid", "3", "--curves", out, "--json")
     assert status == 0, err
     report = json.loads(report)
-    plan = assembly_plan(load(name))
+    plan = assembly_plan(loaded(name))
     rows = _read(out)
     assert len(rows) == 3 ** len(plan.actuators) == report["samples"]
     names = curve_columns(plan)
     assert list(rows[0]) == ["sample", *plan.actuators, *[f"{a}_{n}" for n in names for a in "xy"], "reachable"]
     assert sum(r["reachable"] == "1" for r in rows) == report["reachable"]
-    assert {p.name for p in load(name).points} <= set(names)
+    assert {p.name for p in loaded(name).points} <= set(names)

@@ -25,12 +25,23 @@ for f in sys.argv[1:]:
 """
 
 
-def _run(seed: int, files: list[str]) -> str:
-    env = dict(os.environ, PYTHONHASHSEED=str(seed))
-    done = subprocess.run([sys.executable, "-c", SCRIPT, *files], capture_output=True, text=True, env=env,
-                          timeout=600)
-    assert done.returncode == 0, done.stderr
-    return done.stdout
+def _run(seeds: tuple[int, ...], files: list[str]) -> list[str]:
+    """The output of the analyses under each hash seed, the interpreters running side by side."""
+    started = [subprocess.Popen([sys.executable, "-c", SCRIPT, *files], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, env=dict(os.environ, PYTHONHASHSEED=str(seed)))
+               for seed in seeds]
+    outputs = []
+    try:
+        for process in started:
+            out, err = process.communicate(timeout=600)
+            assert process.returncode == 0, err
+            outputs.append(out)
+    finally:
+        for process in started:  # none is left behind when one fails
+            if process.poll() is None:
+                process.kill()
+                process.wait()
+    return outputs
 
 
 @pytest.mark.slow
@@ -42,7 +53,7 @@ def test_analyze_json_is_identical_under_every_hash_seed(tmp_path):
         path = tmp_path / f"{c.doc['name']}.yaml"
         path.write_text(c.text)
         files.append(str(path))
-    outputs = [_run(seed, files) for seed in (0, 1, 2)]
+    outputs = _run((0, 1, 2), files)
     statuses = [line.rsplit(" ", 1)[1] for line in outputs[0].splitlines() if line.startswith("== ")]
     assert statuses == ["0"] * len(files)  # every analysis ran and succeeded
     for other in outputs[1:]:

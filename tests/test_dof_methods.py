@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import loaded
 
 from mechanisms import bundled_names
 from topo.analysis import Analysis
@@ -41,7 +42,7 @@ EXPECTED_F = {
 
 @pytest.mark.parametrize("name", bundled_names())
 def test_bundled_dof_methods_agree_or_a_warning_says_why(name):
-    m = load(name)
+    m = loaded(name)
     loops = find_loops(m)
     report = Analysis(m).mobility_report
     figures = {"grubler": grubler(m), **report["dof"]}
@@ -58,7 +59,7 @@ def test_bundled_dof_methods_agree_or_a_warning_says_why(name):
 @pytest.mark.parametrize("source", SOURCES)
 def test_jacobian_mobility_equals_the_link_twist_formulation(source):
     # 3 (n - 1) link twists, 2 pin equations per pair: no loops involved
-    m = load(source)
+    m = loaded(source)
     mob = analyze_mobility(m)
     kin = mob.kinematics
     ground = kin.links.index(m.ground)
@@ -92,7 +93,7 @@ def test_jacobian_mobility_equals_the_link_twist_formulation(source):
 
 @pytest.mark.parametrize("source", SOURCES)
 def test_factorization_matches_a_dense_svd(source):
-    m = load(source)
+    m = loaded(source)
     mob = analyze_mobility(m, find_loops(m))
     for pose in mob.poses:
         rank, _, null = rank_and_null(pose.jacobian)
@@ -105,7 +106,7 @@ def test_factorization_matches_a_dense_svd(source):
 
 @pytest.mark.parametrize("source", SOURCES)
 def test_nearby_poses_are_assembled_and_distinct(source):
-    m = load(source)
+    m = loaded(source)
     mob = analyze_mobility(m)
     kin = mob.kinematics
     if mob.reference.null.shape[1]:  # a rigid stretched drawing has no distinct pose near it
@@ -130,7 +131,7 @@ def test_nearby_poses_are_assembled_and_distinct(source):
 
 @pytest.mark.parametrize("source", SOURCES)
 def test_any_cycle_basis_gives_the_same_constraint_space(source):
-    m = load(source)
+    m = loaded(source)
     fast, minimum = fast_loops(m), find_loops(m)
     assert len(fast) == len(minimum) == loop_count(m)
     a, b = analyze_mobility(m, fast), analyze_mobility(m, minimum)
@@ -166,7 +167,7 @@ def test_special_geometry_is_named_in_the_warnings():
 def test_inactive_pairs_are_those_that_never_move():
     m = load(DATA / "four-bar-truss.yaml")
     assert analyze_mobility(m).inactive() == ("T1", "T2", "T3")
-    assert all(analyze_mobility(load(name)).inactive() == () for name in ("lizard", "five-bar"))
+    assert all(analyze_mobility(loaded(name)).inactive() == () for name in ("lizard", "five-bar"))
 
 
 def test_convenience_functions(lizard):

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
-from conftest import BUNDLED
+from conftest import BUNDLED, loaded
 
 from topo.analysis import assembly_plan
 from topo.kinematics.equations import _build, _Symbols, actuator_equations, format_equations, loop_equations
@@ -35,10 +35,22 @@ def _substitution(m, solution, i):
     return values
 
 
+_COMPILED: dict[tuple, object] = {}
+
+
+def _evaluate(exprs, values) -> list[float]:
+    """``float(expr.subs(values))`` for each expression, compiled once by lambdify (sympy's subs is slow)."""
+    symbols = tuple(values)
+    key = (tuple(exprs), symbols)
+    if key not in _COMPILED:
+        _COMPILED[key] = sp.lambdify(symbols, list(exprs), "math")
+    return [float(v) for v in _COMPILED[key](*values.values())]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_solved_poses_satisfy_the_loop_equations(name):
-    m = load(name)
+    m = loaded(name)
     equations = loop_equations(m)
     assert [e.loop.id for e in equations] == [l.id for l in assembly_plan(m).loops]
     _, names = _build(m)
@@ -48,26 +60,25 @@ def test_solved_poses_satisfy_the_loop_equations(name):
     rows = [0] + list(np.flatnonzero(sol.reachable)[:10])
     assert len(rows) > 3
     reference = plan.solve({})
+    exprs = [expr for eq in equations for expr in (eq.x, eq.y)]
     for i, source in [(0, reference)] + [(i, sol) for i in rows]:
         values = dict(names.lengths)
         values.update(_substitution(m, source, i))
-        for eq in equations:
-            for expr in (eq.x, eq.y):
-                assert abs(float(expr.subs(values))) < 1e-9
+        residuals = _evaluate(exprs, values)
+        assert max(abs(r) for r in residuals) < 1e-9
 
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_actuator_relations_hold_at_solved_poses(name):
-    m = load(name)
+    m = loaded(name)
     plan = assembly_plan(m)
     relations = actuator_equations(m)
     rng = np.random.default_rng(8)
     sol = plan.solve({d.name: rng.uniform(*d.sweep(), 20) for d in plan.drives})
     for i in np.flatnonzero(sol.reachable)[:5]:
         values = _substitution(m, sol, i)
-        for rel in relations:
+        for rel, rhs in zip(relations, _evaluate([rel.rhs for rel in relations], values), strict=True):
             value = math.radians(float(sol.inputs[str(rel.lhs)][i]))
-            rhs = float(rel.rhs.subs(values))
             assert abs(math.remainder(value - rhs, 2 * math.pi)) < 1e-9
 
 

@@ -16,6 +16,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from conftest import loaded
 
 from tests.conftest import BUNDLED
 from topo.analysis import solve_pose
@@ -95,7 +96,7 @@ def _check_sheet(mechanism, path, positions):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_dxf_holes_are_the_joint_distances_at_the_reference(name, run_cli, tmp_path):
-    mechanism = load(name)
+    mechanism = loaded(name)
     out = tmp_path / f"{name}.dxf"
     status, text, err = run_cli("export", name, "--format", "dxf", "--out", out)
     assert status == 0, err
@@ -146,7 +147,7 @@ def test_svg_has_the_circles_of_the_dxf(name, run_cli, tmp_path):
         assert status == 0, err
     _, layers = _layers(dxf)
     root = ET.parse(svg).getroot()
-    assert root.get("width").endswith(load(name).units)
+    assert root.get("width").endswith(loaded(name).units)
     groups = {g.get("id")[len("link-"):]: g for g in root.iter(f"{SVG}g") if g.get("id")}
     assert set(groups) == set(layers)
     for link, group in groups.items():

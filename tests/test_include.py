@@ -1,12 +1,11 @@
 """Repeated legs: include: of a leg file, the same model as the one written out link by link."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import run_in_process
 
 from topo.analysis import assembly_plan
 from topo.errors import MechanismFileError
@@ -15,8 +14,7 @@ from topo.loader import load, load_text
 DATA = Path(__file__).parent / "data" / "include"
 
 
-def topo_cli(*args):
-    return subprocess.run([sys.executable, "-m", "topo", *args], capture_output=True, text=True, timeout=120)
+topo_cli = run_in_process  # main() in-process; tests/test_cli.py runs the real console script
 
 
 def analysis(path):

@@ -27,6 +27,7 @@ function), so a rule cannot be broken by an import that happens to run late:
 from __future__ import annotations
 
 import ast
+import functools
 import subprocess
 import sys
 from pathlib import Path
@@ -57,6 +58,7 @@ def _modules() -> dict[str, Path]:
 MODULES = _modules()
 
 
+@functools.cache
 def _imports(path: Path) -> list[tuple[str, bool]]:
     """``(module, at module level)`` for every absolute or relative import in ``path``."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
@@ -167,9 +169,21 @@ def test_the_rules_see_every_package():
     assert any(_within(i, "topo") for i, _ in _imports(MODULES["hardware.player"]))
 
 
-@pytest.mark.parametrize("heavy", ["serial", "pymunk", "sympy", "matplotlib"])
-def test_import_topo_stays_light(heavy):
-    code = f"import sys, topo; topo.analyze(topo.load('five-bar')); print({heavy!r} in sys.modules)"
+HEAVY = ("serial", "pymunk", "sympy", "matplotlib")
+
+
+@pytest.fixture(scope="module")
+def loaded_by_an_analysis() -> dict[str, bool]:
+    """Which heavy packages a fresh interpreter holds after ``import topo`` and one analysis (run once)."""
+    code = ("import sys, topo; topo.analyze(topo.load('five-bar')); "
+            f"print(' '.join(str(name in sys.modules) for name in {HEAVY!r}))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert result.returncode == 0, result.stderr
-    assert result.stdout.strip() == "False"
+    flags = result.stdout.split()
+    assert len(flags) == len(HEAVY), result.stdout
+    return {name: flag == "True" for name, flag in zip(HEAVY, flags, strict=True)}
+
+
+@pytest.mark.parametrize("heavy", HEAVY)
+def test_import_topo_stays_light(heavy, loaded_by_an_analysis):
+    assert loaded_by_an_analysis[heavy] is False

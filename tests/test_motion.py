@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import loaded
 
 import topo
 from topo.analysis import assembly_plan
@@ -51,7 +52,7 @@ def _sites(solution):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_jacobian_matches_finite_differences(name):
-    plan = assembly_plan(topo.load(name))
+    plan = assembly_plan(loaded(name))
     values = _poses(plan, 4)
     sol = plan.solve(values)
     assert sol.reachable.all()
@@ -74,7 +75,7 @@ def test_jacobian_matches_finite_differences(name):
 @pytest.mark.parametrize("name", BUNDLED)
 def test_velocities_and_accelerations_match_finite_differences_in_time(name):
     """Along v(t) = v0 + w t + a t^2 / 2: positions' first and second differences."""
-    plan = assembly_plan(topo.load(name))
+    plan = assembly_plan(loaded(name))
     values = _poses(plan, 3, seed=5)
     rates, accels = {}, {}
     for i, d in enumerate(plan.drives):
@@ -107,7 +108,7 @@ def test_velocities_match_pymunk(name):
     """A kinematic-driven pymunk space at constant rates: body velocities after 60 steps."""
     from topo.physics.simulation import Simulation
 
-    mechanism = topo.load(name)
+    mechanism = loaded(name)
     plan = assembly_plan(mechanism)
     dt = 1.0 / 960.0
     sim = Simulation(mechanism, plan, dt=dt)
@@ -167,7 +168,7 @@ def test_margin_vanishes_at_a_dead_point_and_velocities_become_singular():
 
 def test_margins_lie_in_unit_interval_for_every_bundled_mechanism():
     for name in BUNDLED:
-        plan = assembly_plan(topo.load(name))
+        plan = assembly_plan(loaded(name))
         sol = plan.solve(_poses(plan, 5))
         for loop, values in loop_margins(plan, sol).items():
             assert np.all((values > 0) & (values <= 1)), (name, loop)

@@ -88,13 +88,13 @@ def test_a_built_candidate_is_the_mechanism_its_written_file_loads():
                [ln for ln in rendered.splitlines() if ln.lstrip().startswith("#")]
 
 
-def test_gait_parameters_shape_the_frames():
+def test_gait_parameters_shape_the_frames(lizard):
     from topo.loader import resolve
 
     design = Design(resolve("lizard").read_text(), "lizard", ["walk.R1.center", "walk.R1.amplitude",
                                                               "walk.R1.phase"])
     start = design.start_values()
-    frames = [f["R1"] for f in load("lizard").gait("walk").frames]
+    frames = [f["R1"] for f in lizard.gait("walk").frames]
     assert start["walk.R1.center"] == pytest.approx(np.mean(frames))
     assert start["walk.R1.amplitude"] == pytest.approx((max(frames) - min(frames)) / 2)
     doubled = design.build({"walk.R1.amplitude": start["walk.R1.amplitude"] / 2})
@@ -228,13 +228,12 @@ def test_walk_distance_of_the_lizard_gait_improves(tmp_path):
     assert result.sense == "max" and result.best >= result.initial > 1.0
 
 
-def test_gait_objectives_agree_with_their_own_modules():
+def test_gait_objectives_agree_with_their_own_modules(lizard):
     from topo.kinematics.gaitloads import gait_efforts
     from topo.kinematics.margins import gait_margin
     from topo.optimize.objectives import min_margin, peak_effort, walk_distance
     from topo.physics.sideview import walk_side
 
-    lizard = load("lizard")
     walk = lizard.gait("walk")
     efforts = gait_efforts(lizard, walk, friction=1.23)
     assert peak_effort(lizard, gait="walk", friction=1.23) == max(efforts.peaks().values()) > 0

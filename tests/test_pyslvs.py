@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 import pytest
+from conftest import BUNDLED, loaded
 
-from tests.conftest import BUNDLED
 from topo.analysis import analyze, assembly_plan
 from topo.errors import MechanismFileError
 from topo.interchange.pyslvs import export_expression, import_expression, parse_expression
@@ -26,7 +26,7 @@ def _round_trip(name, run_cli, tmp_path, fmt="pyslvs-project"):
     status, _, err = run_cli("export", name, "--format", fmt, "--out", project)
     assert status == 0, err
     status, text, err = run_cli("import", project, "--from", "pyslvs", "--out", imported,
-                                "--units", load(name).units)
+                                "--units", loaded(name).units)
     assert status == 0, err
     assert str(imported) in text
     return load(imported)
@@ -59,7 +59,7 @@ def _poses(mechanism, count=3):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_round_trip_keeps_the_analysis_and_the_positions(name, run_cli, tmp_path):
-    original = load(name)
+    original = loaded(name)
     imported = _round_trip(name, run_cli, tmp_path)
     assert _summary(analyze(imported)) == _summary(analyze(original))
     rename = _names(original)
@@ -95,7 +95,7 @@ def test_round_trip_keeps_the_analysis_and_the_positions(name, run_cli, tmp_path
 
 @pytest.mark.parametrize("name", ["four-bar", "slider-crank", "lizard"])
 def test_expression_round_trip_keeps_the_structure(name, run_cli, tmp_path):
-    original = load(name)
+    original = loaded(name)
     out = tmp_path / "e.txt"
     status, _, err = run_cli("export", name, "--format", "pyslvs", "--out", out)
     assert status == 0, err

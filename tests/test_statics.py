@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import loaded
 
 import topo
 from topo.analysis import assembly_plan
@@ -43,7 +44,7 @@ def _world(solution, mechanism, name):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_virtual_work_matches_finite_differences(name):
-    mechanism = topo.load(name)
+    mechanism = loaded(name)
     plan = assembly_plan(mechanism)
     loads, moments = _loads(mechanism)
     sol = plan.solve({})
@@ -66,7 +67,7 @@ def test_virtual_work_matches_finite_differences(name):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_every_link_is_in_equilibrium_with_the_reported_forces(name, capsys):
-    mechanism = topo.load(name)
+    mechanism = loaded(name)
     loads, moments = _loads(mechanism, seed=2)
     argv = ["statics", name, "--json"]
     argv += [f"--load={n}={fx!r},{fy!r}" for n, (fx, fy) in loads.items()]
@@ -124,7 +125,7 @@ def test_efforts_and_pair_forces_match_pymunk(name):
 
     from topo.physics.simulation import Simulation
 
-    mechanism = topo.load(name)
+    mechanism = loaded(name)
     plan = assembly_plan(mechanism)
     loads, _ = _loads(mechanism, seed=4)
     dt = 1.0 / 240.0
