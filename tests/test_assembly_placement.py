@@ -10,6 +10,7 @@ just inside or just outside the tolerance.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -21,21 +22,8 @@ from topo.kinematics.steps import StepKind
 #: mechanism-format.md: the geometry holds "to 1e-6 of its size" (the diagonal of the drawing).
 SPEC_TOLERANCE = 1e-6
 
-TRIANGLE = """\
-name: placed-triangle
-units: cm
-links:
-  ground: {}
-  a: {}
-  b: {}
-joints:
-  A: {links: [ground, a], at: [0, 0]}
-  B: {links: [a, b], at: [1, 1]}
-  C: {links: [ground, b], at: [2, 0]}
-actuators:
-  A: {range: [30, 60]}
-  C: {range: [120, 150]}
-"""
+CASES = Path(__file__).parent / "data" / "cases"
+TRIANGLE = (CASES / "placed-triangle.yaml").read_text(encoding="utf-8")
 
 
 @pytest.fixture

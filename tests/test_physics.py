@@ -9,6 +9,7 @@ before anything moves, and the same run gives the same numbers.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,38 +25,14 @@ from topo.physics.simulation import Simulation, straight_path
 NAMED = ("five-bar", "four-bar", "slider-crank", "jansen-leg", "lizard")
 ALL = tuple(dict.fromkeys(NAMED + tuple(bundled_names())))
 
+CASES = Path(__file__).parent / "data" / "cases"
+
 # A slider pushed along the ground (P actuator) drives a rocker through a coupler.
-PUSHED_ROCKER = """
-name: pushed-rocker
-units: cm
-links: {ground: {}, slider: {}, coupler: {}, rocker: {}}
-joints:
-  S: {type: P, links: [ground, slider], at: [0, 0], axis: [1, 0]}
-  B: {links: [slider, coupler], at: [0, 0]}
-  C: {links: [coupler, rocker], at: [2, 2]}
-  D: {links: [rocker, ground], at: [4, 0]}
-points:
-  tip: {link: coupler, at: [1, 1.5]}
-actuators:
-  S: {range: [-1, 1]}
-"""
+PUSHED_ROCKER = (CASES / "pushed-rocker.yaml").read_text(encoding="utf-8")
 
 # The five-bar driven at its ground pivot A and at its elbow B: B's base,
 # crank_a, moves (a constraint motor between two moving bodies).
-ELBOW_FIVE_BAR = """
-name: elbow-five-bar
-units: cm
-links: {ground: {}, crank_a: {}, coupler_a: {}, coupler_b: {}, crank_b: {}}
-joints:
-  A: {links: [ground, crank_a], at: [0, 0]}
-  B: {links: [crank_a, coupler_a], at: [-0.6840402866513373, 1.8793852415718169]}
-  C: {links: [coupler_a, coupler_b], at: [2.0, 3.2195075268997657]}
-  D: {links: [coupler_b, crank_b], at: [4.684040286651338, 1.8793852415718166]}
-  E: {links: [ground, crank_b], at: [4, 0]}
-actuators:
-  A: {range: [80, 140]}
-  B: {toward: C, from: A, range: [90, 200]}
-"""
+ELBOW_FIVE_BAR = (CASES / "elbow-five-bar.yaml").read_text(encoding="utf-8")
 
 
 def _bundled(name: str):
@@ -77,10 +54,10 @@ def five_bar_apex(theta_a: float, theta_e: float) -> np.ndarray:
 
 # --- the model ---------------------------------------------------------------------
 
-def test_space_is_built_from_the_reference_pose():
+def test_space_is_built_from_the_reference_pose(lizard):
     import pymunk
 
-    m = load("lizard")
+    m = lizard
     sim = Simulation(m)
     # one body per link, the ground static, the servo cranks kinematic
     assert set(sim.bodies) == {link.name for link in m.links}
@@ -233,8 +210,8 @@ def test_unknown_actuator_is_a_usage_error():
         Simulation(load("five-bar")).move_to({"Q": 1.0})
 
 
-def test_the_simulation_is_deterministic():
-    m = load("lizard")
+def test_the_simulation_is_deterministic(lizard):
+    m = lizard
     first, second = check(m, poses=4), check(m, poses=4)
     assert first == second  # every position and deviation, bit for bit
     runs = []
@@ -245,8 +222,8 @@ def test_the_simulation_is_deterministic():
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-def test_spread_poses_are_reachable_along_their_paths():
-    m = load("lizard")
+def test_spread_poses_are_reachable_along_their_paths(lizard):
+    m = lizard
     plan = assembly_plan(m)
     poses = spread_poses(m, plan, 8, plan.scale)
     assert poses[0] == pytest.approx(plan.reference_inputs)
@@ -263,8 +240,8 @@ def test_spread_poses_are_reachable_along_their_paths():
 
 # --- gaits -------------------------------------------------------------------------
 
-def test_lizard_gait_tracks_and_comes_back():
-    m = load("lizard")
+def test_lizard_gait_tracks_and_comes_back(lizard):
+    m = lizard
     run = play_gait(m, "walk")
     assert run.steps == 480 and run.sim_time == pytest.approx(2.0)
     assert run.final_deviation <= 1e-6 * run.scale
@@ -273,8 +250,8 @@ def test_lizard_gait_tracks_and_comes_back():
     assert run.real_time_factor > 0
 
 
-def test_tracking_error_halves_with_the_time_step():
-    m = load("lizard")
+def test_tracking_error_halves_with_the_time_step(lizard):
+    m = lizard
     coarse = play_gait(m, "walk", dt=1 / 120)
     fine = play_gait(m, "walk", dt=1 / 240)
     assert fine.max_tracking == pytest.approx(coarse.max_tracking / 2, rel=0.15)

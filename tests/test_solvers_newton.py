@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import BUNDLED
+from conftest import BUNDLED, loaded
 
 from solvers.base import Status
 from solvers.newton import NewtonSolver, compiled_equations
@@ -14,45 +15,13 @@ from topo.analysis import assembly_plan
 from topo.kinematics.plan import Close
 from topo.loader import load, load_text
 
+CASES = Path(__file__).parent / "data" / "cases"
+
 #: A planar 3-RRR platform (base joints driven): its two loops stay coupled (κ = 1).
-THREE_RRR = """
-name: 3-rrr
-links: {ground: {}, p1: {}, p2: {}, p3: {}, d1: {}, d2: {}, d3: {}, platform: {}}
-joints:
-  B1: {links: [ground, p1], at: [0.0, 4.0]}
-  E1: {links: [p1, d1], at: [1.7124466878122082, 2.966788336592643]}
-  P1: {links: [d1, platform], at: [0.10133066920493888, 0.7800665778412417]}
-  B2: {links: [ground, p2], at: [-3.4641016151377544, -2.0000000000000004]}
-  E2: {links: [p2, d2], at: [-3.040473210142439, -0.04538009462680348]}
-  P2: {links: [d2, platform], at: [-0.4494278884130634, -0.8620859763419981]}
-  B3: {links: [ground, p3], at: [3.4641016151377535, -2.0000000000000018]}
-  E3: {links: [p3, d3], at: [1.6251470701373232, -2.7862863227999477]}
-  P3: {links: [d3, platform], at: [1.2480972192081248, -0.5179806014992441]}
-points:
-  centre: {link: platform, at: [0.3, -0.2]}
-actuators:
-  B1: {range: [-56.1, -6.1]}
-  B2: {range: [52.8, 102.8]}
-  B3: {range: [-181.8, -131.8]}
-"""
+THREE_RRR = (CASES / "inline-3-rrr.yaml").read_text(encoding="utf-8")
 
 #: A Stephenson III six-bar driven at its far link (O6): no dyad is left, both loops coupled.
-STEPHENSON_FAR = """
-name: stephenson-far
-links: {ground: {}, crank: {}, coupler: {}, rocker: {}, link5: {}, link6: {}}
-joints:
-  O2: {links: [ground, crank], at: [0, 0]}
-  A: {links: [crank, coupler], at: [0.5, 1.2]}
-  B: {links: [coupler, rocker], at: [2.5, 1.8]}
-  O4: {links: [rocker, ground], at: [3, 0]}
-  C: {links: [coupler, link5], at: [1.6, 2.8]}
-  D: {links: [link5, link6], at: [-0.2, 3.0]}
-  O6: {links: [ground, link6], at: [-1.5, 0.8]}
-points:
-  tracer: {link: link5, at: [0.7, 3.4]}
-actuators:
-  O6: {toward: D, range: [45, 75]}
-"""
+STEPHENSON_FAR = (CASES / "stephenson-far.yaml").read_text(encoding="utf-8")
 
 
 def _lengths_kept(m, sol):
@@ -77,7 +46,7 @@ def _path(points, steps):
 
 @pytest.mark.parametrize("name, pair", [("five-bar", ("A", "E")), ("lizard", ("R1", "R5"))])
 def test_path_through_c5_and_across_the_unreachable_region_keeps_the_mode(name, pair):
-    m = load(name)
+    m = loaded(name)
     numeric, analytic = assembly_plan(m, "newton"), assembly_plan(m)
     # home -> C5 (near-singular) -> C9 (unreachable) -> back into the reachable region
     route = _path([(110.0, 70.0), (150.0, 84.974928), (160.0, 40.0), (160.0, 0.0), (120.0, 40.0),
@@ -98,7 +67,7 @@ def test_path_through_c5_and_across_the_unreachable_region_keeps_the_mode(name, 
 @pytest.mark.parametrize("name", BUNDLED + ["inline-3-rrr", "inline-stephenson-far"])
 def test_reference_pose_is_recovered_from_perturbed_guesses(name):
     inline = {"inline-3-rrr": THREE_RRR, "inline-stephenson-far": STEPHENSON_FAR}
-    m = load_text(inline[name]) if name in inline else load(name)
+    m = load_text(inline[name]) if name in inline else loaded(name)
     plan = assembly_plan(m, "newton")
     rng = np.random.default_rng(4)
     solver = NewtonSolver()

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import BUNDLED
+from conftest import BUNDLED, loaded
 
 from topo.analysis import assembly_plan
 from topo.kinematics.workspace import _chunks, grid_values, sweep
@@ -43,8 +42,8 @@ def test_five_bar_matches_a_plain_circle_intersection(grid):
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_chunked_broadcast_sweep_equals_a_flat_solve(name):
-    plan = assembly_plan(load(name))
-    grid = 9 if len(plan.drives) <= 2 else 5
+    plan = assembly_plan(loaded(name))
+    grid = 9 if len(plan.drives) <= 2 else 5 if len(plan.drives) <= 4 else 3  # at most about 6k poses
     result = sweep(plan, grid, chunk=37)  # tiny chunks: many partial sub-grids
     axes = np.meshgrid(*grid_values(plan, grid), indexing="ij")
     flat = plan.solve({d.name: a.ravel() for d, a in zip(plan.drives, axes, strict=True)})
@@ -60,10 +59,10 @@ def test_chunked_broadcast_sweep_equals_a_flat_solve(name):
             assert box is None
 
 
-def test_lizard_counts_factor_by_loop():
+def test_lizard_counts_factor_by_loop(lizard):
     """The four loops are independent five-bars: each loop's count is its own 2-D count times N^2."""
     n = 12
-    result = sweep(assembly_plan(load("lizard")), n)
+    result = sweep(assembly_plan(lizard), n)
     assert result.samples == n ** 4
     for count in result.loops.values():
         assert count % (n * n) == 0
@@ -111,17 +110,8 @@ def test_range_less_actuators_sweep_a_half_open_turn(tmp_path, run_cli):
     assert status == 0 and json.loads(out)["actuators"][0]["range"] == [-180.0, 180.0]
 
 
-SLIDER = textwrap.dedent("""\
-    name: slider-crank
-    links: {ground: {}, crank: {}, rod: {}, slider: {}}
-    joints:
-      A: {links: [ground, crank], at: [0, 0]}
-      B: {links: [crank, rod], at: [0, 1]}
-      C: {links: [rod, slider], at: [3, 0]}
-      D: {type: P, links: [ground, slider], at: [3, 0], axis: [1, 0]}
-    actuators:
-      D: {}
-    """)
+CASES = Path(__file__).parent / "data" / "cases"
+SLIDER = (CASES / "slider-without-range.yaml").read_text(encoding="utf-8")
 
 
 def test_a_prismatic_actuator_without_range_is_refused(tmp_path, run_cli):
