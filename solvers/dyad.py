@@ -31,6 +31,11 @@ Norton, R. L. (2004) *Design of Machinery*, 3rd ed., ch. 4 (position analysis
 of linkages by vector loops). Seed-math section 1 (corrections to the
 five-bar formulas of Rajashekhar et al.).
 
+Each solver also has a **scalar** form for one pose (:meth:`DyadRRR.scalar`
+and the others): the same arithmetic on Python floats, its constants taken
+from the problem once, which a single pose needs far faster than numpy's
+per-call overhead allows.
+
 Examples
 --------
 Two unit bars from the origin reaching (1.5, 0), apex above the span:
@@ -43,14 +48,16 @@ Two unit bars from the origin reaching (1.5, 0), apex above the span:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+import operator
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from .base import BlockResult, Lazy, LoopProblem, Status, Vector
 
 __all__ = ["circle_intersection", "DyadRRR", "DyadRRP", "DyadRPR", "RigidClosure", "SINGULAR_TOLERANCE",
-           "OVERDETERMINED_TOLERANCE"]
+           "OVERDETERMINED_TOLERANCE", "ScalarResult", "ScalarSolve"]
 
 #: A loop that misses closing by less than this (times the mechanism's size)
 #: is closed at the singularity (round-off makes a stretched dyad's Δ -1e-30).
@@ -59,6 +66,15 @@ SINGULAR_TOLERANCE = 1e-12
 #: Over-determined closures (rigid links between placed pins) close when they
 #: miss by less than this times the size: files are compared to 1e-6 of it.
 OVERDETERMINED_TOLERANCE = 1e-6
+
+#: One pose's closure: ``(rotations, slides, status, gap, margin)``, the fields of a
+#: :class:`~solvers.base.BlockResult` as floats (``rotations`` as ``(cos, sin)`` pairs).
+ScalarResult = tuple[tuple[tuple[float, float], ...], tuple[float, ...], int, float, float]
+
+#: A scalar closure: the problem's parameters (floats) to its :data:`ScalarResult`.
+ScalarSolve = Callable[[Mapping], ScalarResult]
+
+_CLOSED, _UNREACHABLE, _INDETERMINATE = int(Status.CLOSED), int(Status.UNREACHABLE), int(Status.INDETERMINATE)
 
 
 def circle_intersection(p, q, r1: float, r2: float, sigma: int, tolerance: float = 1e-12):
@@ -165,6 +181,26 @@ def _finish(problem, rotations, slides, status, gap, margin) -> BlockResult:
     )
 
 
+def _scalar_offset(problem: LoopProblem) -> Callable[[Mapping], tuple[float, float]]:
+    """The known offset of the only cycle, from float parameters."""
+    key = problem.cycles[0].offset
+    if key is None:
+        return lambda params: (0.0, 0.0)
+    return operator.itemgetter(key)
+
+
+def _scalar_rotation(v: Vector, wx: float, wy: float, scale2: float) -> tuple[float, float]:
+    """:func:`_rotation_onto` of one closed pose."""
+    return (v[0] * wx + v[1] * wy) / scale2, (v[0] * wy - v[1] * wx) / scale2
+
+
+def _scalar_finish(status: int, gap: float, margin: float) -> tuple[int, float, float]:
+    """The gap and margin of :func:`_finish` for one pose."""
+    if status == _CLOSED:
+        return status, 0.0, max(margin, 0.0)
+    return status, max(gap, 0.0), 0.0
+
+
 class _Analytic:
     """Closed-form solvers; each keeps the assembly mode ``mode(problem)`` (+1 or -1)."""
 
@@ -213,6 +249,44 @@ class DyadRRR(_Analytic):
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
         return _finish(problem, (r1, r2), (), status, gap, margin)
 
+    def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
+        """The closure of one pose on floats (the arithmetic of :meth:`solve`).
+
+        >>> from solvers.base import Cycle, LoopProblem, Term
+        >>> p = LoopProblem(("b", "c"), (), (Cycle((Term((0.0, 1.0), angle=0), Term((1.0, 0.0), angle=1)), "c0"),),
+        ...                 reference={"c0": (-1.0, -1.0)})
+        >>> rotations, slides, status, gap, margin = DyadRRR().scalar(p)({"c0": (-1.0, -1.0)})
+        >>> [round(v, 12) for pair in rotations for v in pair], status, gap, round(margin, 12)
+        ([1.0, 0.0, 1.0, 0.0], 0, 0.0, 0.585786437627)
+        """
+        v1, v2 = _segments(problem, 0), _segments(problem, 1)
+        l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        total, diff = l1 + l2, abs(l1 - l2)
+        squares, s1, s2 = l1 * l1 - l2 * l2, l1 * l1, l2 * l2
+        offset = _scalar_offset(problem)
+        sqrt = math.sqrt
+
+        def solve(params: Mapping) -> ScalarResult:
+            cx, cy = offset(params)
+            dx, dy = -cx, -cy
+            d2 = dx * dx + dy * dy
+            d = sqrt(d2)
+            outer, inner = total - d, d - diff
+            margin = min(outer, inner)
+            if d <= tol and diff <= tol:
+                return ((1.0, 0.0), (1.0, 0.0)), (), _INDETERMINATE, 0.0, 0.0
+            if margin < -tol:
+                return ((1.0, 0.0), (1.0, 0.0)), (), _UNREACHABLE, max(-margin, 0.0), 0.0
+            area16 = max(outer, 0.0) * (total + d) * max(inner, 0.0) * (d + diff)
+            safe = d2 if d2 > 0.0 else 1.0
+            along = (d2 + squares) / (2.0 * safe)
+            across = sigma * sqrt(area16) / (2.0 * safe)
+            w1x, w1y = along * dx - across * dy, along * dy + across * dx
+            r1 = _scalar_rotation(v1, w1x, w1y, s1)
+            r2 = _scalar_rotation(v2, dx - w1x, dy - w1y, s2)
+            return (r1, r2), (), _CLOSED, 0.0, max(margin, 0.0)
+        return solve
 
     @staticmethod
     def _lean(v1, v2, l1, l2, cx, cy, sigma, tol) -> BlockResult:
@@ -317,6 +391,30 @@ class DyadRRP(_Analytic):
         status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
         return _finish(problem, (rot,), (s,), status, -margin, margin)
 
+    def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
+        """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
+        v = _segments(problem, 0)
+        length = float(np.hypot(*v))
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        term = _slide_term(problem)
+        key, sign = term.direction, term.sign
+        offset = _scalar_offset(problem)
+
+        def solve(params: Mapping) -> ScalarResult:
+            cx, cy = offset(params)
+            ux, uy = params[key]
+            wx, wy = sign * ux, sign * uy
+            along = cx * wx + cy * wy
+            off_line = abs(cx * wy - cy * wx)
+            margin = length - off_line
+            if margin < -tol:
+                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_UNREACHABLE, -margin, margin)
+            root = math.sqrt(max(margin, 0.0) * (length + off_line))
+            s = -along + sigma * root
+            rot = _scalar_rotation(v, -cx - s * wx, -cy - s * wy, length * length)
+            return (rot,), (s,), *_scalar_finish(_CLOSED, -margin, margin)
+        return solve
+
 
 class DyadRPR(_Analytic):
     """One rotation whose link carries the slide: ``c + R(θ)(v + s u) = 0`` (inverted slider)."""
@@ -362,6 +460,28 @@ class DyadRPR(_Analytic):
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
         return _finish(problem, ((cos, sin),), (s,), status, gap, margin)
 
+    def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
+        """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
+        v, u, along, off_line = self._geometry(problem)
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        offset = _scalar_offset(problem)
+
+        def solve(params: Mapping) -> ScalarResult:
+            cx, cy = offset(params)
+            d = math.sqrt(cx * cx + cy * cy)
+            margin = d - off_line
+            if d <= tol and off_line <= tol:
+                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_INDETERMINATE, 0.0, margin)
+            if margin < -tol:
+                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_UNREACHABLE, -margin, margin)
+            root = math.sqrt(max(margin, 0.0) * (d + off_line))
+            s = -along + sigma * root
+            ex, ey = v[0] + s * u[0], v[1] + s * u[1]
+            safe = d * d
+            rot = (-(ex * cx + ey * cy) / safe, -(ex * cy - ey * cx) / safe)
+            return (rot,), (s,), *_scalar_finish(_CLOSED, 0.0, margin)
+        return solve
+
 
 class RigidClosure(_Analytic):
     """A single unknown closing a cycle (over-determined: a link between two placed pins)."""
@@ -400,3 +520,33 @@ class RigidClosure(_Analytic):
         s = np.where(closed, -(cx * wx + cy * wy), 0.0)
         status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
         return _finish(problem, (), (s,), status, gap, tol - gap)
+
+    def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
+        """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
+        tol = OVERDETERMINED_TOLERANCE * scale
+        offset = _scalar_offset(problem)
+        if problem.angles:
+            v = _segments(problem, 0)
+            length = float(np.hypot(*v))
+
+            def turn(params: Mapping) -> ScalarResult:
+                cx, cy = offset(params)
+                d = math.sqrt(cx * cx + cy * cy)
+                gap = abs(d - length)
+                if gap <= tol and d > 0:
+                    rot = _scalar_rotation(v, -cx, -cy, length * d)
+                    return (rot,), (), *_scalar_finish(_CLOSED, gap, tol - gap)
+                return ((1.0, 0.0),), (), *_scalar_finish(_UNREACHABLE, gap, tol - gap)
+            return turn
+        term = _slide_term(problem)
+        key, sign = term.direction, term.sign
+
+        def slide(params: Mapping) -> ScalarResult:
+            cx, cy = offset(params)
+            ux, uy = params[key]
+            wx, wy = sign * ux, sign * uy
+            gap = abs(cx * wy - cy * wx)
+            if gap <= tol:
+                return (), (-(cx * wx + cy * wy),), *_scalar_finish(_CLOSED, gap, tol - gap)
+            return (), (0.0,), *_scalar_finish(_UNREACHABLE, gap, tol - gap)
+        return slide

@@ -82,11 +82,15 @@ class Analysis:
         facts; the source locations (not part of a mechanism's value) must
         agree too, since messages about the file quote them.
         """
+        last = _LAST.get("analysis")
+        if last is not None and last.mechanism is mechanism:  # the same object again (one pose after another)
+            return last
         hit = _CACHE.get(mechanism)
         if hit is not None and hit.mechanism.locations == mechanism.locations:
             _CACHE.move_to_end(mechanism)
+            _LAST["analysis"] = hit
             return hit
-        analysis = cls(mechanism)
+        analysis = _LAST["analysis"] = cls(mechanism)
         _CACHE[mechanism] = analysis
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
@@ -213,6 +217,7 @@ class Analysis:
 
 _CACHE: OrderedDict[Mechanism, Analysis] = OrderedDict()
 _CACHE_SIZE = 32
+_LAST: dict[str, Analysis] = {}
 
 
 def analyze(mechanism: Mechanism) -> dict[str, Any]:

@@ -29,6 +29,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -38,18 +39,14 @@ import solvers as solver_registry
 from solvers.base import Status
 from topo.errors import UnknownNameError, UnreachableError, UsageError
 from topo.kinematics.actuation import check_values, drives
+from topo.kinematics.onepose import Solver
 from topo.kinematics.plan import Planner, Sites, body_sites
-from topo.kinematics.solution import Solution, format_pose
+from topo.kinematics.solution import RESIDUAL_TOLERANCE, Solution, format_pose
 from topo.kinematics.steps import Close, Place, PlacedPoint, Step, Turn, Via
 from topo.loops import Loop
 from topo.model import Actuator, JointKind, Mechanism
 
 __all__ = ["AssemblyPlan", "Solution", "Step", "format_pose", "RESIDUAL_TOLERANCE"]
-
-#: Loops that close (or are placed) only up to the drawing's own rounding count
-#: as closed below this residual, times the mechanism's size.
-RESIDUAL_TOLERANCE = 1e-6
-
 
 class _State:
     """Rotations, translations and validity while a plan runs (arrays broadcast)."""
@@ -154,6 +151,10 @@ class AssemblyPlan:
                 self._first_link[joint.pin] = joint.links[1]
         self._reference_xy = {pin: mechanism.pin_position(pin) for pin in mechanism.pins}
         self._reference_xy.update({p.name: p.at for p in mechanism.points})
+        self._joint_of = {j.pin: j for j in mechanism.joints}
+        self._drive_index = {d.name: i for i, d in enumerate(self.drives)}
+        self._references = [float(d.reference) for d in self.drives]
+        self._one: Solver | None = None
 
     def __repr__(self) -> str:
         return f"<AssemblyPlan {self.mechanism.name}: {self.solvers}>"
@@ -188,6 +189,10 @@ class AssemblyPlan:
         UsageError
             For an unknown actuator or a value that is not a finite number.
         """
+        if not path:
+            scalars = self._scalars(inputs)
+            if scalars is not None:  # one pose of plain numbers: the float path
+                return self._one_pose().solve(scalars).solution()
         values, shape = self._values(inputs or {})
         if path and len(shape) > 1:
             raise UsageError("a path of inputs must be one-dimensional")
@@ -204,6 +209,12 @@ class AssemblyPlan:
         UsageError
             For an unknown actuator, a non-number or an array.
         """
+        scalars = self._scalars(inputs)
+        if scalars is not None:  # plain numbers: the float path, without building arrays to check them
+            pose = self._one_pose().solve(scalars)
+            if not pose.reachable:
+                raise self._failure(dict(zip(self.actuators, scalars, strict=True)), pose.status, pose.gap)
+            return pose.solution()
         values = {k: float(v) if np.ndim(v) == 0 else v for k, v in (inputs or {}).items()}
         for name, value in values.items():
             if np.ndim(value) != 0:
@@ -226,6 +237,28 @@ class AssemblyPlan:
         return pose, warnings
 
     # -- internals -----------------------------------------------------------
+    def _one_pose(self) -> Solver:
+        if self._one is None:
+            self._one = Solver(self)
+        return self._one
+
+    def _scalars(self, inputs: Mapping[str, Any] | None) -> list[float] | None:
+        """The actuator values as floats when every given value is a finite plain number, else None.
+
+        Anything else (arrays, strings, unknown names) takes the batch path,
+        which also words the errors.
+        """
+        values = list(self._references)
+        if not inputs:
+            return values
+        index = self._drive_index
+        for name, value in inputs.items():
+            i = index.get(name)
+            if i is None or not (isinstance(value, float) or type(value) is int) or not math.isfinite(value):
+                return None
+            values[i] = float(value)
+        return values
+
     def _values(self, inputs: Mapping[str, Any]):
         names = set(self.actuators)
         for name in inputs:
@@ -352,7 +385,7 @@ class AssemblyPlan:
             ax, ay = self._world(state, a, self._local[(a, pin)])
             bx, by = self._world(state, b, self._local[(b, pin)])
             dx, dy = bx - ax, by - ay
-            joint = next(j for j in self.mechanism.joints if j.pin == pin)
+            joint = self._joint_of[pin]
             if joint.kind is JointKind.P:  # only the offset across the slide is a mismatch
                 c, s = state.rot[self._group[joint.links[0]]]
                 ux, uy = joint.axis
@@ -418,15 +451,22 @@ class AssemblyPlan:
         """The error for sample ``i`` if it did not assemble (the first loop at fault), else None."""
         if solution.reachable[i]:
             return None
-        settings = ", ".join(f"{k}={float(v[i]):g}" for k, v in solution.inputs.items())
+        return self._failure({k: float(v[i]) for k, v in solution.inputs.items()},
+                             {k: int(v[i]) for k, v in solution.status.items()},
+                             {k: float(v[i]) for k, v in solution.gap.items()})
+
+    def _failure(self, inputs: Mapping[str, float], status: Mapping[str, int],
+                 gaps: Mapping[str, float]) -> UnreachableError:
+        """The error of a pose that did not assemble: the first loop at fault, in plan order."""
+        settings = ", ".join(f"{k}={v:g}" for k, v in inputs.items())
         units = self.mechanism.units
         ordered = sorted(self.loops, key=lambda l: self._loop_step[l.id])
         for loop in ordered:
-            st = int(solution.status[loop.id][i])
+            st = status[loop.id]
             if st in (Status.CLOSED, Status.UPSTREAM):
                 continue
             where = f"loop {loop.id} ({loop.kind}: {' '.join(loop.joints)})"
-            gap = float(solution.gap[loop.id][i])
+            gap = gaps[loop.id]
             if st == Status.UNREACHABLE:
                 msg = (f"{where} cannot be assembled at {settings}: it is {gap:.6g} {units} from closing")
             elif st == Status.INDETERMINATE:

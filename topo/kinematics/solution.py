@@ -23,13 +23,17 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-__all__ = ["Solution", "format_pose"]
+__all__ = ["Solution", "format_pose", "RESIDUAL_TOLERANCE"]
+
+#: Loops that close (or are placed) only up to the drawing's own rounding count
+#: as closed below this residual, times the mechanism's size.
+RESIDUAL_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,6 +85,23 @@ class Solution:
     margin: dict[str, np.ndarray] = field(default_factory=dict)
     status: dict[str, np.ndarray] = field(default_factory=dict)
 
+    @staticmethod
+    def deferred(make: Callable[[str], Any]) -> Solution:
+        """A solution whose fields are built when first read: ``make(name)`` builds field ``name``.
+
+        Reading a field builds it once; afterwards it is an ordinary
+        attribute. A single pose (:mod:`topo.kinematics.onepose`) is
+        returned this way, so a caller that reads one joint does not pay
+        for every array.
+
+        >>> sol = Solution.deferred(lambda name: {"reachable": np.array([True])}.get(name, {}))
+        >>> sol.reachable.tolist(), sol.joints
+        ([True], {})
+        """
+        solution = _Deferred.__new__(_Deferred)
+        object.__setattr__(solution, "_make", make)
+        return solution
+
     @property
     def samples(self) -> int:
         """Number of samples ``S``."""
@@ -104,6 +125,20 @@ class Solution:
                 for k in self.solvers
             },
         }
+
+
+class _Deferred(Solution):
+    """A :class:`Solution` whose fields are filled in when first read (:meth:`Solution.deferred`)."""
+
+    __slots__ = ("_make",)
+
+    def __getattr__(self, name: str) -> Any:
+        # called only for an empty slot (a field not read yet) or a name that is no field
+        if name.startswith("__") or name not in Solution.__dataclass_fields__:
+            raise AttributeError(name)
+        value = object.__getattribute__(self, "_make")(name)
+        object.__setattr__(self, name, value)
+        return value
 
 
 def format_pose(pose: Mapping[str, Any], units: str = "", indent: str = "  ",
