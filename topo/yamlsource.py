@@ -6,6 +6,13 @@ file of a few hundred bytes can take gigabytes). topo therefore composes the
 YAML node graph itself (no Python object is ever constructed from a tag) and
 converts it into :class:`Node` values that remember their line and column.
 
+Where PyYAML was built with libyaml, the node graph is composed by its C
+loader (``yaml.CSafeLoader``, several times faster), which marks nodes at the
+same lines and columns. Anything it might read differently (a character
+YAML does not allow, a byte-order mark) and every file it refuses is read
+again by the pure-Python loader, so messages about bad files are the same
+with or without libyaml.
+
 Examples
 --------
 >>> doc = parse_text("a: [1, 2]\\nb: x\\n", "f.yaml")
@@ -15,6 +22,7 @@ Examples
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,7 +30,7 @@ import yaml
 
 from topo.errors import MechanismFileError, Problem
 
-__all__ = ["Node", "parse_text", "MAX_NODES", "MAX_DEPTH"]
+__all__ = ["Node", "parse_text", "MAX_NODES", "MAX_DEPTH", "C_LOADER"]
 
 #: Most values a file may expand to (aliases counted at every use).
 MAX_NODES = 100_000
@@ -65,6 +73,16 @@ class Node:
         return isinstance(self.value, list)
 
 
+#: libyaml's loader when PyYAML has it (None without libyaml: the pure loader alone).
+C_LOADER: type | None = getattr(yaml, "CSafeLoader", None)
+
+#: What the pure reader refuses, or reads other than libyaml may: those files take the pure loader.
+_NOT_FOR_C = re.compile(yaml.reader.Reader.NON_PRINTABLE.pattern + "|\ufeff")
+
+# one constructor for every scalar (it keeps no state between scalars)
+_CONSTRUCTOR = yaml.constructor.SafeConstructor()
+
+
 class _Budget:
     def __init__(self, limit: int):
         self.left = limit
@@ -72,7 +90,7 @@ class _Budget:
 
 def _scalar(node: yaml.ScalarNode) -> Any:
     constructor = yaml.SafeLoader.yaml_constructors[node.tag]
-    return constructor(yaml.SafeLoader(""), node)
+    return constructor(_CONSTRUCTOR, node)
 
 
 def _convert(node: yaml.Node, file: str, problems: list[Problem], budget: _Budget) -> Node:
@@ -129,7 +147,7 @@ class _TooLarge(Exception):
     pass
 
 
-def _check_depth(text: str, file: str, limit: int = MAX_DEPTH) -> None:
+def _check_depth(text: str, file: str, limit: int = MAX_DEPTH, loader: type = yaml.SafeLoader) -> None:
     """Refuse documents nested deeper than ``limit`` collections.
 
     PyYAML's composer recurses once per level, so a few kilobytes of ``[[[...``
@@ -137,7 +155,7 @@ def _check_depth(text: str, file: str, limit: int = MAX_DEPTH) -> None:
     so the depth is measured on the events before anything is composed.
     """
     depth = 0
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+    for event in yaml.parse(text, Loader=loader):
         if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
             depth += 1
             if depth > limit:
@@ -159,9 +177,11 @@ def parse_text(text: str, file: str = "<string>", max_nodes: int = MAX_NODES) ->
         tag, a duplicate key, or a document that expands past ``max_nodes``
         values (an alias bomb).
     """
+    root = _compose_c(text, file)
     try:
-        _check_depth(text, file)
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        if root is None:
+            _check_depth(text, file)
+            root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
@@ -189,6 +209,17 @@ def parse_text(text: str, file: str = "<string>", max_nodes: int = MAX_NODES) ->
     if problems:
         raise MechanismFileError(problems)
     return doc
+
+
+def _compose_c(text: str, file: str) -> yaml.Node | None:
+    """The node graph by libyaml; None where the pure loader must read the file (see the module's notes)."""
+    if C_LOADER is None or _NOT_FOR_C.search(text):
+        return None
+    try:
+        _check_depth(text, file, loader=C_LOADER)
+        return yaml.compose(text, Loader=C_LOADER)
+    except (yaml.YAMLError, MechanismFileError, UnicodeError, RecursionError):
+        return None  # the pure loader reads it again and words the error
 
 
 def is_number(value: Any) -> bool:
