@@ -9,7 +9,7 @@ function), so a rule cannot be broken by an import that happens to run late:
 2. The core (the flat base, ``structure``, ``kinematics``, ``physics``,
    ``plot``) never imports ``hardware``, ``topo.commands``, ``topo.gui`` or
    ``topo.cli``: the application layer is their only importer.
-3. The flat base (model, errors, yamlsource, graph, cycles, loops, geometry)
+3. The flat base (model, errors, yamlsource, graph, cycles, blocks, loops, geometry)
    imports nothing above it. The loader is the one base module that
    reaches up: it re-assembles the reference pose of a file with
    ``length:`` overrides (``topo.analysis`` for the driving pairs, then
@@ -19,7 +19,8 @@ function), so a rule cannot be broken by an import that happens to run late:
    only heavy third-party packages are imported inside functions. The
    command modules import what their ``run`` needs inside it, so that
    ``topo --help`` loads no command's dependencies.
-6. ``import topo`` loads none of serial, pymunk, sympy, matplotlib.
+6. ``import topo`` loads none of serial, pymunk, sympy, matplotlib; analyzing
+   and solving a mechanism does not load networkx either.
 """
 
 from __future__ import annotations
@@ -33,8 +34,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 FIRST_PARTY = ("topo", "solvers", "hardware", "mechanisms")
-BASE = {"topo", "topo.model", "topo.errors", "topo.yamlsource", "topo.graph", "topo.cycles", "topo.loops",
-        "topo.geometry"}
+BASE = {"topo", "topo.model", "topo.errors", "topo.yamlsource", "topo.graph", "topo.cycles", "topo.blocks",
+        "topo.loops", "topo.geometry"}
 #: Base modules that sit on the loader or the analysis: the loader itself, the gait file writer (it loads
 #: what it wrote), the analysis and its report.
 ON_TOP = {"topo.loader", "topo.gaitfile", "topo.analysis", "topo.report"}
@@ -171,3 +172,14 @@ def test_import_topo_stays_light(heavy):
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "False"
+
+
+def test_analysis_and_a_pose_need_no_networkx():
+    """networkx stays off the path of ``topo.analyze`` (the POC blocks are found in plain Python)."""
+    code = ("import sys, topo\n"
+            "for name in ('lizard', 'strandbeest', 'slider-crank', 'watt-six-bar', 'klann-walker'):\n"
+            "    m = topo.load(name); topo.analyze(m); topo.solve_pose(m).joints\n"
+            "print('networkx' in sys.modules, 'topo.structure.poc' in sys.modules)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["False", "True"]

@@ -70,6 +70,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from topo.blocks import blocks_between
 from topo.loops import Loop
 from topo.model import JointKind, Mechanism
 from topo.structure.mobility import loop_walk, numeric_label, rank_and_null
@@ -575,22 +576,19 @@ def relative_poc(edges: Sequence[tuple[str, str, PocSet]], start: str, end: str)
     """
     if start == end:
         return ZERO
-    import networkx as nx
-
-    graph = nx.Graph()
-    graph.add_edges_from((u, v) for u, v, _ in edges if u != v)
-    if start not in graph or end not in graph or not nx.has_path(graph, start, end):
+    graph: dict[str, set[str]] = {}
+    for u, v, _ in edges:
+        if u != v:
+            graph.setdefault(u, set()).add(v)
+            graph.setdefault(v, set()).add(u)
+    # sorted neighbours: the search, hence the blocks, do not depend on hash order
+    way = blocks_between({n: sorted(graph[n]) for n in graph}, start, end)
+    if way is None:
         return None
-    blocks = [set(b) for b in nx.biconnected_components(graph)]
-    tree = nx.Graph()
-    for i, block in enumerate(blocks):
-        tree.add_edges_from((("block", i), ("link", n)) for n in block)
-    path = nx.shortest_path(tree, ("link", start), ("link", end))
     result = ZERO
-    for k in range(1, len(path), 2):
-        block = blocks[path[k][1]]
+    for block, enter, leave in way:
         inside = [e for e in edges if e[0] in block and e[1] in block]
-        reduced = _reduce_block(inside, path[k - 1][1], path[k + 1][1])
+        reduced = _reduce_block(inside, enter, leave)
         if reduced is None:
             return None
         result = union(result, reduced)
