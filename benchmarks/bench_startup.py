@@ -1,8 +1,14 @@
-"""Start-up cost of ``topo analyze lizard`` against its bare imports.
+"""Start-up cost of ``topo analyze lizard`` against its bare imports, and of a Newton mechanism.
 
 Runs both as whole processes, 10 times each, and prints the medians and their
 ratio. The goal is a ratio of at most 2: the analysis itself, and the imports
 topo adds, must cost no more than importing numpy, networkx and PyYAML.
+
+Then ``topo solve 3-rrr`` (two coupled loops closed by the Newton solver),
+as a process, with the residual and Jacobian written out
+(``solvers.newton.loop_equations``, now) and derived with sympy at start-up
+(``compiled_equations``, as before): CPU time of the process (user + system,
+so the figure holds on a busy machine), median of the runs. Goal: at most 1.5 s.
 
 Usage: ``python benchmarks/bench_startup.py [--runs N]``
 """
@@ -10,6 +16,7 @@ Usage: ``python benchmarks/bench_startup.py [--runs N]``
 from __future__ import annotations
 
 import argparse
+import resource
 import shutil
 import statistics
 import subprocess
@@ -26,6 +33,22 @@ def median_seconds(command: list[str], runs: int) -> float:
     return statistics.median(times)
 
 
+def median_cpu(command: list[str], runs: int) -> float:
+    """Median CPU seconds (user + system) of ``runs`` runs of a process."""
+    times = []
+    for _ in range(runs):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        times.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(times)
+
+
+#: ``topo solve 3-rrr`` with the equations derived by sympy at start-up (the behaviour before).
+SYMPY = ("import sys; import solvers.newton as n; n.loop_equations = n.compiled_equations; "
+         "from topo.cli import main; sys.argv = ['topo', 'solve', '3-rrr']; main()")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=10)
@@ -37,6 +60,10 @@ def main() -> None:
     print(f"python -c 'import numpy, networkx, yaml': {base * 1000:7.1f} ms (median of {args.runs})")
     print(f"topo analyze lizard:                      {analyze * 1000:7.1f} ms (median of {args.runs})")
     print(f"ratio: {analyze / base:.2f} (goal: at most 2)")
+    now = median_cpu(command + ["solve", "3-rrr"], args.runs)
+    before = median_cpu([sys.executable, "-c", SYMPY], args.runs)
+    print(f"topo solve 3-rrr, CPU s (median of {args.runs}): sympy derivation {before:5.2f}, "
+          f"written-out equations {now:5.2f} (goal: at most 1.5) {'met' if now <= 1.5 else 'NOT met'}")
 
 
 if __name__ == "__main__":

@@ -3,11 +3,13 @@
 Loops that no closed form covers (the forward kinematics of a 3-RRR
 platform, a Stephenson III six-bar driven at its far link) are solved
 numerically. The equations of a :class:`~solvers.base.LoopProblem` (two per
-cycle, one per actuator relation) are written once with sympy, their
-Jacobian is derived symbolically, and both are lambdified to numpy and cached
-per problem, so a sweep evaluates plain numpy expressions. sympy is imported
-only here, and only when a numeric problem is first solved: analytic work
-never imports it.
+cycle, one per actuator relation) and their Jacobian are evaluated by
+:func:`loop_equations`, written out from the terms of the problem (the
+derivative of a turned segment ``R(θ) v`` is the segment turned a quarter
+more, of a slide ``s w`` the direction ``w``): no derivation happens at
+start-up. :func:`compiled_equations` derives the same residual and Jacobian
+with sympy; it is the reference the direct form is tested against, and is
+imported only when asked for.
 
 The iteration is Levenberg-Marquardt (Newton with a damping that vanishes as
 it converges, so it keeps Newton's quadratic convergence near a root and
@@ -51,12 +53,13 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
 from .base import BlockResult, LoopProblem, Status
 
-__all__ = ["NewtonSolver", "compiled_equations"]
+__all__ = ["NewtonSolver", "compiled_equations", "loop_equations"]
 
 #: Residual (times the mechanism's size) below which a loop counts as closed.
 CLOSURE_TOLERANCE = 1e-12
@@ -67,8 +70,100 @@ RESTARTS = 12
 
 
 @functools.lru_cache(maxsize=256)
+def loop_equations(key: tuple[Any, ...]) -> tuple[Callable[..., Any], tuple[str, ...], int, int]:
+    """Residual and Jacobian of a problem (``LoopProblem.key()``), written out without sympy.
+
+    Same contract and parameter order as :func:`compiled_equations`:
+    returns ``(function, parameter_names, equations, unknowns)``, where
+    ``function(*unknowns, *parameters)`` returns the residual list and the
+    row-major Jacobian list (entries may be scalars where constant).
+
+    >>> from solvers.base import Cycle, Term
+    >>> cycle = Cycle((Term((1.0, 0.0), angle=0), Term((0.0, 1.0), angle=1)), "c0")
+    >>> f, names, m, n = loop_equations(((("a", "b"), (), (cycle,), ())))
+    >>> names, m, n
+    (('c0.x', 'c0.y'), 2, 2)
+    >>> residual, jacobian = f(0.0, 0.0, -1.0, -1.0)
+    >>> [float(v) for v in residual], [float(v) for v in jacobian]
+    ([0.0, 0.0], [-0.0, -1.0, 1.0, -0.0])
+    """
+    angles, slides, cycles, relations = key
+    n_angles = len(angles)
+    n = n_angles + len(slides)
+    names: list[str] = []
+
+    def param(full: str) -> int:
+        if full not in names:
+            names.append(full)
+        return names.index(full)
+
+    # per cycle: (offset x, y parameter indices or None, terms as (angle, vector, slide, direction, sign))
+    layout = []
+    for cycle in cycles:
+        offset = (param(cycle.offset + ".x"), param(cycle.offset + ".y")) if cycle.offset else None
+        terms = []
+        for term in cycle.terms:
+            direction = None
+            if term.angle is None:
+                direction = (param(term.direction + ".x"), param(term.direction + ".y"))
+            vector = None if term.vector is None else (float(term.vector[0]), float(term.vector[1]))
+            slide = None if term.slide is None else n_angles + term.slide
+            terms.append((term.angle, vector, slide, direction, float(term.sign)))
+        layout.append((offset, terms))
+    rel_layout = [(rel.kind, rel.first, rel.second, param(rel.value)) for rel in relations]
+
+    def function(*args: Any) -> tuple[list[Any], list[Any]]:
+        x, p = args[:n], args[n:]
+        trig: dict[int, tuple[Any, Any]] = {}
+        residual: list[Any] = []
+        jacobian: list[Any] = []
+        for offset, terms in layout:
+            ex, ey = (p[offset[0]], p[offset[1]]) if offset else (0.0, 0.0)
+            row_x: list[Any] = [0.0] * n
+            row_y: list[Any] = [0.0] * n
+            for angle, vector, slide, direction, sign in terms:
+                if angle is not None and vector is not None:
+                    if angle not in trig:
+                        trig[angle] = (np.cos(x[angle]), np.sin(x[angle]))
+                    c, s = trig[angle]
+                    vx, vy = c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]
+                elif direction is not None:
+                    vx, vy = p[direction[0]], p[direction[1]]
+                else:  # a problem the planner never builds (a term with neither)
+                    raise ValueError("a term needs an angle and a vector, or a direction")
+                if slide is not None:
+                    row_x[slide] = row_x[slide] + sign * vx
+                    row_y[slide] = row_y[slide] + sign * vy
+                    if angle is not None:  # d(s R v)/dθ = s R(θ + 90°) v
+                        row_x[angle] = row_x[angle] - sign * x[slide] * vy
+                        row_y[angle] = row_y[angle] + sign * x[slide] * vx
+                    vx, vy = x[slide] * vx, x[slide] * vy
+                elif angle is not None:
+                    row_x[angle] = row_x[angle] - sign * vy
+                    row_y[angle] = row_y[angle] + sign * vx
+                ex, ey = ex + sign * vx, ey + sign * vy
+            residual += [ex, ey]
+            jacobian += row_x + row_y
+        for kind, first, second, value in rel_layout:
+            row: list[Any] = [0.0] * n
+            if kind == "angle":
+                residual.append(x[first] - x[second] - p[value])
+                row[first] += 1.0
+                row[second] -= 1.0
+            else:
+                residual.append(x[n_angles + first] - p[value])
+                row[n_angles + first] += 1.0
+            jacobian += row
+        return residual, jacobian
+
+    return function, tuple(names), 2 * len(cycles) + len(relations), n
+
+
+@functools.lru_cache(maxsize=256)
 def compiled_equations(key: tuple) -> tuple[Callable, tuple[str, ...], int, int]:
-    """Lambdified residual and Jacobian of a problem (``LoopProblem.key()``).
+    """Lambdified residual and Jacobian of a problem (``LoopProblem.key()``), derived with sympy.
+
+    The reference for :func:`loop_equations` (which the solver uses).
 
     Returns ``(function, parameter_names, equations, unknowns)``;
     ``function(*unknowns, *parameters)`` returns the residual list and the
@@ -122,7 +217,7 @@ class _System:
 
     def __init__(self, problem: LoopProblem):
         self.problem = problem
-        self.function, self.names, self.m, self.n = compiled_equations(problem.key())
+        self.function, self.names, self.m, self.n = loop_equations(problem.key())
         self.square = self.m == self.n
         self.angles = len(problem.angles)
         self.directions = {t.direction for c in problem.cycles for t in c.terms if t.direction}

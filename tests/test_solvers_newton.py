@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from conftest import BUNDLED
 
+from solvers import newton
 from solvers.base import Status
-from solvers.newton import NewtonSolver, compiled_equations
+from solvers.newton import NewtonSolver, compiled_equations, loop_equations
 from topo.analysis import assembly_plan
 from topo.kinematics.plan import Close
 from topo.loader import load, load_text
@@ -186,11 +187,11 @@ def test_jacobian_is_compiled_once_per_problem():
     m = load_text(THREE_RRR)
     plan = assembly_plan(m)
     problem = next(s for s in plan.steps if isinstance(s, Close)).problem
-    compiled_equations(problem.key())
-    before = compiled_equations.cache_info()
+    loop_equations(problem.key())
+    before = loop_equations.cache_info()
     plan.solve({"B1": [-30.0, -20.0]})
     plan.solve({"B1": [-35.0]}, path=True)
-    after = compiled_equations.cache_info()
+    after = loop_equations.cache_info()
     assert after.misses == before.misses and after.hits > before.hits
 
 
@@ -205,3 +206,54 @@ def test_unreachable_numeric_loop_reports_the_least_squares_gap():
     far = assembly_plan(m2).solve({"B1": 150.0})
     assert not far.reachable[0] and far.status["L1"][0] in (Status.UNREACHABLE, Status.OTHER_BRANCH)
     assert np.all(np.isfinite(far.joints["P1"]))
+
+
+def _numeric_problems():
+    """Every problem the Newton solver closes in the bundled mechanisms and the 3-RRR above."""
+    plans = [assembly_plan(load_text(THREE_RRR))] + [assembly_plan(load(name)) for name in BUNDLED]
+    plans += [assembly_plan(load_text(THREE_RRR), solver="newton")]
+    problems = {}
+    for plan in plans:
+        for step in plan.steps:
+            if isinstance(step, Close) and step.solver == "newton":
+                problems[step.problem.key()] = step.problem
+    return list(problems.values())
+
+
+def test_direct_equations_match_the_sympy_derivation_and_finite_differences():
+    rng = np.random.default_rng(3)
+    problems = _numeric_problems()
+    assert len(problems) >= 2
+    for problem in problems:
+        direct, names, m, n = loop_equations(problem.key())
+        symbolic, sym_names, sym_m, sym_n = compiled_equations(problem.key())
+        assert (names, m, n) == (sym_names, sym_m, sym_n)
+        x = rng.uniform(-3.0, 3.0, (n, 50))
+        p = rng.uniform(-5.0, 5.0, (len(names), 50))
+        f = np.array([np.broadcast_to(v, (50,)) for v in direct(*x, *p)[0]])
+        j = np.array([np.broadcast_to(v, (50,)) for v in direct(*x, *p)[1]])
+        fs = np.array([np.broadcast_to(v, (50,)) for v in symbolic(*x, *p)[0]])
+        js = np.array([np.broadcast_to(v, (50,)) for v in symbolic(*x, *p)[1]])
+        np.testing.assert_allclose(f, fs, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(j, js, rtol=0, atol=1e-12)
+        # an independent check of the derivative: central differences of the residual
+        h = 1e-6
+        for k in range(n):
+            up, down = x.copy(), x.copy()
+            up[k] += h
+            down[k] -= h
+            fd = (np.array([np.broadcast_to(v, (50,)) for v in direct(*up, *p)[0]])
+                  - np.array([np.broadcast_to(v, (50,)) for v in direct(*down, *p)[0]])) / (2 * h)
+            np.testing.assert_allclose(j.reshape(m, n, 50)[:, k], fd, rtol=0, atol=1e-6)
+
+
+def test_solutions_with_the_direct_equations_equal_those_with_sympy(monkeypatch):
+    m = load_text(THREE_RRR)
+    plan = assembly_plan(m)
+    inputs = {"B1": np.linspace(-40.0, -20.0, 7)}
+    direct = plan.solve(inputs)
+    monkeypatch.setattr(newton, "loop_equations", compiled_equations)  # the solver looks it up per solve
+    symbolic = plan.solve(inputs)
+    assert direct.reachable.tolist() == symbolic.reachable.tolist() and direct.reachable.any()
+    for pin in m.pins:
+        np.testing.assert_allclose(direct.joints[pin], symbolic.joints[pin], rtol=0, atol=1e-9)
