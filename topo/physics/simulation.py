@@ -428,6 +428,7 @@ class Simulation:
         self._body_list = [self.bodies[k] for k in order]
         self.names = tuple(dict.fromkeys(p.name for p in probes))
         self._first_probe = np.array([[p.name for p in probes].index(n) for n in self.names], int)
+        self._batch = _batch_reader(self.space, self._body_list)
 
     def _slew(self, actuator: str) -> float:
         servo = self.mechanism.hardware_for(actuator)
@@ -442,11 +443,29 @@ class Simulation:
 
     def read(self) -> np.ndarray:
         """World positions of every probe, shape ``(len(probes), 2)``."""
-        poses = np.array([(b.position.x, b.position.y, b.angle) for b in self._body_list], float)
-        pose = poses[self._probe_body]
-        c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+        return self._probe_positions(self._poses())
+
+    def _poses(self) -> np.ndarray:
+        """``(angle, x, y)`` of every body, shape ``(bodies, 3)``, in the order of ``_body_list``.
+
+        With ``pymunk.batch`` (pymunk 7) one call copies them all out of
+        Chipmunk; reading the bodies one attribute at a time cost more than
+        the physics step itself.
+        """
+        if self._batch is None:
+            return np.array([(b.angle, b.position.x, b.position.y) for b in self._body_list], float)
+        batch, fields, buffer, order = self._batch
+        buffer.clear()
+        batch.get_space_bodies(self.space, fields, buffer)
+        return np.frombuffer(buffer.float_buf(), dtype=float).reshape(-1, 3)[order]
+
+    def _probe_positions(self, poses: np.ndarray) -> np.ndarray:
+        """Probe positions from body poses ``(..., bodies, 3)``: shape ``(..., probes, 2)``."""
+        pose = poses[..., self._probe_body, :]
+        angle = pose[..., 0]
+        c, s = np.cos(angle), np.sin(angle)
         x, y = self._probe_local[:, 0], self._probe_local[:, 1]
-        return np.column_stack((pose[:, 0] + c * x - s * y, pose[:, 1] + s * x + c * y))
+        return np.stack((pose[..., 1] + c * x - s * y, pose[..., 2] + s * x + c * y), axis=-1)
 
     def positions(self, probes: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Position of every joint (pin) and point, read on its first link.
@@ -494,12 +513,19 @@ class Simulation:
         names = [a for a in path if a in self._targets]
         columns = np.column_stack([np.asarray(path[a], float) for a in names]) if names else None
         count = 0 if columns is None else len(columns)
-        out = np.empty((count, len(self.probes), 2)) if record else None
-        for i in range(count):
-            self.step(dict(zip(names, columns[i].tolist(), strict=True)))
-            if record:
-                out[i] = self.read()
-        return out
+        poses = np.empty((count, len(self._body_list), 3)) if record else None
+        targets, drivers, space, dt = self._targets, self._drivers, self.space, self.dt
+        rows = columns.tolist() if columns is not None else []
+        for i, row in enumerate(rows):  # step() inlined: this loop is the simulation's hot path
+            targets.update(zip(names, row, strict=True))
+            for name, drv in drivers:
+                drv.steer(targets[name], dt)
+            space.step(dt)
+            self.steps += 1
+            self.time += dt
+            if poses is not None:
+                poses[i] = self._poses()  # the probes are computed from the poses once, after the loop
+        return None if poses is None else self._probe_positions(poses)
 
     def step_sizes(self, max_step_deg: float = 1.0, max_step_rel: float = 0.005) -> dict[str, float]:
         """Largest change per step of each actuator along a path: degrees for R, length for P.
@@ -580,6 +606,25 @@ class Simulation:
             if quiet >= 3:
                 return count
         return max_steps
+
+
+def _batch_reader(space, bodies: list) -> tuple | None:
+    """``(pymunk.batch, fields, buffer, order)`` reading ``bodies`` in one call, or None before pymunk 7.
+
+    ``order`` takes the space's own order (kept from here on: no body is
+    added or removed after the simulation is built) to that of ``bodies``.
+    """
+    try:
+        from pymunk import batch
+    except ImportError:
+        return None
+    buffer = batch.Buffer()
+    batch.get_space_bodies(space, batch.BodyFields.BODY_ID, buffer)
+    index = {body_id: i for i, body_id in enumerate(np.frombuffer(buffer.int_buf(), dtype=np.uintp).tolist())}
+    if any(b.id not in index for b in bodies):
+        return None
+    order = np.array([index[b.id] for b in bodies], int)
+    return batch, batch.BodyFields.ANGLE | batch.BodyFields.POSITION, batch.Buffer(), order
 
 
 def _shapes(pymunk, body, features: list[np.ndarray], radius: float) -> list:
