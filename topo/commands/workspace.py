@@ -42,6 +42,10 @@ def configure(parser) -> None:
     parser.add_argument("--max-samples", type=int, default=MAX_SAMPLES, metavar="S",
                         help=f"refuse sweeps of more than S samples (default {MAX_SAMPLES:.0e}); raise it "
                              "to sweep more")
+    parser.add_argument("--kernel", choices=("auto", "numpy", "numba"), default="auto",
+                        help="the sweep's counts and bounds: 'numpy' (the reference), 'numba' (compiled, the same "
+                             "figures; pip install topo[fast]) or 'auto' (numba where installed, it covers the "
+                             "mechanism, there is no --plot and the grid is large enough to gain; default)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -109,7 +113,7 @@ def run(args) -> Output:
     progress = Progress(total, "workspace", "pose")
     start = time.perf_counter()
     try:
-        result = sweep(plan, args.grid, keep=KEEP if args.plot else 0, progress=progress.update)
+        result = sweep(plan, args.grid, keep=KEEP if args.plot else 0, progress=progress.update, kernel=args.kernel)
     finally:
         progress.close()
     seconds = time.perf_counter() - start

@@ -51,6 +51,11 @@ _FAR = 1e300
 #: Positions kept per loop and joint (or point) for a plot.
 KEEP = 60_000
 
+#: Fewest samples for which ``kernel="auto"`` considers the compiled kernel:
+#: below, the numpy sweep (about 16 M poses/s here) takes less time than
+#: importing numba and loading the kernel (about 0.8 s).
+AUTO_SAMPLES = 1 << 24
+
 
 def grid_values(plan: AssemblyPlan, grid: int) -> list[np.ndarray]:
     """The ``grid`` values of each actuator (ends included; [-180, 180) for an R without range)."""
@@ -189,7 +194,7 @@ def _count(mask, chunk_shape: tuple) -> int:
 
 
 def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
-          progress: Callable[[int], None] | None = None) -> Sweep:
+          progress: Callable[[int], None] | None = None, kernel: str = "numpy") -> Sweep:
     """Sweep every actuator of ``plan`` over ``grid`` values.
 
     Parameters
@@ -205,9 +210,44 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
         (0: none).
     progress : callable, optional
         Called with the number of samples done after each chunk.
+    kernel : {"numpy", "numba", "auto"}
+        ``"numpy"``: the array sweep (the reference). ``"numba"``: the
+        compiled kernel of :mod:`topo.kinematics.compiled` (the same counts
+        and bounds; UsageError where it does not apply, with ``keep``, or
+        without numba). ``"auto"``: the compiled kernel where numba is
+        installed, it covers the plan, ``keep`` is 0, the grid has at least
+        :data:`AUTO_SAMPLES` samples and it is estimated faster.
     """
-    m = plan.mechanism
     values = grid_values(plan, grid)
+    sizes = [len(v) for v in values]
+    samples = int(math.prod(sizes))
+    if kernel not in ("numpy", "numba", "auto"):
+        raise UsageError(f"--kernel: unknown kernel {kernel!r} (choose from auto, numpy, numba)")
+    if keep and kernel == "numba":
+        raise UsageError("--kernel numba gives counts and bounds only, not the positions a plot needs; "
+                         "use --kernel numpy or auto")
+    if not keep and (kernel == "numba" or (kernel == "auto" and samples >= AUTO_SAMPLES)):
+        from topo.kinematics.compiled import compile_sweep
+
+        compiled = compile_sweep(plan, kernel, sizes)
+        if compiled is not None:
+            reachable, loops, bounds = compiled.run(values, progress)
+            return Sweep(samples, reachable, loops, bounds, _actuators(plan, values))
+    return _numpy_sweep(plan, values, chunk, keep, progress)
+
+
+def _actuators(plan: AssemblyPlan, values: list[np.ndarray]) -> list[dict[str, Any]]:
+    actuators = []
+    for drive, vals in zip(plan.drives, values, strict=True):
+        lo, hi = drive.sweep()
+        actuators.append({"name": drive.name, "range": [float(lo), float(hi)], "values": int(vals.size),
+                          "unit": "deg" if drive.kind is JointKind.R else plan.mechanism.units})
+    return actuators
+
+
+def _numpy_sweep(plan: AssemblyPlan, values: list[np.ndarray], chunk: int, keep: int,
+                 progress: Callable[[int], None] | None) -> Sweep:
+    """The array sweep: the plan evaluated on chunks of the grid (see :func:`sweep`)."""
     k = len(values)
     sizes = [len(v) for v in values]
     samples = int(math.prod(sizes))
@@ -298,11 +338,7 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
     for name, _, _, _ in sites:
         lo, hi = lows[name], highs[name]
         bounds[name] = None if not reachable_total else [float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])]
-    actuators = []
-    for drive, vals in zip(plan.drives, values, strict=True):
-        lo, hi = drive.sweep()
-        actuators.append({"name": drive.name, "range": [float(lo), float(hi)], "values": int(vals.size),
-                          "unit": "deg" if drive.kind is JointKind.R else m.units})
+    actuators = _actuators(plan, values)
     regions = {loop: {name: (np.concatenate(parts) if parts else np.empty((0, 2))) for name, parts in table.items()}
                for loop, table in kept.items()}
     curves = {(loop, name) for loop, names in panels.items() for name in names if sum(depends[name]) == 1}

@@ -1,0 +1,163 @@
+"""The compiled sweep kernel (numba) against the numpy sweep, its cache, and ``--kernel``."""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+
+import pytest
+from conftest import BUNDLED
+
+from topo import cache
+from topo.analysis import assembly_plan
+from topo.errors import UsageError
+from topo.kinematics import compiled
+from topo.kinematics.workspace import grid_values, sweep
+from topo.loader import load, load_text
+
+numba = pytest.importorskip("numba", reason="numba is not installed (the optional topo[fast] extra)")
+
+#: Values per actuator: every one- and two-actuator mechanism at about 40 000 samples.
+GRIDS = {1: 40_000, 2: 200, 4: 12}
+
+
+@pytest.fixture(autouse=True)
+def private_cache(tmp_path_factory, monkeypatch):
+    """Kernels compiled by the tests go to a cache folder of the test session, never the user's."""
+    monkeypatch.setenv(cache.ENVIRONMENT, str(tmp_path_factory.getbasetemp() / "topo-cache"))
+
+
+def _same(plan, grid):
+    reference = sweep(plan, grid, kernel="numpy")
+    fast = sweep(plan, grid, kernel="numba")
+    assert (fast.samples, fast.reachable, fast.loops) == (reference.samples, reference.reachable, reference.loops)
+    assert fast.bounds == reference.bounds  # exactly: the kernel repeats the numpy sweep's every operation
+    assert fast.actuators == reference.actuators
+    return reference
+
+
+@pytest.mark.parametrize("name", ["five-bar", "four-bar", "slider-crank"])
+def test_numba_and_numpy_give_identical_counts_and_bounds(name):
+    plan = assembly_plan(load(name))
+    reference = _same(plan, GRIDS[len(plan.drives)])
+    assert reference.reachable > 0
+    if name == "five-bar":  # some samples close and some do not: both sides of the boundary are compared
+        assert reference.reachable < reference.samples
+
+
+def _bundled_with(actuators):
+    names = []
+    for name in BUNDLED:
+        plan = assembly_plan(load(name))
+        if len(plan.drives) in actuators:
+            names.append(name)
+    return names
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", _bundled_with({1, 2, 4}))
+def test_every_bundled_mechanism_the_kernel_covers_sweeps_identically(name):
+    plan = assembly_plan(load(name))
+    try:
+        compiled.kernel_source(plan)
+    except compiled.Unsupported as exc:  # a Newton loop: the numpy sweep alone, and --kernel numba says so
+        assert "newton" in str(exc)
+        with pytest.raises(UsageError, match="newton"):
+            sweep(plan, 3, kernel="numba")
+        return
+    _same(plan, GRIDS[len(plan.drives)])
+
+
+def test_a_newton_mechanism_is_refused_by_numba_and_swept_by_auto():
+    plan = assembly_plan(load("stephenson-six-bar"))
+    with pytest.raises(UsageError, match="cannot sweep stephenson-six-bar: .*newton"):
+        sweep(plan, 5, kernel="numba")
+    assert sweep(plan, 5, kernel="auto").to_json() == sweep(plan, 5).to_json()
+
+
+def test_auto_weighs_the_work_of_both_kernels():
+    five_bar = compiled.work(assembly_plan(load("five-bar")), [4000, 4000])
+    lizard = compiled.work(assembly_plan(load("lizard")), [64] * 4)
+    assert five_bar[0] < five_bar[1]   # one dyad on the whole grid: compiled scalar code wins
+    assert lizard[0] > lizard[1]       # four dyads on their own two-axis grids: numpy's broadcasting wins
+    assert compiled.compile_sweep(assembly_plan(load("lizard")), "auto", [64] * 4) is None
+
+
+def test_plots_need_positions_the_kernel_does_not_keep():
+    with pytest.raises(UsageError, match="counts and bounds only"):
+        sweep(assembly_plan(load("five-bar")), 10, keep=100, kernel="numba")
+    with pytest.raises(UsageError, match="unknown kernel"):
+        sweep(assembly_plan(load("five-bar")), 10, kernel="fortran")
+
+
+def _entry(plan):
+    import hashlib
+
+    digest = hashlib.sha256(compiled.kernel_source(plan).encode()).hexdigest()[:32]
+    return cache.folder("kernels") / f"sweep_{digest}.py"
+
+
+def test_a_corrupted_cache_entry_is_ignored_and_rewritten():
+    plan = assembly_plan(load("five-bar"))
+    values = grid_values(plan, 300)
+    expected = compiled.CompiledSweep(plan).run(values)
+    entry = _entry(plan)
+    assert entry.read_text() == compiled.kernel_source(plan)
+    entry.write_text("import os\nos.remove(__file__)\n")  # not the generated source: never executed
+    for extra in (entry.parent / "__pycache__").iterdir():  # numba's index and machine code, damaged
+        extra.write_bytes(b"\x00garbage")
+    again = compiled.CompiledSweep(plan)
+    assert again.run(values) == expected
+    assert entry.read_text() == compiled.kernel_source(plan)
+
+
+def test_the_cache_key_changes_with_the_structure():
+    five_bar = assembly_plan(load("five-bar"))
+    longer = assembly_plan(load_text(_five_bar_with_longer_cranks()))
+    first, second = _entry(five_bar), _entry(longer)
+    assert first != second
+    compiled.CompiledSweep(five_bar)
+    compiled.CompiledSweep(longer)
+    assert first.is_file() and second.is_file()
+    assert _entry(assembly_plan(load("five-bar"))) == first   # the same structure: the same entry
+
+
+def _five_bar_with_longer_cranks() -> str:
+    """The bundled five-bar with crank A's ground pivot moved: the same topology, other dimensions."""
+    from mechanisms import bundled_path
+
+    text = bundled_path("five-bar").read_text()
+    assert "at: [0, 0]}" in text
+    return text.replace("at: [0, 0]}", "at: [-0.5, 0]}", 1)
+
+
+def test_a_cache_folder_others_can_write_is_not_used(tmp_path, monkeypatch):
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    os.chmod(shared, 0o777)
+    monkeypatch.setenv(cache.ENVIRONMENT, str(shared))
+    assert cache.folder("kernels") is None
+    plan = assembly_plan(load("four-bar"))
+    result = compiled.CompiledSweep(plan).run(grid_values(plan, 50))
+    assert result[0] == sweep(plan, 50).reachable
+    assert not (shared / "kernels" / "__pycache__").exists() or not any((shared / "kernels").glob("*.py"))
+    monkeypatch.setenv(cache.ENVIRONMENT, "")
+    assert cache.folder("kernels") is None   # an empty value turns the cache off
+    private = tmp_path / "private"
+    monkeypatch.setenv(cache.ENVIRONMENT, str(private))
+    made = cache.folder("kernels")
+    assert made is not None and stat.S_IMODE(os.stat(made).st_mode) == 0o700
+
+
+def test_cli_kernels_print_the_same_json(run_cli):
+    outputs = []
+    for kernel in ("numpy", "numba", "auto"):
+        status, out, err = run_cli("workspace", "five-bar", "--grid", "300", "--json", "--kernel", kernel)
+        assert status == 0, err
+        outputs.append(json.loads(out))
+    assert outputs[0] == outputs[1] == outputs[2]
+    status, _, err = run_cli("workspace", "five-bar", "--grid", "20", "--plot", "x.png", "--kernel", "numba")
+    assert status == 2 and "counts and bounds only" in err
+    status, _, err = run_cli("workspace", "stephenson-six-bar", "--grid", "20", "--kernel", "numba")
+    assert status == 2 and "newton" in err

@@ -1,0 +1,88 @@
+"""The user's cache folder: where topo keeps what it compiled, for the next run.
+
+``$TOPO_CACHE_DIR`` if set (an empty value turns the cache off), else
+``$XDG_CACHE_HOME/topo``, else ``~/.cache/topo``. A folder is used only if it
+belongs to this user and nobody else may write into it (it is created with
+mode 0700): what is read back from it may be executed, so a folder others
+can write is never trusted, and the caller works without a cache instead.
+Files are written atomically (a temporary file renamed into place), so a
+reader never sees half a file and concurrent writers of the same entry each
+leave a whole one.
+
+Examples
+--------
+>>> import os, tempfile
+>>> with tempfile.TemporaryDirectory() as tmp:
+...     os.environ["TOPO_CACHE_DIR"] = os.path.join(tmp, "c")
+...     path = folder("demo") / "entry.txt"
+...     write_atomically(path, "hello")
+...     text = path.read_text()
+...     del os.environ["TOPO_CACHE_DIR"]
+>>> text
+'hello'
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import stat
+import tempfile
+from pathlib import Path
+
+__all__ = ["root", "folder", "write_atomically", "discard", "ENVIRONMENT"]
+
+#: The environment variable naming the cache folder.
+ENVIRONMENT = "TOPO_CACHE_DIR"
+
+
+def root() -> Path | None:
+    """The cache folder's path (not created), or None when ``$TOPO_CACHE_DIR`` is set empty."""
+    chosen = os.environ.get(ENVIRONMENT)
+    if chosen is not None:
+        return Path(chosen).expanduser() if chosen else None
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "topo"
+
+
+def _private(path: Path) -> bool:
+    """True for a real folder of this user that no one else may write."""
+    try:
+        info = os.lstat(path)
+    except OSError:
+        return False
+    if not stat.S_ISDIR(info.st_mode) or info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        return False
+    getuid = getattr(os, "getuid", None)
+    return getuid is None or info.st_uid == getuid()
+
+
+def folder(name: str) -> Path | None:
+    """The cache sub-folder ``name``, created if missing; None where it is not safe or cannot be made."""
+    base = root()
+    if base is None:
+        return None
+    path = base / name
+    try:
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return path if _private(base) and _private(path) else None
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder, renamed into place."""
+    handle, temp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        os.replace(temp, path)
+    except BaseException:
+        discard(Path(temp))
+        raise
+
+
+def discard(path: Path) -> None:
+    """Remove ``path`` if it is there (a damaged entry; it is written afresh next time)."""
+    with contextlib.suppress(OSError):
+        path.unlink()
