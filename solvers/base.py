@@ -237,6 +237,12 @@ class BlockResult:
         rigid closure how much more mismatch it would accept.
     closed_mask : ndarray of bool, optional
         ``status == CLOSED``, when the solver has it at hand.
+    modes : ndarray of int8, optional
+        Along a path (``path=True``): the assembly mode of each sample (the
+        solver's sign, +1 or -1; the drawn mode where nothing changed). A
+        path may continue in the other mode where both branches meet, and
+        ``status`` is then ``CLOSED`` on the branch followed. None away from
+        a path (every sample is in the drawn mode or reported otherwise).
     """
 
     rotations: tuple[tuple[np.ndarray, np.ndarray], ...]
@@ -245,6 +251,7 @@ class BlockResult:
     gap: np.ndarray
     margin: np.ndarray
     closed_mask: np.ndarray | None = None
+    modes: np.ndarray | None = None
 
     @property
     def closed(self) -> np.ndarray:

@@ -48,6 +48,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .base import BlockResult, Lazy, LoopProblem, Status, Vector
+from .branches import follow_nearest, mode_signs
 
 __all__ = ["circle_intersection", "DyadRRR", "DyadRRP", "DyadRPR", "RigidClosure", "SINGULAR_TOLERANCE",
            "OVERDETERMINED_TOLERANCE"]
@@ -154,7 +155,7 @@ def _mode(value: float, tol: float) -> int:
     return -1 if value < -tol else 1
 
 
-def _finish(problem, rotations, slides, status, gap, margin) -> BlockResult:
+def _finish(problem, rotations, slides, status, gap, margin, modes=None) -> BlockResult:
     closed = status == Status.CLOSED
     return BlockResult(
         rotations=tuple(rotations),
@@ -162,7 +163,18 @@ def _finish(problem, rotations, slides, status, gap, margin) -> BlockResult:
         status=status.astype(np.int8),
         gap=np.where(closed, 0.0, np.maximum(gap, 0.0)),
         margin=np.where(closed, np.maximum(margin, 0.0), 0.0),
+        modes=modes,
     )
+
+
+def _along_path(path: bool, *arrays) -> tuple | None:
+    """The arrays as one-dimensional samples when they are a path of two or more, else None."""
+    if not path:
+        return None
+    flat = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays))
+    if flat[0].ndim != 1 or flat[0].size < 2:
+        return None
+    return tuple(np.array(a) for a in flat)
 
 
 class _Analytic:
@@ -198,20 +210,44 @@ class DyadRRR(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once (``guess`` and ``path`` are not needed)."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch.
+
+        ``guess`` is not needed. Along a path the ends of the dyad may pass
+        through each other (equal links: both branches meet there); the
+        links then keep their direction and the path goes on in the mode
+        nearest its previous pose (``modes`` of the result).
+        """
         v1, v2 = _segments(problem, 0), _segments(problem, 1)
         l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
         cx, cy = _offset(problem, params)
-        if not detail and (np.ndim(cx) or np.ndim(cy)):
+        if not detail and not path and (np.ndim(cx) or np.ndim(cy)):
             return self._lean(v1, v2, l1, l2, cx, cy, self.mode(problem, scale), SINGULAR_TOLERANCE * scale)
         dx, dy = -cx, -cy
-        (w1x, w1y), status, margin = _two_segments(dx, dy, l1, l2, self.mode(problem, scale),
-                                                   SINGULAR_TOLERANCE * scale)
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        modes = None
+        spans = _along_path(path, dx, dy)
+        if spans is not None:
+            dx, dy = spans
+        (w1x, w1y), status, margin = _two_segments(dx, dy, l1, l2, sigma, tol)
+        w2x, w2y = dx - w1x, dy - w1y
+        if spans is not None:
+            (fx, fy), _, _ = _two_segments(dx, dy, l1, l2, -sigma, tol)
+            free = status == Status.INDETERMINATE
+            other, source = follow_nearest((w1x, w1y, w2x, w2y), (fx, fy, dx - fx, dy - fy),
+                                           status == Status.CLOSED, free)
+            w1x, w1y = np.where(other, fx, w1x), np.where(other, fy, w1y)
+            w2x, w2y = dx - w1x, dy - w1y
+            # coincident ends crossed along the path: the links keep their last direction
+            kept = np.flatnonzero(source >= 0)
+            w1x[kept], w1y[kept] = w1x[source[kept]], w1y[source[kept]]
+            w2x[kept], w2y[kept] = -w1x[kept] * (l2 / l1), -w1y[kept] * (l2 / l1)
+            status[kept] = Status.CLOSED
+            modes = mode_signs(sigma, other)
         closed = status == Status.CLOSED
         r1 = _rotation_onto(v1, w1x, w1y, l1 * l1, closed)
-        r2 = _rotation_onto(v2, dx - w1x, dy - w1y, l2 * l2, closed)
+        r2 = _rotation_onto(v2, w2x, w2y, l2 * l2, closed)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
-        return _finish(problem, (r1, r2), (), status, gap, margin)
+        return _finish(problem, (r1, r2), (), status, gap, margin, modes)
 
 
     @staticmethod
@@ -301,21 +337,31 @@ class DyadRRP(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch."""
         v = _segments(problem, 0)
         length = float(np.hypot(*v))
         cx, cy = _offset(problem, params)
         wx, wy = _direction(problem, params)
+        sigma, modes = self.mode(problem, scale), None
+        spans = _along_path(path, cx, cy, wx, wy)
+        if spans is not None:
+            cx, cy, wx, wy = spans
         along = cx * wx + cy * wy
         off_line = np.abs(cx * wy - cy * wx)  # distance of the line from the crank pin
         margin = length - off_line
         closed = margin >= -SINGULAR_TOLERANCE * scale
         root = np.sqrt(np.maximum(margin, 0.0) * (length + off_line))
-        s = np.where(closed, -along + self.mode(problem, scale) * root, 0.0)
+        s = np.where(closed, -along + sigma * root, 0.0)
+        if spans is not None:
+            flip = np.where(closed, -along - sigma * root, 0.0)
+            other, _ = follow_nearest((-cx - s * wx, -cy - s * wy, s), (-cx - flip * wx, -cy - flip * wy, flip),
+                                      closed)
+            s = np.where(other, flip, s)
+            modes = mode_signs(sigma, other)
         tx, ty = -cx - s * wx, -cy - s * wy
         rot = _rotation_onto(v, tx, ty, length * length, closed)
         status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
-        return _finish(problem, (rot,), (s,), status, -margin, margin)
+        return _finish(problem, (rot,), (s,), status, -margin, margin, modes)
 
 
 class DyadRPR(_Analytic):
@@ -343,24 +389,44 @@ class DyadRPR(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch."""
         v, u, along, off_line = self._geometry(problem)
         cx, cy = _offset(problem, params)
+        sigma, modes = self.mode(problem, scale), None
+        spans = _along_path(path, cx, cy)
+        if spans is not None:
+            cx, cy = spans
         d = np.sqrt(cx * cx + cy * cy)
         tol = SINGULAR_TOLERANCE * scale
         margin = d - off_line
         indeterminate = (d <= tol) & (off_line <= tol)
         closed = (margin >= -tol) & ~indeterminate
         root = np.sqrt(np.maximum(margin, 0.0) * (d + off_line))
-        s = np.where(closed, -along + self.mode(problem, scale) * root, 0.0)
-        ex, ey = v[0] + s * u[0], v[1] + s * u[1]
-        # rotate v + s u onto -c: cos = e.(-c)/d^2, sin = e x (-c)/d^2
         safe = np.where(closed, d * d, 1.0)
-        cos = np.where(closed, -(ex * cx + ey * cy) / safe, 1.0)
-        sin = np.where(closed, -(ex * cy - ey * cx) / safe, 0.0)
+
+        def turn(slide):
+            # rotate v + s u onto -c: cos = e.(-c)/d^2, sin = e x (-c)/d^2
+            ex, ey = v[0] + slide * u[0], v[1] + slide * u[1]
+            return (np.where(closed, -(ex * cx + ey * cy) / safe, 1.0),
+                    np.where(closed, -(ex * cy - ey * cx) / safe, 0.0))
+
+        s = np.where(closed, -along + sigma * root, 0.0)
+        cos, sin = turn(s)
         status = np.where(closed, Status.CLOSED, np.where(indeterminate, Status.INDETERMINATE, Status.UNREACHABLE))
+        if spans is not None:
+            flip = np.where(closed, -along - sigma * root, 0.0)
+            fcos, fsin = turn(flip)
+            other, source = follow_nearest((cos * v[0] - sin * v[1], sin * v[0] + cos * v[1], s),
+                                           (fcos * v[0] - fsin * v[1], fsin * v[0] + fcos * v[1], flip),
+                                           closed, indeterminate)
+            s, cos, sin = np.where(other, flip, s), np.where(other, fcos, cos), np.where(other, fsin, sin)
+            # the ends coincide on the slide's line crossed along the path: the link keeps its direction
+            kept = np.flatnonzero(source >= 0)
+            cos[kept], sin[kept], s[kept] = cos[source[kept]], sin[source[kept]], -along
+            status[kept] = Status.CLOSED
+            modes = mode_signs(sigma, other)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
-        return _finish(problem, ((cos, sin),), (s,), status, gap, margin)
+        return _finish(problem, ((cos, sin),), (s,), status, gap, margin, modes)
 
 
 class RigidClosure(_Analytic):

@@ -39,7 +39,7 @@ from solvers.base import Status
 from topo.errors import UnknownNameError, UnreachableError, UsageError
 from topo.kinematics.actuation import check_values, drives
 from topo.kinematics.plan import Planner, Sites, body_sites
-from topo.kinematics.solution import Solution, format_pose
+from topo.kinematics.solution import ModeChange, Solution, format_pose
 from topo.kinematics.steps import Close, Place, PlacedPoint, Step, Turn, Via
 from topo.loops import Loop
 from topo.model import Actuator, JointKind, Mechanism
@@ -54,7 +54,7 @@ RESIDUAL_TOLERANCE = 1e-6
 class _State:
     """Rotations, translations and validity while a plan runs (arrays broadcast)."""
 
-    __slots__ = ("rot", "anchor", "valid_rot", "valid_pos", "values", "turn", "slide", "loops")
+    __slots__ = ("rot", "anchor", "valid_rot", "valid_pos", "values", "turn", "slide", "loops", "modes")
 
     def __init__(self, ground: str):
         self.rot: dict[str, tuple] = {ground: (1.0, 0.0)}
@@ -67,6 +67,7 @@ class _State:
         self.turn: list = []
         self.slide: dict[str, Any] = {}
         self.loops: dict[str, tuple] = {}
+        self.modes: dict[str, tuple] = {}   # along a path: loop label -> (mode per sample, closed)
 
 
 class AssemblyPlan:
@@ -342,6 +343,9 @@ class AssemblyPlan:
             status = ok
         for loop in step.loops:
             state.loops[loop] = (status, result.gap, result.margin)
+        modes = getattr(result, "modes", None)
+        if path and modes is not None:
+            state.modes["+".join(step.loops)] = (modes, ok)
 
     def _loop_residual(self, state: _State, loop: Loop):
         """Largest joint mismatch around a loop (between the two loop links at each joint)."""
@@ -410,9 +414,17 @@ class AssemblyPlan:
             c, s = state.rot[self._group[link.name]]
             angles[link.name] = np.where(reachable, np.arctan2(flat(s), flat(c)), 0.0)
         inputs = {d.name: flat(v) for d, v in zip(self.drives, values, strict=True)}
+        modes, changes = {}, []
+        for label, (mode, ok) in state.modes.items():
+            mode, ok = flat(mode, np.int8), flat(ok, bool)
+            modes[label] = mode
+            for i in np.flatnonzero(ok[1:] & ok[:-1] & (mode[1:] != mode[:-1])) + 1:
+                changes.append(ModeChange(int(i), label, int(mode[i - 1]), int(mode[i])))
+        changes.sort(key=lambda c: c.sample)
         return Solution(inputs=inputs, joints=joints, points=points, angles=angles, reachable=reachable,
                         loop_reachable=loop_ok, gap=gap, residual=residual, branch=branch,
-                        solvers=dict(self.solvers), loop_residual=residual_of, margin=margin, status=status)
+                        solvers=dict(self.solvers), loop_residual=residual_of, margin=margin, status=status,
+                        modes=modes, mode_changes=tuple(changes))
 
     def failure(self, solution: Solution, i: int = 0) -> UnreachableError | None:
         """The error for sample ``i`` if it did not assemble (the first loop at fault), else None."""

@@ -29,7 +29,40 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Solution", "format_pose"]
+__all__ = ["Solution", "ModeChange", "format_pose"]
+
+
+@dataclass(frozen=True, slots=True)
+class ModeChange:
+    """A path passing from one assembly mode of a loop to another (spec section 5).
+
+    Attributes
+    ----------
+    sample : int
+        The first sample in the new mode.
+    loop : str
+        The loop id (``"L2+L3"`` for loops closed together).
+    before, after : int
+        The solver's mode sign before and after (+1 or -1; for a dyad the
+        orientation sign of its triangle, for Newton the sign of the
+        Jacobian's determinant).
+
+    >>> ModeChange(12, "L1", 1, -1).as_dict(t=0.25)
+    {'sample': 12, 't': 0.25, 'loop': 'L1', 'from': 1, 'to': -1}
+    """
+
+    sample: int
+    loop: str
+    before: int
+    after: int
+
+    def as_dict(self, t: float | None = None) -> dict[str, Any]:
+        """The JSON entry (``mode_changes``): sample, ``t`` when given, loop, from, to."""
+        entry: dict[str, Any] = {"sample": self.sample}
+        if t is not None:
+            entry["t"] = float(t)
+        entry.update({"loop": self.loop, "from": self.before, "to": self.after})
+        return entry
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,6 +98,13 @@ class Solution:
         Distance of each loop from its nearest singularity (0 where open).
     status : dict of str to ndarray of int8 (S,)
         :class:`solvers.base.Status` per loop.
+    modes : dict of str to ndarray of int8 (S,)
+        Along a path (``solve(..., path=True)``): each loop's assembly mode
+        sign per sample, for the solvers that follow branches (empty away
+        from a path).
+    mode_changes : tuple of ModeChange
+        Along a path: where a loop went on in another mode than at the
+        sample before (both branches meet there), in sample order.
     """
 
     inputs: dict[str, np.ndarray]
@@ -80,6 +120,12 @@ class Solution:
     loop_residual: dict[str, np.ndarray] = field(default_factory=dict)
     margin: dict[str, np.ndarray] = field(default_factory=dict)
     status: dict[str, np.ndarray] = field(default_factory=dict)
+    modes: dict[str, np.ndarray] = field(default_factory=dict)
+    mode_changes: tuple[ModeChange, ...] = ()
+
+    def mode_changes_json(self, t=None) -> list[dict[str, Any]]:
+        """``mode_changes`` as JSON entries; ``t`` (S,) adds each change's time."""
+        return [c.as_dict(None if t is None else float(t[c.sample])) for c in self.mode_changes]
 
     @property
     def samples(self) -> int:

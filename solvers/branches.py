@@ -1,0 +1,118 @@
+"""Following the nearest branch along a path (spec section 5).
+
+A closed-form dyad has two assembly modes, the two intersections of its
+circles (or of a circle and a line). Away from a path every sample keeps the
+mode of the drawing. Along a path (samples in order, such as an interpolated
+gait) the mechanism moves continuously: where the two branches meet (a dyad
+whose ends coincide, a folded or stretched dyad) the physical mechanism goes
+on along the branch nearest its previous pose, which may be the other mode.
+
+:func:`follow_nearest` makes that choice for every sample at once: given both
+candidates of every sample as a few numbers each (the dyad's link vectors and
+slides), it finds where the nearest candidate to the previous choice is not
+the same mode, and walks only those samples in order. Between them the mode
+is constant, so a path of thousands of samples costs a few array operations.
+
+Examples
+--------
+Two candidates swap places between samples 2 and 3 (the way a dyad's two
+solutions swap when its ends pass through each other): the path stays on the
+nearer one, so from sample 3 on it is on the other mode.
+
+>>> import numpy as np
+>>> a = [np.array([0.0, 0.1, 0.2, 1.0, 1.1])]
+>>> b = [np.array([1.0, 1.1, 1.2, 0.3, 0.4])]
+>>> other, source = follow_nearest(a, b, np.ones(5, dtype=bool))
+>>> other.tolist()
+[False, False, False, True, True]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["follow_nearest", "mode_signs"]
+
+
+def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], closed: np.ndarray,
+                   bridge: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Which samples of a path are on the other branch, each nearest its predecessor.
+
+    Parameters
+    ----------
+    keep, flip : sequence of ndarray (S,)
+        The components describing each sample's candidate in the drawn mode
+        (``keep``) and in the other mode (``flip``), compared by squared
+        Euclidean distance.
+    closed : ndarray of bool (S,)
+        Samples where both candidates exist. A path restarts in the drawn
+        mode after a sample that does not close.
+    bridge : ndarray of bool (S,), optional
+        Samples with no distinct candidates (a dyad whose ends coincide: its
+        links may turn freely) that the path crosses: they keep the mode
+        and the pose of the last closed sample before them (``source``), and
+        the next sample is compared with that one.
+
+    Returns
+    -------
+    other : ndarray of bool (S,)
+        True where the path is on the other mode.
+    source : ndarray of int (S,)
+        For a bridged sample, the closed sample whose pose it keeps; -1 for
+        every other sample (and for a bridge with no closed sample before it).
+    """
+    closed = np.asarray(closed, dtype=bool).reshape(-1)
+    count = closed.size
+    other = np.zeros(count, dtype=bool)
+    source = np.full(count, -1, dtype=np.intp)
+    bridge = np.zeros(count, dtype=bool) if bridge is None else np.asarray(bridge, dtype=bool).reshape(-1) & ~closed
+    if count < 2:
+        return other, source
+    own = np.flatnonzero(~bridge)          # samples with their own candidates
+    if own.size == 0:
+        return other, source
+    a = np.stack([np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (count,))[own] for v in keep], 1)
+    b = np.stack([np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (count,))[own] for v in flip], 1)
+    ok = closed[own]
+    # consecutive own samples (only bridged ones lie between them) are linked when both close
+    link = ok[1:] & ok[:-1]
+    stay_keep = np.einsum("sk,sk->s", a[1:] - a[:-1], a[1:] - a[:-1]) <= np.einsum("sk,sk->s", b[1:] - a[:-1],
+                                                                                 b[1:] - a[:-1])
+    stay_flip = np.einsum("sk,sk->s", b[1:] - b[:-1], b[1:] - b[:-1]) <= np.einsum("sk,sk->s", a[1:] - b[:-1],
+                                                                                 a[1:] - b[:-1])
+    # the mode is constant between these steps: walk them alone
+    events = np.flatnonzero(~link | ~stay_keep | ~stay_flip) + 1
+    state, last = False, 0
+    mode = np.zeros(own.size, dtype=bool)
+    for k in events:
+        mode[last:k] = state
+        if not link[k - 1]:
+            state = False
+        elif state:
+            state = not bool(stay_flip[k - 1])
+        else:
+            state = not bool(stay_keep[k - 1])
+        last = k
+    mode[last:] = state
+    other[own] = mode
+    if bridge.any():
+        # a bridged sample takes the mode and pose of the last own sample before it, if that closed
+        before = np.searchsorted(own, np.flatnonzero(bridge), side="left") - 1
+        index = np.flatnonzero(bridge)
+        has = before >= 0
+        prior = own[np.maximum(before, 0)]
+        linked = has & closed[prior]
+        other[index[linked]] = other[prior[linked]]
+        source[index[linked]] = prior[linked]
+    return other, source
+
+
+def mode_signs(reference: int, other: np.ndarray) -> np.ndarray:
+    """Per-sample mode signs: ``reference`` where not ``other``, ``-reference`` where it is.
+
+    >>> mode_signs(-1, np.array([False, True])).tolist()
+    [-1, 1]
+    """
+    return np.where(other, -reference, reference).astype(np.int8)
