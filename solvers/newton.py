@@ -49,6 +49,7 @@ Two unit bars from the origin reaching (1.5, 0):
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable, Mapping
 
@@ -242,6 +243,35 @@ def _levenberg_marquardt(system: _System, x: np.ndarray, p: Mapping[str, np.ndar
     return f2
 
 
+def _distance(system: _System, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Largest difference of unknowns (S,), rotations compared modulo a full turn."""
+    d = x - y
+    d[:, :system.angles] = (d[:, :system.angles] + np.pi) % (2 * np.pi) - np.pi
+    return np.max(np.abs(d), axis=1) if d.shape[1] else np.zeros(d.shape[0])
+
+
+def _continuous(system: _System, x: np.ndarray, status: np.ndarray, p: Mapping[str, np.ndarray],
+                scale: float) -> np.ndarray:
+    """(S - 1,) True where solution ``i`` is where a Newton step from solution ``i - 1`` lands.
+
+    Both must be closed in the drawn mode; a step from ``x[i - 1]`` with
+    the parameters of sample ``i`` must land within a tenth of the distance
+    between them (Newton contracts toward that root: following the path
+    from ``i - 1`` finds it).
+    """
+    ok = (status[1:] == Status.CLOSED) & (status[:-1] == Status.CLOSED)
+    index = np.flatnonzero(ok) + 1
+    if index.size == 0:
+        return ok
+    start = x[index - 1]
+    f, jac = system(start, _take(p, index))
+    landed = start - (np.linalg.pinv(jac) @ f[:, :, None])[:, :, 0]
+    miss = _distance(system, landed, x[index])
+    span = _distance(system, x[index], start)
+    ok[index - 1] = miss <= 0.1 * span + 1e-9 * (1.0 + scale)
+    return ok
+
+
 def _sign(system: _System, x: np.ndarray, p: Mapping[str, np.ndarray]) -> np.ndarray:
     if not system.square or x.shape[0] == 0:
         return np.zeros(x.shape[0], dtype=int)
@@ -301,15 +331,18 @@ class NewtonSolver:
         tol = CLOSURE_TOLERANCE * scale
         mode = self.mode(problem, scale)
         ref = system.reference_params(problem)
+        modes = None
         if guess is not None:
             x = np.array(np.broadcast_to(np.asarray(guess, dtype=float), (count, system.n)))
             f2 = _levenberg_marquardt(system, x, flat, tol, scale)
             status = self._classify(system, x, flat, f2, tol, mode)
-        elif path:
-            x, f2, status = self._follow(system, flat, ref, count, tol, scale, mode)
+        elif path and len(shape) == 1:
+            x, f2, status, modes = self._follow(system, flat, ref, count, tol, scale, mode)
+            modes = modes.reshape(shape) if mode else None
         else:
             x, f2, status = self._independent(system, flat, ref, count, tol, scale, mode)
-        return self._result(system, problem, x, flat, f2, status, shape, detail)
+        result = self._result(system, problem, x, flat, f2, status, shape, detail)
+        return result if modes is None else dataclasses.replace(result, modes=modes)
 
     # -- strategies --------------------------------------------------------
     def _classify(self, system, x, p, f2, tol, mode) -> np.ndarray:
@@ -372,24 +405,81 @@ class NewtonSolver:
         chosen = index[better]
         x[chosen], f2[chosen], status[chosen] = trial[pick[better]], tf2[pick[better]], ts[pick[better]]
 
+    def _step(self, system, x, f2, status, modes, batch, i, p, tol, scale, mode):
+        """Continue the path from sample ``i - 1`` to ``i`` (arrays updated in place).
+
+        A continuation that stays in the current mode is taken as before
+        (one step, else 4 or 16 sub-steps). Where none does, the path passes
+        a singularity: the candidates are the continuation across it and the
+        batch solution in the drawn mode, and the path takes the one nearest
+        its previous pose. After a sample that did not close it restarts
+        from the batch (the drawn mode).
+        """
+        bx, bf2, bstatus = batch
+        pi = _take(p, slice(i, i + 1))
+        current = int(modes[i - 1])
+        if status[i - 1] != Status.CLOSED:
+            x[i], f2[i], status[i], modes[i] = bx[i], bf2[i], bstatus[i], mode
+            return
+        px, pp = x[i - 1:i].copy(), _take(p, slice(i - 1, i))
+        trial = px
+        for steps in (1, 4, 16):
+            trial = px.copy()
+            tf2, flipped = self._continue(system, trial, pp, pi, tol, scale, steps, current, final=30)
+            ts = self._classify(system, trial, pi, tf2, tol, current)
+            if ts[0] == Status.CLOSED and not flipped[0]:
+                x[i], f2[i], status[i], modes[i] = trial[0], tf2[0], ts[0], current
+                return
+        candidates = []
+        if tf2[0] <= tol * tol:   # the continuation across the singularity closed
+            sign = int(_sign(system, trial, pi)[0]) if mode else 0
+            candidates.append((trial[0], tf2[0], sign or current))
+        if bstatus[i] == Status.CLOSED:
+            candidates.append((bx[i], bf2[i], mode))
+        if not candidates:
+            x[i], f2[i], status[i], modes[i] = bx[i], bf2[i], bstatus[i], mode
+            return
+        near = min(candidates, key=lambda c: _distance(system, c[0][None], px)[0])
+        x[i], f2[i], status[i], modes[i] = near[0], near[1], Status.CLOSED, near[2]
+
+    def _follow_each(self, system, p, ref, count, tol, scale, mode):
+        """Follow the samples in order, each continued from the one before (the reference of ``_follow``)."""
+        batch = self._independent(system, p, ref, count, tol, scale, mode)
+        x, f2, status = (a.copy() for a in batch)
+        modes = np.full(count, mode, dtype=np.int8)
+        for i in range(1, count):
+            self._step(system, x, f2, status, modes, batch, i, p, tol, scale, mode)
+        return x, f2, status, modes
+
     def _follow(self, system, p, ref, count, tol, scale, mode):
-        """Follow the samples in order; where a step fails, take the reseeded (independent) result."""
-        reseeded = self._independent(system, p, ref, count, tol, scale, mode)
-        x, f2, status = (a.copy() for a in reseeded)
-        previous = None
-        for i in range(count):
-            pi = _take(p, slice(i, i + 1))
-            if previous is not None:
-                px, pp = previous
-                for steps in (1, 4, 16):
-                    trial = px.copy()
-                    tf2, flipped = self._continue(system, trial, pp, pi, tol, scale, steps, mode, final=30)
-                    ts = self._classify(system, trial, pi, tf2, tol, mode)
-                    if ts[0] == Status.CLOSED and not flipped[0]:
-                        x[i], f2[i], status[i] = trial[0], tf2[0], ts[0]
-                        break
-            previous = (x[i:i + 1].copy(), pi) if status[i] == Status.CLOSED else None
-        return x, f2, status
+        """Follow the samples in order, reusing the batch wherever it is continuous.
+
+        The batch (every sample from the reference pose) is taken wherever a
+        Newton step from the sample before lands on it (so continuing the
+        path from there would find the same root, in the same mode); the
+        path is continued sample by sample (:meth:`_step`) from the first
+        sample where that fails until it is back on the batch solution.
+        """
+        batch = self._independent(system, p, ref, count, tol, scale, mode)
+        x, f2, status = (a.copy() for a in batch)
+        modes = np.full(count, mode, dtype=np.int8)
+        if count < 2:
+            return x, f2, status, modes
+        smooth = _continuous(system, batch[0], batch[2], p, scale)
+        events = np.flatnonzero(~smooth) + 1
+        i, on_batch, k = 1, True, 0
+        while i < count:
+            if on_batch:
+                while k < events.size and events[k] < i:
+                    k += 1
+                if k == events.size:
+                    break
+                i = int(events[k])
+            self._step(system, x, f2, status, modes, batch, i, p, tol, scale, mode)
+            on_batch = bool(modes[i] == mode and status[i] == batch[2][i]
+                            and _distance(system, x[i:i + 1], batch[0][i:i + 1])[0] <= 1e-7 * (1.0 + scale))
+            i += 1
+        return x, f2, status, modes
 
     def _result(self, system, problem, x, p, f2, status, shape, detail=True) -> BlockResult:
         closed = status == Status.CLOSED
