@@ -35,11 +35,11 @@ def _route(plan, samples: int) -> dict[str, np.ndarray]:
     return out
 
 
-def _cpu(call, runs: int) -> tuple[float, object]:
+def _cpu(plan, inputs, path: bool, runs: int):
     best, result = float("inf"), None
     for _ in range(runs):
         start = time.process_time()
-        result = call()
+        result = plan.solve(inputs, path=path)
         best = min(best, time.process_time() - start)
     return best, result
 
@@ -61,13 +61,13 @@ def main(argv=None) -> None:
         plan = assembly_plan(load(name))
         inputs = _route(plan, args.samples)
         plan.solve({k: v[:10] for k, v in inputs.items()}, path=True)   # compile the equations first
-        batch, _ = _cpu(lambda: plan.solve(inputs), args.runs)
-        along, fast = _cpu(lambda: plan.solve(inputs, path=True), args.runs)
+        batch, _ = _cpu(plan, inputs, False, args.runs)
+        along, fast = _cpu(plan, inputs, True, args.runs)
         if "newton" in plan.solvers.values():
             original = NewtonSolver._follow
             NewtonSolver._follow = NewtonSolver._follow_each      # the sample-by-sample reference
             try:
-                each, slow = _cpu(lambda: plan.solve(inputs, path=True), 1)
+                each, slow = _cpu(plan, inputs, True, 1)
             finally:
                 NewtonSolver._follow = original
         else:   # closed forms have no sample-by-sample variant: the path is the batch plus the branch choice
