@@ -123,7 +123,7 @@ class Solution:
     modes: dict[str, np.ndarray] = field(default_factory=dict)
     mode_changes: tuple[ModeChange, ...] = ()
 
-    def mode_changes_json(self, t=None) -> list[dict[str, Any]]:
+    def mode_changes_json(self, t: Any = None) -> list[dict[str, Any]]:
         """``mode_changes`` as JSON entries; ``t`` (S,) adds each change's time."""
         return [c.as_dict(None if t is None else float(t[c.sample])) for c in self.mode_changes]
 
