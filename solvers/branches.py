@@ -51,22 +51,24 @@ def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], close
         mode after a sample that does not close.
     bridge : ndarray of bool (S,), optional
         Samples with no distinct candidates (a dyad whose ends coincide: its
-        links may turn freely) that the path crosses: they keep the mode
-        and the pose of the last closed sample before them (``source``), and
-        the next sample is compared with that one.
+        links may turn freely) that the path crosses: they keep the mode of
+        the last closed sample before them, their pose is taken between the
+        closed samples either side (``source``), and the next sample is
+        compared with the one before them.
 
     Returns
     -------
     other : ndarray of bool (S,)
         True where the path is on the other mode.
-    source : ndarray of int (S,)
-        For a bridged sample, the closed sample whose pose it keeps; -1 for
-        every other sample (and for a bridge with no closed sample before it).
+    source : ndarray of int (S, 2)
+        For a bridged sample, the closed samples before and after it
+        between which it lies (-1 where there is none; both -1 for every
+        other sample and for a bridge with no closed sample before it).
     """
     closed = np.asarray(closed, dtype=bool).reshape(-1)
     count = closed.size
     other = np.zeros(count, dtype=bool)
-    source = np.full(count, -1, dtype=np.intp)
+    source = np.full((count, 2), -1, dtype=np.intp)
     bridge = np.zeros(count, dtype=bool) if bridge is None else np.asarray(bridge, dtype=bool).reshape(-1) & ~closed
     if count < 2:
         return other, source
@@ -91,21 +93,23 @@ def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], close
         if not link[k - 1]:
             state = False
         elif state:
-            state = not bool(stay_flip[k - 1])
+            state = bool(stay_flip[k - 1])
         else:
             state = not bool(stay_keep[k - 1])
         last = k
     mode[last:] = state
     other[own] = mode
     if bridge.any():
-        # a bridged sample takes the mode and pose of the last own sample before it, if that closed
-        before = np.searchsorted(own, np.flatnonzero(bridge), side="left") - 1
+        # a bridged sample takes the mode of the last own sample before it, if that closed, and is
+        # placed between it and the next own sample, if that closed too
         index = np.flatnonzero(bridge)
-        has = before >= 0
-        prior = own[np.maximum(before, 0)]
-        linked = has & closed[prior]
+        slot = np.searchsorted(own, index, side="left")
+        prior, following = own[np.maximum(slot - 1, 0)], own[np.minimum(slot, own.size - 1)]
+        linked = (slot > 0) & closed[prior]
+        ahead = linked & (slot < own.size) & closed[following]
         other[index[linked]] = other[prior[linked]]
-        source[index[linked]] = prior[linked]
+        source[index[linked], 0] = prior[linked]
+        source[index[ahead], 1] = following[ahead]
     return other, source
 
 

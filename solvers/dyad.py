@@ -167,6 +167,25 @@ def _finish(problem, rotations, slides, status, gap, margin, modes=None) -> Bloc
     )
 
 
+def _between(x, y, source):
+    """Unit directions halfway between the vectors ``(x, y)`` at ``source[:, 0]`` and ``source[:, 1]``.
+
+    Where there is no second sample (-1), or the two are opposite, the first one's direction.
+    """
+    first, second = source[:, 0], source[:, 1]
+    ax, ay = x[first], y[first]
+    na = np.hypot(ax, ay)
+    ax, ay = ax / np.where(na > 0, na, 1.0), ay / np.where(na > 0, na, 1.0)
+    has = second >= 0
+    bx, by = np.where(has, x[second], 0.0), np.where(has, y[second], 0.0)
+    nb = np.hypot(bx, by)
+    mx = ax + np.where(nb > 0, bx / np.where(nb > 0, nb, 1.0), 0.0)
+    my = ay + np.where(nb > 0, by / np.where(nb > 0, nb, 1.0), 0.0)
+    nm = np.hypot(mx, my)
+    use = nm > 1e-9
+    return np.where(use, mx / np.where(use, nm, 1.0), ax), np.where(use, my / np.where(use, nm, 1.0), ay)
+
+
 def _along_path(path: bool, *arrays) -> tuple | None:
     """The arrays as one-dimensional samples when they are a path of two or more, else None."""
     if not path:
@@ -237,10 +256,11 @@ class DyadRRR(_Analytic):
                                            status == Status.CLOSED, free)
             w1x, w1y = np.where(other, fx, w1x), np.where(other, fy, w1y)
             w2x, w2y = dx - w1x, dy - w1y
-            # coincident ends crossed along the path: the links keep their last direction
-            kept = np.flatnonzero(source >= 0)
-            w1x[kept], w1y[kept] = w1x[source[kept]], w1y[source[kept]]
-            w2x[kept], w2y[kept] = -w1x[kept] * (l2 / l1), -w1y[kept] * (l2 / l1)
+            # coincident ends crossed along the path: the links turn the way between their neighbours
+            kept = np.flatnonzero(source[:, 0] >= 0)
+            ux, uy = _between(w1x, w1y, source[kept])
+            w1x[kept], w1y[kept] = l1 * ux, l1 * uy
+            w2x[kept], w2y[kept] = -l2 * ux, -l2 * uy
             status[kept] = Status.CLOSED
             modes = mode_signs(sigma, other)
         closed = status == Status.CLOSED
@@ -420,9 +440,11 @@ class DyadRPR(_Analytic):
                                            (fcos * v[0] - fsin * v[1], fsin * v[0] + fcos * v[1], flip),
                                            closed, indeterminate)
             s, cos, sin = np.where(other, flip, s), np.where(other, fcos, cos), np.where(other, fsin, sin)
-            # the ends coincide on the slide's line crossed along the path: the link keeps its direction
-            kept = np.flatnonzero(source >= 0)
-            cos[kept], sin[kept], s[kept] = cos[source[kept]], sin[source[kept]], -along
+            # the ends coincide on the slide's line crossed along the path: the link turns the way
+            # between its neighbours
+            kept = np.flatnonzero(source[:, 0] >= 0)
+            cos[kept], sin[kept] = _between(cos, sin, source[kept])
+            s[kept] = -along
             status[kept] = Status.CLOSED
             modes = mode_signs(sigma, other)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
