@@ -103,6 +103,10 @@ class Schedule:
     period : float
         Seconds per cycle (0 for a pose). After the last cycle, the first
         pose is sent once more at ``cycles * period`` (the gait closes).
+    mode_changes : tuple of dict
+        Where a loop went on in another assembly mode along the gait's path
+        (``{"sample", "t", "loop", "from", "to"}``, spec section 5); empty
+        for a pose.
     """
 
     mechanism: str
@@ -113,6 +117,7 @@ class Schedule:
     cycle_pulses: Mapping[int, np.ndarray]
     cycles: int = 1
     period: float = 0.0
+    mode_changes: tuple = ()
 
     def __len__(self) -> int:
         if self.gait is None:
@@ -261,15 +266,16 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
 
     times = _cycle_times(chosen, rate)
     values = interpolate(chosen, actuators, times)
-    _check_assembly(mechanism, plan, values,
-                    lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, times[i])}",
-                    lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}"),
-                    f"gait {chosen.name!r}", path=True)
+    solved = _check_assembly(
+        mechanism, plan, values, lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, times[i])}",
+        lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}"),
+        f"gait {chosen.name!r}", path=True)
     pulses = servo_commands(mechanism, calibrations, Motion(
         values, speeds=rates(chosen, actuators, times), loads=dict(loads or {}), moments=dict(moments or {}),
         pose=lambda i: f"t = {times[i]:.6g} s, {_where(chosen, times[i])} of gait {chosen.name!r}",
         locate=lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}")))
-    return Schedule(mechanism.name, chosen.name, calibrations, times, values, pulses, int(cycles), chosen.period)
+    return Schedule(mechanism.name, chosen.name, calibrations, times, values, pulses, int(cycles), chosen.period,
+                    tuple(solved.mode_changes_json(times)))
 
 
 def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None,
@@ -349,8 +355,10 @@ def _where(gait: Gait, t: float) -> str:
 
 
 def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: str,
-                    path: bool = False) -> None:
+                    path: bool = False):
     """Solve every pose at once (as a path for a gait); refuse all of them if one does not assemble.
+
+    Returns the solution.
 
     ``describe(i)`` says where pose ``i`` is (" at t = ... s, frame 2"),
     ``locate(i)`` gives its (line, column) in the file or None. The reason is
@@ -361,7 +369,7 @@ def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: 
     solution = plan.solve(values, path=path)
     bad = np.flatnonzero(~np.asarray(solution.reachable, dtype=bool))
     if not bad.size:
-        return
+        return solution
     i = int(bad[0])
     reason = plan.failure(solution, i)
     spot = locate(i)

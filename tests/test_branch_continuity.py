@@ -215,3 +215,78 @@ def test_status_along_a_path_is_closed_at_a_crossed_coincidence():
     single = plan.solve({k: v[80:81] for k, v in inputs.items()})
     assert single.status["L1"][0] == Status.INDETERMINATE        # alone, the knees' lower links spin freely
     assert plan.solve(inputs, path=True).status["L1"][80] == Status.CLOSED
+
+
+GAIT = """
+hardware:
+  hip: {channel: 0, pin: 3, offset: 180}
+  hip#2: {channel: 1, pin: 5, offset: 180}
+
+gaits:
+  cross:                       # the upper links cross and cross back: the knees pass each other twice
+    period: 1.0
+    frames:
+      - {hip: -50, hip#2: -130}
+      - {hip: -130, hip#2: -50}
+"""
+
+
+@pytest.fixture
+def crossing_file(tmp_path):
+    path = tmp_path / "leg.yaml"
+    path.write_text(CROSSING + GAIT)
+    return path
+
+
+def _two_changes(changes, period=1.0):
+    assert [c["loop"] for c in changes] == ["L1", "L1"]
+    assert changes[0]["from"] == -changes[0]["to"] == changes[1]["to"]
+    # the knees coincide a quarter and three quarters of the way through the cycle
+    assert changes[0]["t"] == pytest.approx(0.25 * period, abs=0.03)
+    assert changes[1]["t"] == pytest.approx(0.75 * period, abs=0.03)
+
+
+def test_json_outputs_along_paths_report_mode_changes(crossing_file, tmp_path, run_cli):
+    import csv
+    import json
+
+    status, out, err = run_cli("solve", crossing_file, "--gait", "cross", "--trace", tmp_path / "t.csv", "--json")
+    assert status == 0, err
+    _two_changes(json.loads(out)["mode_changes"])
+    with open(tmp_path / "t.csv", newline="") as stream:
+        feet = [float(row["y_foot"]) for row in csv.DictReader(stream)]
+    assert len(feet) == 51 and max(feet) < -20.0          # the trace keeps the foot below the hip
+    status, out, err = run_cli("drive", crossing_file, "--backend", "fake", "--gait", "cross", "--rate", "40",
+                               "--json")
+    assert status == 0, err
+    _two_changes(json.loads(out)["mode_changes"])
+    status, out, err = run_cli("simulate", crossing_file, "--gait", "cross", "--json")
+    assert status == 0, err
+    played = json.loads(out)["gait"]
+    _two_changes(played["mode_changes"])
+    # pymunk's leg, driven through the crossing, follows the path's branch (the drawn mode would be
+    # the foot 30 cm up): the largest tracking distance is the servos' lag where the gait turns back
+    assert played["relative_tracking"] < 0.02
+    gait_file = tmp_path / "generated.yaml"
+    gait_file.write_text(CROSSING + GAIT)
+    status, out, err = run_cli("gait", gait_file, "--name", "wide", "--center", "hip=-70", "--center", "hip#2=-110",
+                               "--amplitude", "hip=40", "--amplitude", "hip#2=40", "--phase", "hip#2=180", "--json")
+    assert status == 0, err
+    generated = json.loads(out)
+    assert [c["loop"] for c in generated["mode_changes"]] == ["L1", "L1"]
+    # -70 + 40 s = -110 - 40 s: the upper links are parallel where the sine is -1/2 (7/12 and 11/12 of a cycle)
+    period = generated["period"]
+    assert [round(c["t"] / period * 12) for c in generated["mode_changes"]] == [7, 11]
+
+
+def test_workspace_counts_the_poses_near_the_crossing(crossing_file, run_cli):
+    import json
+
+    status, out, err = run_cli("workspace", crossing_file, "--grid", "41", "--json")
+    assert status == 0, err
+    margin = json.loads(out)["margins"]["L1"]
+    # the diagonal where the upper links are parallel is singular: its poses have margin near 0
+    assert margin["min"] < 0.05 and margin["near_singular_count"] >= 1
+    assert margin["near_singular_count"] == round(margin["near_singular"] * margin["samples"])
+    status, out, err = run_cli("workspace", crossing_file, "--grid", "41")
+    assert f"{margin['near_singular_count']:,} of its poses" in out

@@ -109,7 +109,8 @@ def run(args) -> Output:
         return Output(to_json({"backend": backend.name, "mechanism": mechanism.name, "gait": schedule.gait,
                                "frames_sent": played.sent, "late_s": round(played.late_s, 6),
                                "commands": schedule.transcript(),
-                               **({"margin": low} if low is not None else {})}))
+                               **({"margin": low} if low is not None else {}),
+                               **({"mode_changes": list(schedule.mode_changes)} if schedule.gait else {})}))
     if schedule.gait:
         head = f"gait {schedule.gait!r} on {device}"
         done = f"{played.sent} pose commands over {schedule.duration:g} s, then STOP"

@@ -148,12 +148,12 @@ def _trace(mechanism, args) -> Output:
 
     def write(temp: str) -> None:
         with open(temp, "w", encoding="utf-8", newline="") as stream:
-            rows["count"] = write_gait_trace(plan, args.gait, args.trace_rate, stream)
+            rows["count"] = write_gait_trace(plan, args.gait, args.trace_rate, stream, changes=rows)
 
     write_atomically(args.trace, write, "--trace")
     gait = mechanism.gait(args.gait)
     summary = {"gait": gait.name, "period": gait.period, "rate": args.trace_rate, "rows": rows["count"],
-               "trace": str(args.trace)}
+               "trace": str(args.trace), "mode_changes": rows["mode_changes"]}
     if args.json:
         return Output(to_json(summary))
     return Output(f"{mechanism.name}: gait {gait.name!r} traced over one cycle ({gait.period:g} s): "

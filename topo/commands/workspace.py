@@ -139,7 +139,8 @@ def run(args) -> Output:
                  f"on {max((v['samples'] for v in margins.values()), default=0):,} samples):")
     for loop_id, entry in margins.items():
         low = "never closes" if entry["min"] is None else (
-            f"min {entry['min']:.3g}, {100 * entry['near_singular']:.1f} % of its poses below 0.05")
+            f"min {entry['min']:.3g}, {entry['near_singular_count']:,} of its poses "
+            f"({100 * entry['near_singular']:.1f} %) below 0.05")
         lines.append(f"    {loop_id}  {low}")
     if args.curves:
         lines.append(f"  curves: {args.curves} ({result.samples:,} rows, --grid {args.grid})")

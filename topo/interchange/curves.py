@@ -159,10 +159,14 @@ def gait_times(mechanism: Mechanism, gait: str, rate: float) -> tuple[np.ndarray
     return times, values
 
 
-def write_gait_trace(plan: AssemblyPlan, gait: str, rate: float, stream: IO[str]) -> int:
+def write_gait_trace(plan: AssemblyPlan, gait: str, rate: float, stream: IO[str],
+                     changes: dict | None = None) -> int:
     """Write one row per time step of one cycle of ``gait`` to ``stream``; return the rows written.
 
-    The poses are solved as a path, before anything is written.
+    The poses are solved as a path, before anything is written: every loop
+    follows the branch nearest its previous pose (spec section 5). When
+    ``changes`` is given, its ``"mode_changes"`` is set to where a loop
+    changed mode (JSON entries with their times).
 
     Raises
     ------
@@ -179,6 +183,8 @@ def write_gait_trace(plan: AssemblyPlan, gait: str, rate: float, stream: IO[str]
         error = plan.failure(solution, i)
         raise UnreachableError(f"gait {gait!r} cannot be assembled at t = {times[i]:.6g} s: {error}",
                                loop=getattr(error, "loop", None), gap=getattr(error, "gap", None))
+    if changes is not None:
+        changes["mode_changes"] = solution.mode_changes_json(times)
     names = curve_columns(plan)
     stream.write(_header("t", plan, names))
     full = {a: np.broadcast_to(solution.inputs[a], times.shape) for a in plan.actuators}

@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
@@ -55,6 +56,7 @@ __all__ = [
     "stance_at",
     "generate",
     "check_assembles",
+    "assemble_gait",
     "diagonal_contacts",
 ]
 
@@ -301,7 +303,25 @@ def check_assembles(plan: AssemblyPlan, gait: Gait, rate: float = 50.0) -> int:
     """Check that every pose of one cycle of ``gait`` assembles with ``plan``.
 
     Key frames and the interpolated steps at ``rate`` poses per second are
-    solved in one vectorized call. Returns the number of poses checked.
+    solved in one vectorized call, as a path (:func:`assemble_gait`).
+    Returns the number of poses checked.
+
+    Raises
+    ------
+    UnreachableError
+        Naming the first pose that cannot be assembled (its key frame or the
+        frames it lies between) and the loop at fault.
+    """
+    return int(assemble_gait(plan, gait, rate)[0].size)
+
+
+def assemble_gait(plan: AssemblyPlan, gait: Gait, rate: float = 50.0) -> tuple[np.ndarray, Any]:
+    """Solve one cycle of ``gait`` as a path: key frames and steps at ``rate`` poses per second.
+
+    Along the path every loop follows the branch nearest its previous pose
+    (spec section 5); ``solution.mode_changes`` says where a loop changed
+    mode, ``solution.mode_changes_json(t)`` gives them with their times.
+    Returns the times and the solution.
 
     Raises
     ------
@@ -314,7 +334,7 @@ def check_assembles(plan: AssemblyPlan, gait: Gait, rate: float = 50.0) -> int:
     t_steps, _ = sample(gait, names, rate)
     t = np.union1d(t_steps[:-1], frame_times(gait))
     values = interpolate(gait, names, t)
-    solution = plan.solve(values)
+    solution = plan.solve(values, path=True)
     bad = np.flatnonzero(~solution.reachable)
     if bad.size:
         i = int(bad[0])
@@ -331,4 +351,4 @@ def check_assembles(plan: AssemblyPlan, gait: Gait, rate: float = 50.0) -> int:
         raise UnreachableError(f"gait {gait.name!r} cannot be assembled {where} ({pose}): "
                                f"loop {loop} misses closing by {gap:.6g} {mechanism.units}",
                                loop=loop, gap=gap)
-    return int(t.size)
+    return t, solution

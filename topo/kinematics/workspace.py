@@ -123,8 +123,9 @@ def singularity_margins(plan: AssemblyPlan, grid: int, limit: int = MARGIN_SAMPL
     singular pose), taken on at most ``limit`` samples: every actuator's grid
     values thinned evenly, ends kept.
 
-    Returns ``{loop: {"min": m or None, "near_singular": fraction, "samples": n}}``:
-    the smallest margin over the reachable samples, the fraction of them below
+    Returns ``{loop: {"min": m or None, "near_singular": fraction,
+    "near_singular_count": k, "samples": n}}``: the smallest margin over the
+    reachable samples, the fraction and the number of them below
     :data:`NEAR_SINGULAR`, and their number.
 
     >>> from topo.loader import load
@@ -148,6 +149,7 @@ def singularity_margins(plan: AssemblyPlan, grid: int, limit: int = MARGIN_SAMPL
         vals = np.asarray(margins[loop.id], float)[ok]
         out[loop.id] = {"min": float(vals.min()) if vals.size else None,
                         "near_singular": float(np.mean(vals < NEAR_SINGULAR)) if vals.size else 0.0,
+                        "near_singular_count": int(np.sum(vals < NEAR_SINGULAR)),
                         "samples": int(vals.size)}
     return out
 

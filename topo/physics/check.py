@@ -303,6 +303,7 @@ class GaitRun:
     final_deviation: float
     scale: float
     wall_time: float
+    mode_changes: tuple = ()
 
     @property
     def sim_time(self) -> float:
@@ -324,6 +325,7 @@ class GaitRun:
             "max_tracking": self.max_tracking, "relative_tracking": self.max_tracking / self.scale,
             "rms_tracking": self.rms_tracking, "worst": self.worst, "worst_time": self.worst_time,
             "final_deviation": self.final_deviation,
+            "mode_changes": list(self.mode_changes),
         }
 
 
@@ -349,7 +351,7 @@ def gait_solution(mechanism: Mechanism, plan: Any, name: str, times: np.ndarray)
     rate = 1.0 / float(np.min(np.diff(times))) if times.size > 1 else 50.0
     check_assembles(plan, gait, rate=max(rate, 50.0))
     inputs = interpolate(gait, plan.actuators, times)
-    sol = plan.solve(inputs)
+    sol = plan.solve(inputs, path=True)   # the mechanism follows the nearest branch along the gait
     bad = np.flatnonzero(~np.asarray(sol.reachable, bool))
     if bad.size:  # between check_assembles' samples: name the instant
         error = plan.failure(sol, int(bad[0]))
@@ -391,4 +393,5 @@ def play_gait(mechanism: Mechanism, name: str, *, cycles: int = 1, driver: str =
     sim.settle()
     final = deviations(sim, sim.read()[None], plan.solve({a: np.array([v]) for a, v in first.items()}))
     return GaitRun(name, cycles, count, sim.dt, float(per_step[k]), float(np.sqrt(np.mean(dist ** 2))),
-                   worst, float(times[k]), float(final.max()), sim.scale, wall)
+                   worst, float(times[k]), float(final.max()), sim.scale, wall,
+                   tuple(sol.mode_changes_json(times)))

@@ -528,7 +528,7 @@ class Simulation:
             if not math.isfinite(v):
                 raise UsageError(f"actuator {a}: value must be a finite number, not {v!r}")
         path = straight_path(self._targets, end, self.step_sizes(**step))
-        return path, self.plan.solve(path)
+        return path, self.plan.solve(path, path=True)
 
     def move_to(self, target: Mapping[str, float], **step) -> tuple[dict[str, np.ndarray], Any, np.ndarray]:
         """Drive along the straight path to ``target``, after checking it can be assembled.
@@ -552,6 +552,13 @@ class Simulation:
             goal = ", ".join(f"{a}={v:g}" for a, v in target.items())
             raise UnreachableError(f"cannot drive to {goal} along a straight path in actuator space: "
                                    f"{error}", loop=error.loop, gap=error.gap)
+        if sol.mode_changes:   # the mechanism would arrive in another mode than the pose solved alone
+            change = sol.mode_changes[0]
+            goal = ", ".join(f"{a}={v:g}" for a, v in target.items())
+            at = ", ".join(f"{a}={float(v[change.sample]):g}" for a, v in path.items())
+            raise UnreachableError(f"cannot drive to {goal} along a straight path in actuator space: loop "
+                                   f"{change.loop} passes a singularity at {at} and goes on in another assembly "
+                                   "mode than the drawing's", loop=change.loop)
         return path, sol, self.drive(path)
 
     def settle(self, max_steps: int = 2000, tolerance: float = 1e-13) -> int:
