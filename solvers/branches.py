@@ -84,20 +84,16 @@ def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], close
                                                                                  b[1:] - a[:-1])
     stay_flip = np.einsum("sk,sk->s", b[1:] - b[:-1], b[1:] - b[:-1]) <= np.einsum("sk,sk->s", a[1:] - b[:-1],
                                                                                  a[1:] - b[:-1])
-    # the mode is constant between these steps: walk them alone
-    events = np.flatnonzero(~link | ~stay_keep | ~stay_flip) + 1
-    state, last = False, 0
-    mode = np.zeros(own.size, dtype=bool)
-    for k in events:
-        mode[last:k] = state
-        if not link[k - 1]:
-            state = False
-        elif state:
-            state = bool(stay_flip[k - 1])
-        else:
-            state = not bool(stay_keep[k - 1])
-        last = k
-    mode[last:] = state
+    # each step either sets the mode (a restart, or only one candidate is nearest whichever mode the
+    # path is in) or swaps it (each is nearest the other: the candidates crossed) or keeps it; the
+    # mode is the last one set, swapped once per swap since
+    sets_flip = link & ~stay_keep & stay_flip
+    sets = ~link | (stay_keep & ~stay_flip) | sets_flip
+    swaps = np.concatenate([[0], np.cumsum(link & ~stay_keep & ~stay_flip)])
+    position = np.arange(own.size)
+    last = np.maximum.accumulate(np.where(np.concatenate([[True], sets]), position, 0))
+    value = np.concatenate([[False], sets_flip])[last]
+    mode = value ^ ((swaps - swaps[last]) % 2 == 1)
     other[own] = mode
     if bridge.any():
         # a bridged sample takes the mode of the last own sample before it, if that closed, and is

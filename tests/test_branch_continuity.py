@@ -290,3 +290,39 @@ def test_workspace_counts_the_poses_near_the_crossing(crossing_file, run_cli):
     assert margin["near_singular_count"] == round(margin["near_singular"] * margin["samples"])
     status, out, err = run_cli("workspace", crossing_file, "--grid", "41")
     assert f"{margin['near_singular_count']:,} of its poses" in out
+
+
+def _nearest_one_by_one(keep, flip, closed, bridge):
+    """The branch choice written as the plain loop it stands for (the reference of follow_nearest)."""
+    a, b = np.stack(keep, 1), np.stack(flip, 1)
+    other = np.zeros(len(closed), dtype=bool)
+    last = None                                   # the last sample with its own candidates
+    for i in range(len(closed)):
+        if bridge[i] and not closed[i]:
+            other[i] = other[last] if last is not None and closed[last] else False
+            continue
+        if last is None or not closed[i] or not closed[last]:
+            other[i] = False
+        else:
+            here = b[last] if other[last] else a[last]
+            to_keep, to_flip = np.sum((a[i] - here) ** 2), np.sum((b[i] - here) ** 2)
+            other[i] = to_flip <= to_keep if other[last] else to_flip < to_keep   # a tie stays
+        last = i
+    return other
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_follow_nearest_equals_the_plain_loop(seed):
+    from solvers.branches import follow_nearest
+
+    rng = np.random.default_rng(seed)
+    count = int(rng.integers(2, 60))
+    keep = [rng.normal(size=count).cumsum() for _ in range(2)]
+    flip = [rng.normal(size=count).cumsum() for _ in range(2)]
+    closed = rng.random(count) < 0.85
+    bridge = ~closed & (rng.random(count) < 0.5)
+    other, source = follow_nearest(keep, flip, closed, bridge)
+    assert np.array_equal(other, _nearest_one_by_one(keep, flip, closed, bridge))
+    for i in np.flatnonzero(source[:, 0] >= 0):          # a bridge lies between closed samples
+        assert bridge[i] and closed[source[i, 0]] and source[i, 0] < i
+        assert bridge[source[i, 0] + 1:i].all()
