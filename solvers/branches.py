@@ -75,15 +75,17 @@ def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], close
     own = np.flatnonzero(~bridge)          # samples with their own candidates
     if own.size == 0:
         return other, source
-    a = np.stack([np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (count,))[own] for v in keep], 1)
-    b = np.stack([np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (count,))[own] for v in flip], 1)
+
+    def components(values):
+        flat = [np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (count,)) for v in values]
+        return flat if own.size == count else [v[own] for v in flat]
+
+    a, b = components(keep), components(flip)
     ok = closed[own]
     # consecutive own samples (only bridged ones lie between them) are linked when both close
     link = ok[1:] & ok[:-1]
-    stay_keep = np.einsum("sk,sk->s", a[1:] - a[:-1], a[1:] - a[:-1]) <= np.einsum("sk,sk->s", b[1:] - a[:-1],
-                                                                                 b[1:] - a[:-1])
-    stay_flip = np.einsum("sk,sk->s", b[1:] - b[:-1], b[1:] - b[:-1]) <= np.einsum("sk,sk->s", a[1:] - b[:-1],
-                                                                                 a[1:] - b[:-1])
+    stay_keep = _squared(a, a) <= _squared(a, b)       # from the drawn mode, is it still the nearest?
+    stay_flip = _squared(b, b) <= _squared(b, a)       # from the other mode, is it still the nearest?
     # each step either sets the mode (a restart, or only one candidate is nearest whichever mode the
     # path is in) or swaps it (each is nearest the other: the candidates crossed) or keeps it; the
     # mode is the last one set, swapped once per swap since
@@ -107,6 +109,16 @@ def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], close
         source[index[linked], 0] = prior[linked]
         source[index[ahead], 1] = following[ahead]
     return other, source
+
+
+def _squared(before: list[np.ndarray], after: list[np.ndarray]) -> np.ndarray:
+    """Squared distances from candidate ``before`` at each sample to candidate ``after`` at the next."""
+    total = np.zeros(before[0].size - 1)
+    for u, v in zip(before, after, strict=True):
+        d = v[1:] - u[:-1]
+        d *= d
+        total += d
+    return total
 
 
 def mode_signs(reference: int, other: np.ndarray) -> np.ndarray:

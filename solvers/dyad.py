@@ -250,7 +250,9 @@ class DyadRRR(_Analytic):
         (w1x, w1y), status, margin = _two_segments(dx, dy, l1, l2, sigma, tol)
         w2x, w2y = dx - w1x, dy - w1y
         if spans is not None:
-            (fx, fy), _, _ = _two_segments(dx, dy, l1, l2, -sigma, tol)
+            # the other intersection is the mirror image of w1 across the span
+            along = (w1x * dx + w1y * dy) / np.where(status == Status.CLOSED, dx * dx + dy * dy, 1.0)
+            fx, fy = 2.0 * along * dx - w1x, 2.0 * along * dy - w1y
             free = status == Status.INDETERMINATE
             other, source = follow_nearest((w1x, w1y, w2x, w2y), (fx, fy, dx - fx, dy - fy),
                                            status == Status.CLOSED, free)
