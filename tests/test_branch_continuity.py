@@ -326,3 +326,19 @@ def test_follow_nearest_equals_the_plain_loop(seed):
     for i in np.flatnonzero(source[:, 0] >= 0):          # a bridge lies between closed samples
         assert bridge[i] and closed[source[i, 0]] and source[i, 0] < i
         assert bridge[source[i, 0] + 1:i].all()
+
+
+def test_a_simulated_route_that_changes_mode_is_refused():
+    pytest.importorskip("pymunk")
+    from topo.errors import UnreachableError
+    from topo.physics.simulation import Simulation
+
+    m, plan = _leg()
+    sim = Simulation(m, plan)
+    before = sim.read().copy()
+    with pytest.raises(UnreachableError, match="loop L1 passes a singularity") as caught:
+        sim.move_to({"hip": -130.0, "hip#2": -50.0})      # the knees would pass through each other
+    assert caught.value.loop == "L1"
+    assert np.array_equal(sim.read(), before)            # refused before anything moved
+    path, sol, probes = sim.move_to({"hip": -60.0, "hip#2": -120.0})   # short of the crossing: driven
+    assert sol.mode_changes == () and sol.reachable.all() and len(probes) == len(path["hip"])
