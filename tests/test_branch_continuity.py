@@ -256,6 +256,9 @@ def test_json_outputs_along_paths_report_mode_changes(crossing_file, tmp_path, r
     with open(tmp_path / "t.csv", newline="") as stream:
         feet = [float(row["y_foot"]) for row in csv.DictReader(stream)]
     assert len(feet) == 51 and max(feet) < -20.0          # the trace keeps the foot below the hip
+    status, out, err = run_cli("solve", crossing_file, "--gait", "cross", "--trace", tmp_path / "t.csv")
+    assert status == 0, err
+    assert "mode changes along the path" in out and "loop L1 at t = 0.26 s (+1 -> -1)" in out
     status, out, err = run_cli("drive", crossing_file, "--backend", "fake", "--gait", "cross", "--rate", "40",
                                "--json")
     assert status == 0, err

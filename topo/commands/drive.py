@@ -53,6 +53,7 @@ def run(args) -> Output:
     from topo.errors import MechanismFileError, Problem, UsageError
     from topo.kinematics.actuation import parse_settings
     from topo.kinematics.margins import gait_margin
+    from topo.kinematics.solution import mode_change_text
     from topo.loader import load
 
     mechanism = load(args.file)
@@ -121,6 +122,7 @@ def run(args) -> Output:
     lines = [f"{mechanism.name}: {head}", f"  {done}"]
     if low is not None:
         lines.append(f"  smallest margin to singularity: {low['margin']:.3g} (loop {low['loop']}) at {low['where']}")
+    lines += mode_change_text(list(schedule.mode_changes))
     for calib in schedule.calibrations:
         us = schedule.cycle_pulses[calib.channel]
         span = f"{int(us.min())}..{int(us.max())}" if us.min() != us.max() else f"{int(us[0])}"

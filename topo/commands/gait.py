@@ -52,6 +52,7 @@ def run(args) -> Output:
     from topo.kinematics.footpaths import foot_gait, parse_foot
     from topo.kinematics.gaits import assemble_gait, generate
     from topo.kinematics.margins import gait_margin
+    from topo.kinematics.solution import mode_change_text
     from topo.loader import load, resolve
 
     path = resolve(args.file)
@@ -101,7 +102,8 @@ def run(args) -> Output:
     names = list(gait.frames[0])
     lines = [f"gait {gait.name!r}: {len(gait.frames)} frames, period {gait.period:g} s, "
              f"{checked} poses checked to assemble", f"written to {target}",
-             f"smallest margin to singularity: {low['margin']:.3g} (loop {low['loop']}) at {low['where']}", "",
+             f"smallest margin to singularity: {low['margin']:.3g} (loop {low['loop']}) at {low['where']}",
+             *mode_change_text(solved.mode_changes_json(times), indent=""), "",
              "  t (s)  " + "  ".join(f"{n:>8}" for n in names) + "  stance"]
     for i, frame in enumerate(gait.frames):
         stance = ", ".join(gait.contacts[i]) if gait.contacts else "-"

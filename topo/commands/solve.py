@@ -156,5 +156,9 @@ def _trace(mechanism, args) -> Output:
                "trace": str(args.trace), "mode_changes": rows["mode_changes"]}
     if args.json:
         return Output(to_json(summary))
-    return Output(f"{mechanism.name}: gait {gait.name!r} traced over one cycle ({gait.period:g} s): "
-                  f"{rows['count']} time steps at {args.trace_rate:g} Hz and every key frame, written to {args.trace}")
+    from topo.kinematics.solution import mode_change_text
+
+    return Output("\n".join([
+        f"{mechanism.name}: gait {gait.name!r} traced over one cycle ({gait.period:g} s): "
+        f"{rows['count']} time steps at {args.trace_rate:g} Hz and every key frame, written to {args.trace}",
+        *mode_change_text(rows["mode_changes"])]))

@@ -29,7 +29,21 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Solution", "ModeChange", "format_pose"]
+__all__ = ["Solution", "ModeChange", "format_pose", "mode_change_text"]
+
+
+def mode_change_text(entries: list[dict[str, Any]], indent: str = "  ") -> list[str]:
+    """Text lines for ``mode_changes`` JSON entries (none when there are none).
+
+    >>> mode_change_text([{"sample": 13, "t": 0.26, "loop": "L1", "from": 1, "to": -1}])
+    ['  assembly mode changes along the path (a singularity where two branches meet): loop L1 at t = 0.26 s (+1 -> -1)']
+    """
+    if not entries:
+        return []
+    parts = [f"loop {e['loop']} at " + (f"t = {e['t']:.4g} s" if "t" in e else f"sample {e['sample']}")
+             + f" ({e['from']:+d} -> {e['to']:+d})" for e in entries]
+    return [f"{indent}assembly mode changes along the path (a singularity where two branches meet): "
+            + ", ".join(parts)]
 
 
 @dataclass(frozen=True, slots=True)
