@@ -36,6 +36,7 @@ import numpy as np
 
 from topo.errors import UsageError
 from topo.kinematics.assembly import RESIDUAL_TOLERANCE, AssemblyPlan
+from topo.kinematics.sweepkernel import compile_sweep, plan_sites
 from topo.model import JointKind
 
 __all__ = ["Sweep", "sweep", "grid_values", "CHUNK"]
@@ -128,8 +129,9 @@ def singularity_margins(plan: AssemblyPlan, grid: int, limit: int = MARGIN_SAMPL
     singular pose), taken on at most ``limit`` samples: every actuator's grid
     values thinned evenly, ends kept.
 
-    Returns ``{loop: {"min": m or None, "near_singular": fraction, "samples": n}}``:
-    the smallest margin over the reachable samples, the fraction of them below
+    Returns ``{loop: {"min": m or None, "near_singular": fraction,
+    "near_singular_count": k, "samples": n}}``: the smallest margin over the
+    reachable samples, the fraction and the number of them below
     :data:`NEAR_SINGULAR`, and their number.
 
     >>> from topo.loader import load
@@ -153,6 +155,7 @@ def singularity_margins(plan: AssemblyPlan, grid: int, limit: int = MARGIN_SAMPL
         vals = np.asarray(margins[loop.id], float)[ok]
         out[loop.id] = {"min": float(vals.min()) if vals.size else None,
                         "near_singular": float(np.mean(vals < NEAR_SINGULAR)) if vals.size else 0.0,
+                        "near_singular_count": int(np.sum(vals < NEAR_SINGULAR)),
                         "samples": int(vals.size)}
     return out
 
@@ -227,7 +230,6 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
         raise UsageError("--kernel numba gives counts and bounds only, not the positions a plot needs; "
                          "use --kernel numpy or auto")
     if not keep and (kernel == "numba" or (kernel == "auto" and samples >= AUTO_SAMPLES)):
-        from topo.kinematics.sweepkernel import compile_sweep
 
         compiled = compile_sweep(plan, kernel, sizes)
         if compiled is not None:
@@ -251,7 +253,7 @@ def _numpy_sweep(plan: AssemblyPlan, values: list[np.ndarray], chunk: int, keep:
     k = len(values)
     sizes = [len(v) for v in values]
     samples = int(math.prod(sizes))
-    sites = _sites(plan)
+    sites = plan_sites(plan)
     depends = _dependence(plan, values, sites)
     # the densest float array decides the chunk: the rest of the grid is only the mask
     dense = max([_distinct(d, sizes) for d in depends.values()] + [1])
@@ -344,20 +346,6 @@ def _numpy_sweep(plan: AssemblyPlan, values: list[np.ndarray], chunk: int, keep:
     curves = {(loop, name) for loop, names in panels.items() for name in names if sum(depends[name]) == 1}
     return Sweep(samples, reachable_total, loop_counts, bounds, actuators, regions, curves)
 
-
-def _sites(plan: AssemblyPlan) -> list[tuple[str, str, tuple, str | None]]:
-    """(name, link, body coordinates, alias) of every pin and point.
-
-    A point drawn exactly on a pin of its own link (a five-bar's tip on its
-    apex) is that pin's position: ``alias`` names the pin, computed once.
-    """
-    m = plan.mechanism
-    sites = [(pin, plan._first_link[pin], plan._local[(plan._first_link[pin], pin)], None) for pin in m.pins]
-    for point in m.points:
-        xy = plan._local[(point.link, point.name)]
-        alias = next((pin for pin in m.link_pins(point.link) if plan._local.get((point.link, pin)) == xy), None)
-        sites.append((point.name, point.link, xy, alias))
-    return sites
 
 
 def _dependence(plan: AssemblyPlan, values: list[np.ndarray], sites) -> dict[str, tuple[bool, ...]]:
