@@ -249,3 +249,91 @@ def test_a_torque_search_lowers_the_peak_effort():
             "objective:\n  peak_effort: {gait: walk, friction: 1.23}\nsearch: {popsize: 6}\n")
     result = optimize(load_spec_text(text, "s.yaml"), budget=18, seed=0)
     assert result.sense == "min" and result.best <= result.initial
+
+
+# -- servo limits: the same verdicts as the checks on the send path --------------------------------
+def _lizard_with_servo(extra: str) -> str:
+    from topo.loader import resolve
+
+    old = "R1:  {channel: 0, pin: 3}"
+    return resolve("lizard").read_text().replace(old, old[:-1] + ", " + extra + "}")
+
+
+def test_servo_slew_limit_agrees_with_the_send_path_check():
+    from hardware.commands import slew_check
+    from hardware.player import gait_motion
+    from topo.optimize.constraints import servo_excess
+
+    # R1's largest key-frame step is 43 degrees in 0.5 s: 86 deg/s
+    for slew, refused in ((80.0, True), (86.5, False), (300.0, False)):
+        lizard = load_text(_lizard_with_servo(f"slew_deg_per_s: {slew}"), "lizard.yaml")
+        excess = servo_excess(lizard, ["walk"])
+        refusals = slew_check(lizard, lizard.hardware, gait_motion(lizard, lizard.gait("walk")))
+        assert bool(refusals) is refused and (set(excess) == {"walk R1 slew"}) is refused
+        if refused:
+            assert excess["walk R1 slew"] == pytest.approx(86.0 / slew - 1.0, rel=1e-12)
+            assert "(86 deg/s)" in refusals[0].message
+
+
+def test_servo_torque_limit_agrees_with_the_statics_of_every_pose():
+    from hardware.commands import Motion, torque_check
+    from topo.kinematics.gaitloads import gait_efforts
+    from topo.optimize.constraints import servo_excess
+
+    loads = {"R3": [0.0, -1.0]}
+    lizard = load("lizard")
+    run = gait_efforts(lizard, lizard.gait("walk"), loads={"R3": (0.0, -1.0)})
+    peak = run.peaks()["R1"]
+    for factor, refused in ((0.99, True), (1.01, False)):
+        rated = load_text(_lizard_with_servo(f"torque_nm: {peak * factor!r}"), "lizard.yaml")
+        excess = servo_excess(rated, ["walk"], loads=loads)
+        # the same poses through the send path's check: statics (a linear solve), not virtual work
+        motion = Motion({k: v for k, v in run.values.items()}, loads={"R3": (0.0, -1.0)})
+        assert bool(torque_check(rated, rated.hardware, motion)) is refused
+        assert (set(excess) == {"walk R1 torque"}) is refused
+        if refused:
+            assert excess["walk R1 torque"] == pytest.approx(1 / factor - 1, rel=1e-9)
+
+
+def test_a_search_under_a_slew_limit_stops_at_the_limit(tmp_path):
+    """The largest R1 amplitude that an 80 deg/s servo plays: 31 * 80 / 86 degrees (frames 0.5 s apart)."""
+    from hardware.commands import slew_check
+    from hardware.player import gait_motion
+    from topo.optimize.objectives import OBJECTIVES, register_objective
+
+    @register_objective("test_r1_amplitude", sense="max", replace=True)
+    def amplitude(mechanism, *, gait: str) -> float:
+        values = [f["R1"] for f in mechanism.gait(gait).frames]
+        return (max(values) - min(values)) / 2
+
+    try:
+        (tmp_path / "lizard.yaml").write_text(_lizard_with_servo("slew_deg_per_s: 80"))
+        (tmp_path / "spec.yaml").write_text(
+            "mechanism: lizard.yaml\nparameters:\n  walk.R1.amplitude: [5, 40]\n"
+            "objective:\n  test_r1_amplitude: {gait: walk}\nconstraints:\n  servos: {gaits: [walk]}\n"
+            "search: {popsize: 8}\n")
+        result = optimize(load_spec(tmp_path / "spec.yaml"), budget=96, seed=0)
+    finally:
+        del OBJECTIVES["test_r1_amplitude"]
+    limit = 31 * 80 / 86
+    assert result.initial is None  # the file's own gait asks 86 deg/s
+    assert limit * 0.97 < result.best <= limit
+    best = load_text(result.text, "best.yaml")
+    assert not slew_check(best, best.hardware, gait_motion(best, best.gait("walk")))
+
+
+def test_servo_constraint_errors_are_located(tmp_path):
+    path = tmp_path / "spec.yaml"
+    for constraint, column, words in (("{servos: {gaits: [run]}}", 23, "no gait 'run'"),
+                                      ("{servos: {loads: {R99: [0, 1]}}}", 23, "'R99' is not a joint"),
+                                      ("{servos: {speed: 2}}", 23, "unknown key 'speed'")):
+        path.write_text("mechanism: lizard\nparameters: {walk.R1.amplitude: [5, 40]}\n"
+                        f"objective: {{peak_effort: {{gait: walk}}}}\nconstraints: {constraint}\n")
+        with pytest.raises(MechanismFileError) as caught:
+            load_spec(path)
+        assert [(p.line, p.column) for p in caught.value.problems] == [(4, column)]
+        assert words in caught.value.problems[0].message
+    path.write_text("mechanism: four-bar\nparameters: {C.x: [3, 5]}\n"
+                    "objective: {path_error: {point: C, targets: [[1, 2]]}}\nconstraints: {servos: true}\n")
+    with pytest.raises(MechanismFileError, match="no hardware section"):
+        load_spec(path)

@@ -18,6 +18,17 @@ before any constraint and takes the largest penalty.
 ``lengths: [LOW, HIGH]``
     Every binary link (joint to joint) is between LOW and HIGH long.
     Violation: the total excess, relative to the mechanism's size.
+``servos: {gaits: [NAME, ...], friction: F, loads: {SITE: [FX, FY]}, moments: {LINK: M}}``
+    The servos of the file's ``hardware`` section can play these gaits (all
+    of them when ``gaits`` is left out; ``servos: true`` is that with no
+    loads): none turns faster than its ``slew_deg_per_s`` between two key
+    frames (the speed :func:`hardware.commands.slew_check` refuses before
+    anything is sent), and none with a ``torque_nm`` needs more at any pose
+    of the cycle to hold the loads (newtons at joints or points), the
+    moments (N*m on links) and ``friction`` newtons of stance friction
+    (:func:`topo.kinematics.gaitloads.gait_efforts`, as ``peak_effort``).
+    Violation: the sum over servos of how far each goes past its limit,
+    relative to the limit.
 
 Examples
 --------
@@ -38,14 +49,18 @@ import numpy as np
 
 from topo.model import Mechanism
 
-__all__ = ["CONSTRAINTS", "check_constraint", "violation"]
+__all__ = ["CONSTRAINTS", "check_constraint", "violation", "servo_excess"]
 
 #: Constraint name -> one-line description.
 CONSTRAINTS = {
     "assembles": "each actuator's range assembles (true, or {samples: N})",
     "gaits": "every pose of these gaits assembles (a list of gait names)",
     "lengths": "every binary link's length in [LOW, HIGH]",
+    "servos": "the servos' slew_deg_per_s and torque_nm suffice for the gaits "
+              "(true, or {gaits, friction, loads, moments})",
 }
+
+_SERVO_KEYS = ("gaits", "friction", "loads", "moments")
 
 
 def check_constraint(name: str, value: Any, mechanism: Mechanism) -> str | None:
@@ -68,7 +83,53 @@ def check_constraint(name: str, value: Any, mechanism: Mechanism) -> str | None:
               and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
               and 0 <= value[0] < value[1])
         return None if ok else "lengths: expected [LOW, HIGH] with 0 <= LOW < HIGH"
+    if name == "servos":
+        return _check_servos(value, mechanism)
     return f"unknown constraint {name!r} (known: {', '.join(CONSTRAINTS)})"
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _check_servos(value: Any, mechanism: Mechanism) -> str | None:
+    if not mechanism.hardware:
+        return f"servos: {mechanism.name} has no hardware section: no servo limits to check"
+    if not mechanism.gaits:
+        return f"servos: {mechanism.name} has no gaits to check"
+    if value is True or value is False:
+        return None
+    if not isinstance(value, dict):
+        return "servos: expected true or a mapping with gaits, friction, loads, moments"
+    unknown = sorted(set(value) - set(_SERVO_KEYS))
+    if unknown:
+        return f"servos: unknown key {unknown[0]!r} (known: {', '.join(_SERVO_KEYS)})"
+    if "gaits" in value:
+        message = check_constraint("gaits", value["gaits"], mechanism)
+        if message:
+            return "servos." + message
+    friction = value.get("friction", 0.0)
+    if not _is_number(friction) or friction < 0:
+        return "servos.friction: expected a force in newtons, at least 0"
+    sites = set(mechanism.pins) | {p.name for p in mechanism.points}
+    loads = value.get("loads", {})
+    if not isinstance(loads, dict):
+        return "servos.loads: expected a mapping SITE: [FX, FY] (newtons)"
+    for site, force in loads.items():
+        if site not in sites:
+            return f"servos.loads: {site!r} is not a joint or point of {mechanism.name}"
+        if not (isinstance(force, list) and len(force) == 2 and all(_is_number(f) for f in force)):
+            return f"servos.loads.{site}: expected [FX, FY] in newtons"
+    moments = value.get("moments", {})
+    links = {link.name for link in mechanism.links}
+    if not isinstance(moments, dict):
+        return "servos.moments: expected a mapping LINK: M (N*m)"
+    for link, moment in moments.items():
+        if link not in links:
+            return f"servos.moments: {link!r} is not a link of {mechanism.name}"
+        if not _is_number(moment):
+            return f"servos.moments.{link}: expected a moment in N*m"
+    return None
 
 
 def _unassembled_share(mechanism: Mechanism, samples: int) -> float:
@@ -112,6 +173,43 @@ def _length_excess(mechanism: Mechanism, low: float, high: float) -> float:
     return excess / size
 
 
+def servo_excess(mechanism: Mechanism, gaits: list[str] | None = None, *, friction: float = 0.0,
+                 loads: Mapping[str, Any] | None = None, moments: Mapping[str, Any] | None = None) -> dict[str, float]:
+    """How far each limit is exceeded, relative to it: ``{"GAIT ACTUATOR slew" or "... torque": excess}``.
+
+    Only the limits that are exceeded are listed; an empty mapping means the
+    servos can play every gait of ``gaits`` (default: all of them).
+
+    >>> from topo.loader import load
+    >>> servo_excess(load("lizard"))      # 300 deg/s servos, no torque_nm given
+    {}
+    """
+    from hardware.player import gait_motion
+    from topo.kinematics.gaitloads import gait_efforts
+
+    excess: dict[str, float] = {}
+    for name in gaits if gaits is not None else [g.name for g in mechanism.gaits]:
+        gait = mechanism.gait(name)
+        motion = gait_motion(mechanism, gait)
+        servos = [c for c in mechanism.hardware if c.actuator in motion.values and not c.continuous]
+        if motion.times is not None and motion.period is not None:
+            ends = np.r_[motion.times[1:], motion.times[0] + motion.period]
+            span = ends - motion.times
+            for calib in servos:
+                deg = calib.offset + calib.direction * np.asarray(motion.values[calib.actuator], dtype=float)
+                speed = float(np.max(np.abs(np.roll(deg, -1) - deg) / span))
+                if speed > calib.slew_deg_per_s:
+                    excess[f"{name} {calib.actuator} slew"] = speed / calib.slew_deg_per_s - 1.0
+        rated = {c.actuator: c.torque_nm for c in mechanism.hardware if c.torque_nm is not None}
+        if rated:
+            peaks = gait_efforts(mechanism, gait, loads={k: tuple(v) for k, v in (loads or {}).items()},
+                                 moments=dict(moments or {}), friction=float(friction)).peaks()
+            for actuator, torque in rated.items():
+                if peaks.get(actuator, 0.0) > torque:
+                    excess[f"{name} {actuator} torque"] = peaks[actuator] / torque - 1.0
+    return excess
+
+
 def violation(mechanism: Mechanism, constraints: Mapping[str, Any]) -> float:
     """The total violation of ``constraints`` (checked with :func:`check_constraint`) by ``mechanism``."""
     total = 0.0
@@ -122,4 +220,8 @@ def violation(mechanism: Mechanism, constraints: Mapping[str, Any]) -> float:
             total += _gait_share(mechanism, list(value))
         elif name == "lengths":
             total += _length_excess(mechanism, float(value[0]), float(value[1]))
+        elif name == "servos" and value:
+            options = value if isinstance(value, dict) else {}
+            total += sum(servo_excess(mechanism, options.get("gaits"), friction=options.get("friction", 0.0),
+                                      loads=options.get("loads"), moments=options.get("moments")).values())
     return total

@@ -13,7 +13,9 @@ Parameter names (the spec file's keys):
   reference pose (``at``);
 - ``LINK.length``: a binary link's length (its ``length:``, or the distance
   of its two joints when the file gives none: the key is then added to the
-  link's ``{...}``);
+  link's ``{...}``); the points on the link keep their coordinates in the
+  frame of its first two joints (the loader's rule for ``length:``), so a
+  foot near the first joint stays there;
 - ``GAIT.ACTUATOR.center``, ``.amplitude``, ``.phase``: the actuator's key
   frames in that gait, seen as a shape around its mean. ``center`` is the
   mean of the frame values, ``amplitude`` half their peak-to-peak range and
@@ -234,8 +236,8 @@ class Design:
         if entry is None:
             return f"parameter {name!r}: no link {link!r} in {self.file}"
         pins = self.mechanism.link_pins(link)
-        if len(pins) != 2 or self.mechanism.link_points(link):
-            return f"parameter {name!r}: only a binary link (two joints, no points) has a length"
+        if len(pins) != 2:
+            return f"parameter {name!r}: only a binary link (two joints) has a length, {link!r} has {len(pins)}"
         if entry.is_map and "length" in entry.value:
             self._coordinates[name] = self._number(entry.value["length"], ("links", link, "length"))
             return None
