@@ -7,16 +7,19 @@
    evaluation budget when pylinkage is installed (its particle swarm over the
    same two coordinates, scored by the same distance), and pyslvs likewise.
    Printed: final error and wall time.
-2. **The lizard's walk.** The amplitudes and phases of its ``walk`` gait are
-   searched for the distance walked per cycle; the best gait is walked again
-   by :func:`topo.physics.locomotion.walk` (as ``topo simulate --walk`` does)
-   over six cycles.
+2. **The lizard's walk.** (a) The servo amplitudes of its ``walk`` gait
+   (``optimize/lizard-gait.yaml``, under the servos' slew limit) and (b),
+   separately, the lengths of its four body couplers
+   (``optimize/lizard-couplers.yaml``, the gait as written) are searched for
+   the distance walked per cycle; the file's design and the best one are
+   walked again by ``topo simulate --gait walk --walk --json`` (six cycles).
 3. **Scaling.** Evaluations per second of the walk objective in this
    process, on 1 and 2 local workers and through an external scheduler
    process with 2 workers; the overhead per task (a trivial objective); and
    the workers a 10^5-evaluation search needs to finish in one hour.
 
-Usage: ``python benchmarks/bench_optimize.py [--budget N] [--walk-budget N] [--rounds R]``
+Usage: ``python benchmarks/bench_optimize.py [--budget N] [--walk-budget N] [--couplers-budget N]
+[--rounds R] [--only path|gait|couplers|scaling ...]``
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 DATA = HERE.parent / "tests" / "data" / "optimize"
+SPECS = HERE / "optimize"
 
 
 def closed_form_point(theta_deg: float, p=(2.6, 4.1)) -> np.ndarray:
@@ -116,25 +120,34 @@ def _pylinkage_row(targets, budget: int) -> None:
     print(f"   {'pylinkage ' + pl.__version__ + ' (PSO)':<28} {value:>17.3g} {miss:>17.3g} {wall:>9.2f}")
 
 
-def lizard_walk(budget: int) -> None:
-    from topo.loader import load_text
-    from topo.optimize import load_spec_text, optimize
-    from topo.physics.locomotion import walk
+def _walk_check(path: Path) -> dict:
+    """``topo simulate FILE --gait walk --walk --json`` (six cycles) on a written design."""
+    done = subprocess.run([sys.executable, "-m", "topo", "simulate", str(path), "--gait", "walk", "--walk", "--json"],
+                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(HERE.parent)})
+    if done.returncode not in (0, 5):
+        raise RuntimeError(f"topo simulate failed: {done.stderr}")
+    return json.loads(done.stdout)
 
-    names = [f"walk.{a}.{part}" for a in ("R1", "R5", "R11", "R12") for part in ("amplitude",)]
-    text = "mechanism: lizard\nparameters:\n" + "".join(f"  {n}: [10, 45]\n" for n in names) + \
-        "objective:\n  walk_distance: {gait: walk, cycles: 3, max_drift: 1}\nsearch: {popsize: 8}\n"
-    spec = load_spec_text(text, "lizard-walk.yaml")
+
+def lizard_walk(number: str, spec_name: str, what: str, budget: int) -> None:
+    """Search the lizard with ``spec_name`` on 2 workers; walk the file's and the best design again."""
+    from topo.loader import resolve
+    from topo.optimize import load_spec, optimize
+
+    spec = load_spec(SPECS / spec_name)
     start = time.perf_counter()
     result = optimize(spec, budget=budget, seed=0, workers=2)
     wall = time.perf_counter() - start
-    before = walk(spec.design.mechanism, "walk", cycles=6)
-    after = walk(load_text(result.text, "best.yaml"), "walk", cycles=6)
-    print(f"2. lizard walk: gait amplitudes of R1 R5 R11 R12, budget {budget}, 2 workers, {wall:.1f} s")
-    print(f"   distance per cycle (6 cycles, checked again): {before.distance_per_cycle:.3f} cm -> "
-          f"{after.distance_per_cycle:.3f} cm; heading drift {before.drift_per_cycle:+.3f} -> "
-          f"{after.drift_per_cycle:+.3f} deg/cycle")
-    print("   best amplitudes: " + ", ".join(f"{n.split('.')[1]} {v:.1f}" for n, v in result.parameters.items()))
+    with tempfile.TemporaryDirectory() as folder:
+        best = Path(folder) / "best.yaml"
+        best.write_text(result.text)
+        before, after = _walk_check(resolve("lizard")), _walk_check(best)
+    print(f"{number}. lizard walk, {what} ({spec_name}): budget {budget}, 2 workers, {wall:.1f} s")
+    print(f"   search (3 cycles): {result.initial:.3f} -> {result.best:.3f} cm per cycle")
+    print(f"   topo simulate --walk (6 cycles): {before['distance_per_cycle']:.3f} -> "
+          f"{after['distance_per_cycle']:.3f} cm per cycle; heading drift {before['drift_per_cycle']:+.3f} -> "
+          f"{after['drift_per_cycle']:+.3f} deg/cycle; passed {before['passed']} -> {after['passed']}")
+    print("   best: " + ", ".join(f"{n} {v:.3f}" for n, v in result.parameters.items()))
 
 
 def _rate(evaluate, task, rounds: int = 2) -> float:
@@ -206,13 +219,22 @@ def scaling(rounds: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--budget", type=int, default=800, help="path-synthesis evaluations")
-    parser.add_argument("--walk-budget", type=int, default=64, help="lizard-walk evaluations")
+    parser.add_argument("--walk-budget", type=int, default=64, help="lizard gait-search evaluations")
+    parser.add_argument("--couplers-budget", type=int, default=96, help="lizard coupler-length evaluations")
+    parser.add_argument("--only", choices=("path", "gait", "couplers", "scaling"), action="append",
+                        help="run only these parts (repeatable; default all)")
     parser.add_argument("--rounds", type=int, default=3, help="batches of 16 per scaling row")
     args = parser.parse_args()
     print(f"{os.cpu_count()} cores")
-    path_synthesis(args.budget)
-    lizard_walk(args.walk_budget)
-    scaling(args.rounds)
+    parts = set(args.only or ("path", "gait", "couplers", "scaling"))
+    if "path" in parts:
+        path_synthesis(args.budget)
+    if "gait" in parts:
+        lizard_walk("2a", "lizard-gait.yaml", "the gait's servo amplitudes", args.walk_budget)
+    if "couplers" in parts:
+        lizard_walk("2b", "lizard-couplers.yaml", "the body couplers' lengths", args.couplers_budget)
+    if "scaling" in parts:
+        scaling(args.rounds)
 
 
 if __name__ == "__main__":

@@ -126,6 +126,10 @@ def test_gait_parameters_shape_the_frames():
      "objective: {path_error: {point: C, targets: [[1, 2]]}}\n", 2, 14, "no link 'bogus'"),
     ("mechanism: four-bar\nparamters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n",
      2, 1, "unknown key 'paramters'"),
+    ("mechanism: four-bar\nparameters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n"
+     "search: {mutation: [1.5, 0.5]}\n", 4, 20, "search.mutation"),
+    ("mechanism: four-bar\nparameters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n"
+     "search: {recombination: 2}\n", 4, 25, "search.recombination"),
 ])
 def test_spec_errors_are_located(tmp_path, capsys, text, line, column, words):
     path = tmp_path / "spec.yaml"
@@ -180,6 +184,21 @@ def test_same_seed_same_result_with_one_and_two_workers_and_an_external_schedule
         assert other.parameters == serial.parameters
         assert other.best == serial.best and other.history == serial.history
     assert serial.best < serial.initial
+
+
+def test_the_search_settings_reach_differential_evolution(spec_file, tmp_path):
+    def second_generation(spec) -> list:
+        checkpoint = tmp_path / f"run{len(list(tmp_path.iterdir()))}.json"
+        optimize(spec, budget=32, seed=4, checkpoint=checkpoint)
+        first, second = json.loads(checkpoint.read_text())["generations"]
+        return [first["candidates"], second["candidates"]]
+
+    default = second_generation(load_spec(spec_file))
+    for text in ("search:\n  popsize: 16\n  recombination: 0.2\n", "search:\n  popsize: 16\n  mutation: 0.3\n"):
+        other = second_generation(load_spec_text(spec_text().replace("search:\n  popsize: 16\n", text), "x.yaml",
+                                                 DATA))
+        assert other[0] == default[0]           # the same first generation, other trials from it
+        assert other[1] != default[1]
 
 
 def test_a_checkpoint_resumes_to_the_same_result(spec_file, tmp_path):
@@ -337,3 +356,29 @@ def test_servo_constraint_errors_are_located(tmp_path):
                     "objective: {path_error: {point: C, targets: [[1, 2]]}}\nconstraints: {servos: true}\n")
     with pytest.raises(MechanismFileError, match="no hardware section"):
         load_spec(path)
+
+
+# -- the picture of a search -------------------------------------------------------------------------
+def test_the_plotted_curve_is_the_closed_form_curve():
+    from topo.optimize.plot import point_curve
+
+    design = Design((DATA / "coupler-four-bar.yaml").read_text(), "coupler-four-bar.yaml", ["P.x", "P.y"])
+    curve = point_curve(design.build({"P.x": TRUE_P[0], "P.y": TRUE_P[1]}), "P")
+    assert curve.shape == (361, 2) and np.array_equal(curve[0], curve[-1])
+    closed_form = np.array([four_bar_point(t) for t in range(-180, 180)])
+    assert np.abs(curve[:-1] - closed_form).max() < 1e-9
+
+
+def test_cli_plot_draws_the_search_and_refuses_a_bad_name_first(spec_file, tmp_path, capsys):
+    import matplotlib.image
+
+    picture = tmp_path / "search.png"
+    assert main(["optimize", str(spec_file), "--workers", "0", "--budget", "48", "--plot", str(picture)]) == 0
+    image = matplotlib.image.imread(picture)
+    assert image.ndim == 3 and image.shape[1] > image.shape[0] > 200
+    assert len(np.unique(image.reshape(-1, image.shape[2]), axis=0)) > 50  # drawn, not blank
+    capsys.readouterr()
+    wrong = tmp_path / "search.gif"
+    assert main(["optimize", str(spec_file), "--workers", "0", "--plot", str(wrong)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and "must end in .png" in err and not wrong.exists()

@@ -1,12 +1,13 @@
 """Search a mechanism's dimensions and gait for the best value of one objective.
 
 ``topo optimize SPEC.yaml [--workers N] [--scheduler ADDRESS] [--budget EVALS]
-[--seed S] [--checkpoint FILE] [--out FILE] [--json]`` reads the spec file
+[--seed S] [--checkpoint FILE] [--out FILE] [--plot OUT.png] [--json]`` reads the spec file
 (mechanism, parameters with bounds, objective, constraints; see
 :mod:`topo.optimize.spec`), runs differential evolution with every generation
 scored on Dask (a local cluster of ``--workers`` processes, or the scheduler
 at ``ADDRESS``), and prints the best design found; ``--out`` writes it as a
-mechanism file (the original with the new numbers, comments kept). Ctrl-C
+mechanism file (the original with the new numbers, comments kept), ``--plot``
+a picture of the search (:mod:`topo.optimize.plot`). Ctrl-C
 stops after the generation under way with the best design so far.
 """
 
@@ -34,6 +35,9 @@ def configure(parser) -> None:
     parser.add_argument("--checkpoint", metavar="FILE",
                         help="JSON file of the generations so far: resumed from when it exists, written as it goes")
     parser.add_argument("--out", metavar="FILE", help="write the best design as a mechanism file")
+    parser.add_argument("--plot", metavar="OUT.png",
+                        help="draw the best value per generation and the best design (for path_error: its curve "
+                             "against the targets)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -80,6 +84,10 @@ def run(args) -> Output:
     spec = load_spec(args.spec)
     if args.out:
         check_target(args.out)
+    if args.plot:
+        from topo.plot.animation import output_path
+
+        output_path(args.plot, ".png", "--plot")
     progress = _Progress(args.budget, "min")
     try:
         result = optimize(spec, budget=args.budget, seed=args.seed, workers=args.workers,
@@ -88,9 +96,23 @@ def run(args) -> Output:
         progress.close()
     if args.out:
         write_design(args.out, result.text, spec.design.file)
+    if args.plot:
+        _plot(spec, result, args.plot, args.seed)
     if args.json:
         return Output(to_json(result.to_json()))
     return Output(_format(spec, result, args.out))
+
+
+def _plot(spec, result, out: str, seed: int) -> None:
+    from topo.loader import load_text
+    from topo.optimize.plot import plot_search
+
+    best = load_text(result.text, spec.design.file)
+    shown = "infeasible" if result.best is None else f"{result.best:.4g}"
+    initial = "infeasible" if result.initial is None else f"{result.initial:.4g}"
+    plot_search(spec.design.mechanism, best, result.objective, spec.options, result.history, out,
+                title=f"{best.name}: {result.objective} {initial} in the file, best {shown} "
+                      f"({result.evaluations} evaluations, seed {seed})")
 
 
 def _format(spec, result, out: str | None) -> str:

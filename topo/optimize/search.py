@@ -144,7 +144,8 @@ def default_popsize(n: int) -> int:
 
 def _digest(spec: OptimizeSpec, seed: int, popsize: int) -> str:
     data = json.dumps([spec.design.text, [(p.name, p.low, p.high) for p in spec.parameters], spec.objective,
-                       spec.options, spec.constraints, spec.sigma, seed, popsize], sort_keys=True, default=str)
+                       spec.options, spec.constraints, spec.mutation, spec.recombination, seed, popsize],
+                      sort_keys=True, default=str)
     return hashlib.sha256(data.encode()).hexdigest()
 
 
@@ -263,7 +264,8 @@ def optimize(spec: OptimizeSpec, *, budget: int = 200, seed: int = 0, workers: i
         try:
             differential_evolution(
                 _never_called, [(0.0, 1.0)] * n, maxiter=generations, popsize=multiplier, tol=0.0, atol=0.0,
-                rng=np.random.default_rng(seed), polish=False, updating="deferred", workers=run,
+                rng=np.random.default_rng(seed), polish=False, mutation=spec.mutation,
+                recombination=spec.recombination, updating="deferred", workers=run,
                 x0=task.unit(spec.start()), init="latinhypercube")
         except KeyboardInterrupt:
             interrupted = True

@@ -11,9 +11,10 @@
     constraints:                    # optional
       assembles: true
       lengths: [0.5, 8]
-    search:                         # optional
-      popsize: 12                   # candidates per generation (default 4 + 3 ln n, at least 8)
-      sigma: 0.25                   # initial step, as a fraction of each parameter's range
+    search:                         # optional: differential evolution's settings
+      popsize: 12                   # candidates per generation (default 15 per parameter)
+      mutation: [0.5, 1.0]          # the differential weight F, or [low, high] dithered per generation
+      recombination: 0.7            # the crossover probability CR
 
 Parameter names are those of :mod:`topo.optimize.design`, objectives those of
 :mod:`topo.optimize.objectives`, constraints those of
@@ -69,7 +70,8 @@ class OptimizeSpec:
     options: Mapping[str, Any]
     constraints: Mapping[str, Any]
     popsize: int | None = None
-    sigma: float = 0.25
+    mutation: float | tuple[float, float] = (0.5, 1.0)
+    recombination: float = 0.7
 
     def start(self) -> dict[str, float]:
         """Each parameter's value in the mechanism file."""
@@ -168,10 +170,11 @@ def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike 
                     error(node.keys[key] if key not in CONSTRAINTS else value, message)
                 else:
                     constraints[key] = plain(value)
-    popsize, sigma = _search(doc.get("search"), error)
+    popsize, mutation, recombination = _search(doc.get("search"), error)
     if problems:
         raise MechanismFileError(problems)
-    return OptimizeSpec(file, design, tuple(parameters), name, options, constraints, popsize, sigma)
+    return OptimizeSpec(file, design, tuple(parameters), name, options, constraints, popsize, mutation,
+                        recombination)
 
 
 def _objective(node: Node, design: Design, error) -> tuple[str, dict[str, Any]]:
@@ -209,24 +212,35 @@ def _objective(node: Node, design: Design, error) -> tuple[str, dict[str, Any]]:
     return name, options
 
 
-def _search(node: Node | None, error) -> tuple[int | None, float]:
+def _search(node: Node | None, error) -> tuple[int | None, float | tuple[float, float], float]:
+    popsize: int | None = None
+    mutation: float | tuple[float, float] = (0.5, 1.0)
+    recombination = 0.7
     if node is None:
-        return None, 0.25
+        return popsize, mutation, recombination
     if not node.is_map:
         error(node, "search: expected a mapping")
-        return None, 0.25
-    popsize, sigma = None, 0.25
+        return popsize, mutation, recombination
     for key, value in node.value.items():
         if key == "popsize":
             if not (is_number(value.value) and float(value.value).is_integer() and 2 <= value.value <= 10_000):
                 error(value, "search.popsize: expected a whole number from 2 to 10000")
             else:
                 popsize = int(value.value)
-        elif key == "sigma":
-            if not (is_number(value.value) and 0 < value.value <= 1):
-                error(value, "search.sigma: expected a number in (0, 1]")
+        elif key == "mutation":
+            pair = [v.value for v in value.value] if value.is_seq else None
+            if is_number(value.value) and 0 < value.value < 2:
+                mutation = float(value.value)
+            elif pair is not None and len(pair) == 2 and all(is_number(v) for v in pair) \
+                    and 0 <= pair[0] < pair[1] < 2:
+                mutation = (float(pair[0]), float(pair[1]))
             else:
-                sigma = float(value.value)
+                error(value, "search.mutation: expected a number in (0, 2) or [low, high] with 0 <= low < high < 2")
+        elif key == "recombination":
+            if not (is_number(value.value) and 0 <= value.value <= 1):
+                error(value, "search.recombination: expected a number in [0, 1]")
+            else:
+                recombination = float(value.value)
         else:
-            error(node.keys[key], f"unknown key {key!r} in search (known: popsize, sigma)")
-    return popsize, sigma
+            error(node.keys[key], f"unknown key {key!r} in search (known: popsize, mutation, recombination)")
+    return popsize, mutation, recombination
