@@ -29,6 +29,13 @@ before any constraint and takes the largest penalty.
     (:func:`topo.kinematics.gaitloads.gait_efforts`, as ``peak_effort``).
     Violation: the sum over servos of how far each goes past its limit,
     relative to the limit.
+``no_branch_change: true`` (or ``{samples: N, gaits: [NAME, ...]}``)
+    No loop changes its assembly mode along the motion: each actuator swept
+    alone over its range (N values, default 360, as ``assembles``) and every
+    pose of the gaits (all of them with ``true``; with a mapping, the sweeps
+    only when ``samples`` is given and the gaits only when ``gaits`` is),
+    each followed as a path (:mod:`topo.optimize.branches`). Violation: the
+    share of the path's steps that change branch.
 
 Examples
 --------
@@ -58,6 +65,7 @@ CONSTRAINTS = {
     "lengths": "every binary link's length in [LOW, HIGH]",
     "servos": "the servos' slew_deg_per_s and torque_nm suffice for the gaits "
               "(true, or {gaits, friction, loads, moments})",
+    "no_branch_change": "no loop changes its assembly mode along the sweeps and gaits (true, or {samples, gaits})",
 }
 
 _SERVO_KEYS = ("gaits", "friction", "loads", "moments")
@@ -85,6 +93,16 @@ def check_constraint(name: str, value: Any, mechanism: Mechanism) -> str | None:
         return None if ok else "lengths: expected [LOW, HIGH] with 0 <= LOW < HIGH"
     if name == "servos":
         return _check_servos(value, mechanism)
+    if name == "no_branch_change":
+        if value is True or value is False:
+            return None
+        if not isinstance(value, dict) or not value or not set(value) <= {"samples", "gaits"}:
+            return "no_branch_change: expected true, false or a mapping with samples and/or gaits"
+        samples = value.get("samples", 360)
+        if not (isinstance(samples, int) and not isinstance(samples, bool) and 2 <= samples <= 100_000):
+            return "no_branch_change.samples: expected a whole number from 2 to 100000"
+        message = check_constraint("gaits", value["gaits"], mechanism) if "gaits" in value else None
+        return "no_branch_change." + message if message else None
     return f"unknown constraint {name!r} (known: {', '.join(CONSTRAINTS)})"
 
 
@@ -145,6 +163,27 @@ def _unassembled_share(mechanism: Mechanism, samples: int) -> float:
         values, _ = _sweep_values(mechanism, name, samples)
         shares.append(1.0 - float(plan.solve({name: values}, path=True).reachable.mean()))
     return float(np.mean(shares)) if shares else 0.0
+
+
+def _branch_share(mechanism: Mechanism, samples: int | None, gaits: list[str]) -> float:
+    from topo.analysis import assembly_plan
+    from topo.kinematics.gaits import sample
+    from topo.optimize.branches import branch_changes
+    from topo.optimize.objectives import _sweep_values
+
+    plan = assembly_plan(mechanism)
+    paths = []
+    if samples is not None:
+        declared = {a.joint: a for a in mechanism.actuators}
+        for name in plan.actuators:
+            if (name not in declared or declared[name].range is None) and mechanism.joint(name).kind.name == "P":
+                continue
+            values, full_turn = _sweep_values(mechanism, name, samples)
+            paths.append({name: np.r_[values, values[:1] + 360.0] if full_turn else values})
+    paths += [sample(mechanism.gait(g), plan.actuators, 50.0)[1] for g in gaits]
+    changes = [branch_changes(plan, plan.solve(values, path=True)) for values in paths]
+    steps = sum(c.size for c in changes)
+    return sum(int(c.sum()) for c in changes) / steps if steps else 0.0
 
 
 def _gait_share(mechanism: Mechanism, names: list[str]) -> float:
@@ -220,6 +259,12 @@ def violation(mechanism: Mechanism, constraints: Mapping[str, Any]) -> float:
             total += _gait_share(mechanism, list(value))
         elif name == "lengths":
             total += _length_excess(mechanism, float(value[0]), float(value[1]))
+        elif name == "no_branch_change" and value:
+            if isinstance(value, dict):
+                samples, gaits = value.get("samples"), list(value.get("gaits", []))
+            else:
+                samples, gaits = 360, [g.name for g in mechanism.gaits]
+            total += _branch_share(mechanism, samples, gaits)
         elif name == "servos" and value:
             options = value if isinstance(value, dict) else {}
             total += sum(servo_excess(mechanism, options.get("gaits"), friction=options.get("friction", 0.0),
