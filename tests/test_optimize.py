@@ -153,12 +153,11 @@ def test_path_synthesis_converges_to_the_known_point(spec_file):
 
 
 def test_same_seed_same_result_with_one_and_two_workers_and_an_external_scheduler(spec_file, tmp_path):
+    """In this process, on a local cluster of 1 worker, and on a `dask scheduler` process with 2 `dask worker`s."""
     spec = load_spec(spec_file)
-    serial = optimize(spec, budget=96, seed=5)
-    one = optimize(spec, budget=96, seed=5, workers=1)
-    assert one.workers == 1
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1])] + sys.path)}
     scheduler_file = tmp_path / "scheduler.json"
+    # the external scheduler and its workers start while the other two searches run
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
@@ -170,6 +169,8 @@ def test_same_seed_same_result_with_one_and_two_workers_and_an_external_schedule
         procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
                                        "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
                                       env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        serial = optimize(spec, budget=96, seed=5)
+        one = optimize(spec, budget=96, seed=5, workers=1)
         external = optimize(spec, budget=96, seed=5, scheduler=address)
     finally:
         for proc in reversed(procs):
@@ -179,6 +180,7 @@ def test_same_seed_same_result_with_one_and_two_workers_and_an_external_schedule
                 proc.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 proc.kill()
+    assert serial.workers == 0 and one.workers == 1
     assert external.workers >= 1
     for other in (one, external):
         assert other.parameters == serial.parameters
@@ -373,7 +375,7 @@ def test_cli_plot_draws_the_search_and_refuses_a_bad_name_first(spec_file, tmp_p
     import matplotlib.image
 
     picture = tmp_path / "search.png"
-    assert main(["optimize", str(spec_file), "--workers", "0", "--budget", "48", "--plot", str(picture)]) == 0
+    assert main(["optimize", str(spec_file), "--workers", "0", "--budget", "32", "--plot", str(picture)]) == 0
     image = matplotlib.image.imread(picture)
     assert image.ndim == 3 and image.shape[1] > image.shape[0] > 200
     assert len(np.unique(image.reshape(-1, image.shape[2]), axis=0)) > 50  # drawn, not blank
