@@ -437,3 +437,67 @@ def test_no_branch_change_constraint_errors_are_located(tmp_path):
         load_spec(path)
     assert [(p.line, p.column) for p in caught.value.problems] == [(4, 33)]
     assert "no gait 'run'" in caught.value.problems[0].message
+
+
+# -- gaits given by foot paths ------------------------------------------------------------------------
+FEET_SPEC = """mechanism: lizard
+foot_paths:
+  walk:
+    foot_fl: "ellipse:-4.75,0.05,0.1,0.6,90"
+    foot_rr: "ellipse:4.85,-5.55,0.1,0.45,135"
+parameters:
+  walk.foot_fl.ry: [0.3, 0.7]
+  walk.foot_rr.ry: [0.3, 0.6]
+objective:
+  min_margin: {gait: walk}
+search: {popsize: 4}
+"""
+
+
+def _feet_on_their_paths(mechanism, shapes: dict) -> float:
+    """Largest distance of a foot from its path's key-frame point, by forward kinematics of the frames."""
+    from topo.analysis import assembly_plan
+    from topo.kinematics.footpaths import shape_points
+
+    plan = assembly_plan(mechanism)
+    frames = mechanism.gait("walk").frames
+    solution = plan.solve({a: np.array([f[a] for f in frames]) for a in plan.actuators})
+    assert solution.reachable.all()
+    return max(float(np.max(np.linalg.norm(solution.points[foot] - shape_points(shape, len(frames)), axis=1)))
+               for foot, shape in shapes.items())
+
+
+def test_foot_path_numbers_are_parameters_whose_frames_put_the_feet_on_the_paths():
+    spec = load_spec_text(FEET_SPEC, "feet.yaml")
+    design = spec.design
+    assert spec.start() == {"walk.foot_fl.ry": 0.6, "walk.foot_rr.ry": 0.45}
+    values = {"walk.foot_fl.ry": 0.4, "walk.foot_rr.ry": 0.35}
+    built = design.build(values)
+    assert built == load_text(design.render(values), "lizard")
+    shapes = design.shapes(values)["walk"]
+    assert shapes["foot_fl"] == "ellipse:-4.75,0.05,0.1,0.4,90.0"
+    assert _feet_on_their_paths(built, shapes) < 1e-5  # the frames are written to 6 decimals
+    assert _feet_on_their_paths(design.build({}), design.shapes({})["walk"]) < 1e-5
+    result = optimize(spec, budget=10, seed=0)  # two generations of five, differential evolution's least
+    assert result.evaluations == 10 and result.best >= result.initial > 0
+    best = load_text(result.text, "best.yaml")
+    assert _feet_on_their_paths(best, design.shapes(result.parameters)["walk"]) < 1e-5
+
+
+@pytest.mark.parametrize("change, line, column, words", [
+    ('    foot_fl: "ellipse:-4.75,0.05,0.1,0.6,90"', 4, 14, "expected ellipse:cx,cy,rx,ry"),
+    ("  walk:", 3, 3, "no gait 'run'"),
+    ('    foot_fl: "ellipse:-4.75,0.05,0.1,0.6,90"', 4, 5, "'toe' is not a joint or point"),
+    ("  walk.foot_fl.ry: [0.3, 0.7]", 7, 3, "has the numbers cx, cy, rx, ry, phase"),
+])
+def test_foot_path_errors_are_located(tmp_path, change, line, column, words):
+    replacement = {"no gait": "  run:", "expected ellipse": '    foot_fl: "ellipse:-4.75,0.05"',
+                   "'toe'": '    toe: "ellipse:-4.75,0.05,0.1,0.6,90"',
+                   "has the numbers": "  walk.foot_fl.size: [0.3, 0.7]"}
+    new = next(v for k, v in replacement.items() if k in words)
+    path = tmp_path / "spec.yaml"
+    path.write_text(FEET_SPEC.replace(change, new, 1))
+    with pytest.raises(MechanismFileError) as caught:
+        load_spec(path)
+    assert any(p.line == line and p.column == column and words in p.message for p in caught.value.problems), \
+        caught.value.problems

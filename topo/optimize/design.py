@@ -22,7 +22,15 @@ Parameter names (the spec file's keys):
   ``phase`` (degrees of the cycle, 0 as written) a delay of the whole motion;
   a new amplitude scales the deviations from the mean. An actuator that
   stands still in the file (amplitude 0) moves as ``c + A sin(2 pi t / T -
-  phase)``.
+  phase)``;
+- ``GAIT.FOOT.cx``, ``.cy``, ``.rx``, ``.ry``, ``.phase`` (an ellipse) or
+  ``.x0``, ``.y0``, ``.x1``, ``.y1`` (a line): a number of the foot path
+  ``FOOT`` follows in ``GAIT``, for a gait given by foot paths (the
+  ``foot_paths`` of the spec, shapes as ``topo gait --foot``). The gait's key
+  frames are then those that put each foot on its path
+  (:func:`topo.kinematics.footpaths.foot_gait`, inverse kinematics on the
+  candidate's own geometry), the file's design included; their count, the
+  period and the contacts stay as written.
 
 Examples
 --------
@@ -48,10 +56,37 @@ from topo.loader import load_node
 from topo.model import Mechanism
 from topo.yamlsource import Node, parse_text
 
-__all__ = ["Design", "Site", "number_at", "yaml_number", "GAIT_FIELDS"]
+__all__ = ["Design", "Site", "number_at", "yaml_number", "foot_path", "GAIT_FIELDS", "FOOT_FIELDS"]
 
 #: The gait components a parameter can name.
 GAIT_FIELDS = ("center", "amplitude", "phase")
+
+#: The numbers of a foot path, by its shape (``topo gait --foot``).
+FOOT_FIELDS = {"ellipse": ("cx", "cy", "rx", "ry", "phase"), "line": ("x0", "y0", "x1", "y1")}
+
+
+def foot_path(shape: str) -> tuple[str, dict[str, float]]:
+    """The kind and numbers of a foot path ``ellipse:cx,cy,rx,ry[,phase]`` or ``line:x0,y0,x1,y1``.
+
+    >>> foot_path("ellipse:1,2,0.5,0.25")
+    ('ellipse', {'cx': 1.0, 'cy': 2.0, 'rx': 0.5, 'ry': 0.25, 'phase': 0.0})
+
+    Raises
+    ------
+    ValueError
+        For any other text.
+    """
+    kind, _, rest = str(shape).partition(":")
+    fields = FOOT_FIELDS.get(kind)
+    try:
+        numbers = [float(v) for v in rest.split(",")]
+    except ValueError:
+        numbers = []
+    if kind == "ellipse" and len(numbers) == 4:
+        numbers.append(0.0)
+    if fields is None or len(numbers) != len(fields) or not all(math.isfinite(v) for v in numbers):
+        raise ValueError(f"expected ellipse:cx,cy,rx,ry[,phase] or line:x0,y0,x1,y1, found {shape!r}")
+    return kind, dict(zip(fields, numbers, strict=True))
 
 _TOKEN = re.compile(r"[^\s,\]\}#]+")
 
@@ -165,6 +200,9 @@ class Design:
     where : mapping of str to (file, line, column), optional
         Where each name is written (the spec file), for the messages about
         names that do not fit; default: the start of ``file``.
+    foot_paths : mapping of str to mapping of str to str, optional
+        ``{GAIT: {FOOT: SHAPE}}``: gaits given by foot paths (checked by the
+        spec, :func:`foot_path`).
 
     Raises
     ------
@@ -173,10 +211,14 @@ class Design:
     """
 
     def __init__(self, text: str, file: str, names: Sequence[str],
-                 where: Mapping[str, tuple[str, int, int]] | None = None):
+                 where: Mapping[str, tuple[str, int, int]] | None = None,
+                 foot_paths: Mapping[str, Mapping[str, str]] | None = None):
         self.text = text
         self.file = file
         self.names = tuple(names)
+        self.feet = {gait: {foot: foot_path(shape) for foot, shape in paths.items()}
+                     for gait, paths in (foot_paths or {}).items()}
+        self._foot_parts: dict[str, tuple[str, str, str]] = {}
         self._root = parse_text(text, file)
         self.mechanism = load_node(self._root, file)
         self._starts = _offsets(text)
@@ -184,6 +226,10 @@ class Design:
         self._gait_parts: dict[str, tuple[str, str, str]] = {}
         self._tracks: dict[tuple[str, str], _GaitTrack] = {}
         problems: list[Problem] = []
+        for gait in self.feet:
+            message = self._add_foot_gait(gait)
+            if message:
+                problems.append(Problem(file, 1, 1, message))
         for name in self.names:
             message = self._add(name)
             if message:
@@ -214,22 +260,44 @@ class Design:
             return None
         if len(parts) == 2 and parts[1] == "length":
             return self._add_length(name, parts[0])
+        if len(parts) == 3 and parts[0] in self.feet and parts[1] in self.feet[parts[0]]:
+            gait, foot, part = parts
+            kind, _ = self.feet[gait][foot]
+            if part not in FOOT_FIELDS[kind]:
+                return (f"parameter {name!r}: the {kind} foot path of {foot} in gait {gait} has the numbers "
+                        f"{', '.join(FOOT_FIELDS[kind])}")
+            self._foot_parts[name] = (gait, foot, part)
+            return None
         if len(parts) == 3 and parts[2] in GAIT_FIELDS:
             gait, actuator, _ = parts
             entry = self._section("gaits").get(gait)
             if entry is None:
                 return f"parameter {name!r}: no gait {gait!r} in {self.file}"
+            if gait in self.feet:
+                return f"parameter {name!r}: gait {gait} is given by its foot paths; search their numbers"
             if actuator not in {a.joint for a in self.mechanism.actuators}:
                 return f"parameter {name!r}: no actuator {actuator!r} in {self.file}"
-            frames = entry.value["frames"].value
-            sites = tuple(self._number(frame.value[actuator], ("gaits", gait, "frames", i, actuator)).site
-                          for i, frame in enumerate(frames))
-            values = tuple(float(frame.value[actuator].value) for frame in frames)
-            self._tracks[(gait, actuator)] = _GaitTrack(sites, values)
+            self._tracks[(gait, actuator)] = self._track(gait, actuator)
             self._gait_parts[name] = (gait, actuator, parts[2])
             return None
-        return (f"parameter {name!r}: expected JOINT.x, JOINT.y, POINT.x, POINT.y, LINK.length "
-                f"or GAIT.ACTUATOR.center/amplitude/phase")
+        return (f"parameter {name!r}: expected JOINT.x, JOINT.y, POINT.x, POINT.y, LINK.length, "
+                f"GAIT.ACTUATOR.center/amplitude/phase or GAIT.FOOT.NUMBER of a foot path")
+
+    def _track(self, gait: str, actuator: str) -> _GaitTrack:
+        frames = self._section("gaits")[gait].value["frames"].value
+        sites = tuple(self._number(frame.value[actuator], ("gaits", gait, "frames", i, actuator)).site
+                      for i, frame in enumerate(frames))
+        return _GaitTrack(sites, tuple(float(frame.value[actuator].value) for frame in frames))
+
+    def _add_foot_gait(self, gait: str) -> str | None:
+        if gait not in self._section("gaits"):
+            return f"foot_paths: no gait {gait!r} in {self.file}"
+        actuators = [a.joint for a in self.mechanism.actuators]
+        if any(set(frame) != set(actuators) for frame in self.mechanism.gait(gait).frames):
+            return f"foot_paths: every frame of gait {gait} must give every actuator ({', '.join(actuators)})"
+        for actuator in actuators:
+            self._tracks[(gait, actuator)] = self._track(gait, actuator)
+        return None
 
     def _add_length(self, name: str, link: str) -> str | None:
         entry = self._section("links").get(link)
@@ -262,6 +330,9 @@ class Design:
         for name in self.names:
             if name in self._coordinates:
                 out[name] = self._coordinates[name].start_value
+            elif name in self._foot_parts:
+                gait, foot, part = self._foot_parts[name]
+                out[name] = self.feet[gait][foot][1][part]
             else:
                 gait, actuator, part = self._gait_parts[name]
                 track = self._tracks[(gait, actuator)]
@@ -271,11 +342,13 @@ class Design:
     def _edits(self, values: Mapping[str, float]) -> list[tuple[Site, float]]:
         start = self.start_values()
         full = {**start, **values}
-        edits: list[tuple[Site, str]] = []
+        edits: list[tuple[Site, float]] = []
         for name, coordinate in self._coordinates.items():
             if name in values:
                 edits.append((coordinate.site, full[name]))
         for (gait, actuator), track in self._tracks.items():
+            if gait in self.feet:
+                continue  # its frames come from the foot paths (_foot_edits)
             key = f"{gait}.{actuator}."
             if not any(key + part in values for part in GAIT_FIELDS):
                 continue
@@ -285,10 +358,46 @@ class Design:
                 edits.append((site, float(value)))
         return edits
 
+    def shapes(self, values: Mapping[str, float]) -> dict[str, dict[str, str]]:
+        """The foot paths ``{GAIT: {FOOT: SHAPE}}`` with ``values`` written in."""
+        out: dict[str, dict[str, str]] = {}
+        for gait, feet in self.feet.items():
+            out[gait] = {}
+            for foot, (kind, numbers) in feet.items():
+                given = [values.get(f"{gait}.{foot}.{part}", numbers[part]) for part in FOOT_FIELDS[kind]]
+                out[gait][foot] = f"{kind}:" + ",".join(repr(float(v)) for v in given)
+        return out
+
+    def _foot_edits(self, geometry: Mechanism, values: Mapping[str, float]) -> list[tuple[Site, float]]:
+        """The key frames of the foot-path gaits, solved on ``geometry`` (the candidate without them)."""
+        from topo.kinematics.footpaths import foot_gait
+
+        edits = []
+        for gait, shapes in self.shapes(values).items():
+            written = geometry.gait(gait)
+            solved = foot_gait(geometry, gait, shapes, period=written.period, frames=len(written.frames))
+            for (name, actuator), track in self._tracks.items():
+                if name == gait:
+                    edits += [(site, float(frame[actuator])) for site, frame in zip(track.sites, solved.frames,
+                                                                                    strict=True)]
+        return edits
+
+    def _all_edits(self, values: Mapping[str, float]) -> tuple[list[tuple[Site, float]], Node]:
+        edits = self._edits(values)
+        root = self._root
+        for site, value in edits:
+            root = _with_value(root, site.path, value)
+        if self.feet:
+            more = self._foot_edits(load_node(root, self.file), values)
+            for site, value in more:
+                root = _with_value(root, site.path, value)
+            edits += more
+        return edits, root
+
     def render(self, values: Mapping[str, float]) -> str:
         """The file with ``values`` written in (names not given keep their file values)."""
         text = self.text
-        for site, value in sorted(self._edits(values), key=lambda e: e[0].start, reverse=True):
+        for site, value in sorted(self._all_edits(values)[0], key=lambda e: e[0].start, reverse=True):
             text = text[:site.start] + site.prefix + yaml_number(value) + site.suffix + text[site.end:]
         return text
 
@@ -298,7 +407,4 @@ class Design:
         Built from the document parsed once, with the numbers replaced in its
         nodes; a file error when it cannot be built.
         """
-        root = self._root
-        for site, value in self._edits(values):
-            root = _with_value(root, site.path, value)
-        return load_node(root, self.file)
+        return load_node(self._all_edits(values)[1], self.file)

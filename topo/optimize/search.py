@@ -253,7 +253,7 @@ def optimize(spec: OptimizeSpec, *, budget: int = 200, seed: int = 0, workers: i
     n = len(task.names)
     size = spec.popsize or default_popsize(n)
     multiplier = max(1, math.ceil(size / n))
-    per_generation = multiplier * n
+    per_generation = max(5, multiplier * n)  # scipy keeps at least five members
     generations = max(0, budget // per_generation - 1)
     digest = _digest(spec, seed, per_generation)
     path = Path(checkpoint) if checkpoint is not None else None

@@ -6,13 +6,15 @@
     parameters:                     # NAME: [low, high]; the file's value is the start
       B.x: [-2, 2]
       coupler.length: [1, 6]
+    foot_paths:                     # optional: gaits given by foot paths (topo gait --foot shapes)
+      walk: {P: "ellipse:2,3,0.5,0.2"}    # then walk.P.rx etc. are parameters
     objective:                      # exactly one, with its options
       path_error: {point: C, targets: [[1.0, 2.0], [1.5, 2.4]]}
     constraints:                    # optional
       assembles: true
       lengths: [0.5, 8]
     search:                         # optional: differential evolution's settings
-      popsize: 12                   # candidates per generation (default 15 per parameter)
+      popsize: 12                   # candidates per generation (default 15 per parameter, at least 5)
       mutation: [0.5, 1.0]          # the differential weight F, or [low, high] dithered per generation
       recombination: 0.7            # the crossover probability CR
 
@@ -33,21 +35,22 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from topo.errors import MechanismFileError, Problem, TopoError, UsageError
-from topo.loader import resolve
+from topo.loader import load_node, resolve
+from topo.model import Mechanism
 from topo.optimize.constraints import CONSTRAINTS, check_constraint
-from topo.optimize.design import Design
+from topo.optimize.design import Design, foot_path
 from topo.optimize.objectives import OptionError, objective
 from topo.yamlsource import Node, is_number, parse_text
 
 __all__ = ["Parameter", "OptimizeSpec", "load_spec", "load_spec_text", "plain"]
 
-_KEYS = ("mechanism", "parameters", "objective", "constraints", "search")
+_KEYS = ("mechanism", "parameters", "foot_paths", "objective", "constraints", "search")
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,6 +81,15 @@ class OptimizeSpec:
         return self.design.start_values()
 
 
+_Error = Callable[[Node, str], None]
+
+
+def _key(node: Node, name: str) -> Node:
+    """The located key ``name`` of a mapping node (the node itself when keys are not kept)."""
+    found: Node = (node.keys or {}).get(name, node)
+    return found
+
+
 def plain(node: Node) -> Any:
     """A located YAML value as plain Python (dicts, lists, scalars)."""
     if node.is_map:
@@ -87,7 +99,7 @@ def plain(node: Node) -> Any:
     return node.value
 
 
-def load_spec(path: str | os.PathLike) -> OptimizeSpec:
+def load_spec(path: str | os.PathLike[str]) -> OptimizeSpec:
     """Read and validate a spec file (see the module docstring)."""
     display = str(path)
     try:
@@ -99,7 +111,7 @@ def load_spec(path: str | os.PathLike) -> OptimizeSpec:
     return load_spec_text(text, display, Path(path).resolve().parent)
 
 
-def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike | None = None) -> OptimizeSpec:
+def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike[str] | None = None) -> OptimizeSpec:
     """Validate a spec given as text; ``mechanism`` paths are relative to ``folder`` (default: here)."""
     root = parse_text(text, file)
     problems: list[Problem] = []
@@ -109,7 +121,7 @@ def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike 
 
     if not root.is_map:
         raise MechanismFileError([Problem(file, root.line, root.column, "a spec file must be a mapping")])
-    for key, key_node in root.keys.items():
+    for key, key_node in (root.keys or {}).items():
         if key not in _KEYS:
             error(key_node, f"unknown key {key!r} in the spec (known: {', '.join(_KEYS)})")
     for key in ("mechanism", "parameters", "objective"):
@@ -139,7 +151,7 @@ def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike 
         error(params_node, "parameters: expected a mapping NAME: [low, high] with at least one entry")
     else:
         for name, node in params_node.value.items():
-            key = params_node.keys[name]
+            key = _key(params_node, name)
             where[name] = (file, key.line, key.column)
             pair = node.value if node.is_seq else None
             if (pair is None or len(pair) != 2 or not all(is_number(v.value) and math.isfinite(v.value) for v in pair)
@@ -147,10 +159,11 @@ def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike 
                 error(node, f"parameter {name!r}: expected bounds [low, high] with low < high")
                 continue
             parameters.append(Parameter(name, float(pair[0].value), float(pair[1].value)))
+    shown = str(mech_path) if candidate.is_file() else mech_node.value
+    feet = _foot_paths(doc.get("foot_paths"), load_node(parse_text(mech_text, shown), shown), error)
     if problems:
         raise MechanismFileError(problems)
-    shown = str(mech_path) if candidate.is_file() else mech_node.value
-    design = Design(mech_text, shown, [p.name for p in parameters], where)
+    design = Design(mech_text, shown, [p.name for p in parameters], where, feet)
     start = design.start_values()
     for p in parameters:
         if not p.low <= start[p.name] <= p.high:
@@ -167,7 +180,7 @@ def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike 
             for key, value in node.value.items():
                 message = check_constraint(key, plain(value), design.mechanism)
                 if message:
-                    error(node.keys[key] if key not in CONSTRAINTS else value, message)
+                    error(_key(node, key) if key not in CONSTRAINTS else value, message)
                 else:
                     constraints[key] = plain(value)
     popsize, mutation, recombination = _search(doc.get("search"), error)
@@ -177,7 +190,38 @@ def load_spec_text(text: str, file: str = "<string>", folder: str | os.PathLike 
                         recombination)
 
 
-def _objective(node: Node, design: Design, error) -> tuple[str, dict[str, Any]]:
+def _foot_paths(node: Node | None, mechanism: Mechanism, error: _Error) -> dict[str, dict[str, str]]:
+    """``foot_paths: {GAIT: {FOOT: SHAPE}}``, each name and shape checked against the mechanism."""
+    if node is None:
+        return {}
+    if not node.is_map or not node.value:
+        error(node, "foot_paths: expected a mapping GAIT: {FOOT: SHAPE}")
+        return {}
+    gaits = {g.name for g in mechanism.gaits}
+    sites = set(mechanism.pins) | {p.name for p in mechanism.points}
+    found: dict[str, dict[str, str]] = {}
+    for gait, feet in node.value.items():
+        if gait not in gaits:
+            error(_key(node, gait), f"foot_paths: no gait {gait!r} in {mechanism.name}")
+            continue
+        if not feet.is_map or not feet.value:
+            error(feet, f"foot_paths.{gait}: expected a mapping FOOT: SHAPE")
+            continue
+        found[gait] = {}
+        for foot, shape in feet.value.items():
+            if foot not in sites:
+                error(_key(feet, foot), f"foot_paths.{gait}: {foot!r} is not a joint or point of {mechanism.name}")
+                continue
+            try:
+                foot_path(shape.value)
+            except ValueError as exc:
+                error(shape, f"foot_paths.{gait}.{foot}: {exc}")
+                continue
+            found[gait][foot] = str(shape.value)
+    return found
+
+
+def _objective(node: Node, design: Design, error: _Error) -> tuple[str, dict[str, Any]]:
     if not node.is_map or len(node.value) != 1:
         error(node, "objective: expected exactly one objective NAME: {options}")
         return "", {}
@@ -186,7 +230,7 @@ def _objective(node: Node, design: Design, error) -> tuple[str, dict[str, Any]]:
     if found is None:
         from topo.optimize.objectives import OBJECTIVES
 
-        error(node.keys[name], f"unknown objective {name!r} (known: {', '.join(sorted(OBJECTIVES))})")
+        error(_key(node, name), f"unknown objective {name!r} (known: {', '.join(sorted(OBJECTIVES))})")
         return name, {}
     if not options_node.is_map and options_node.value is not None:
         error(options_node, f"objective {name}: expected a mapping of options")
@@ -212,7 +256,7 @@ def _objective(node: Node, design: Design, error) -> tuple[str, dict[str, Any]]:
     return name, options
 
 
-def _search(node: Node | None, error) -> tuple[int | None, float | tuple[float, float], float]:
+def _search(node: Node | None, error: _Error) -> tuple[int | None, float | tuple[float, float], float]:
     popsize: int | None = None
     mutation: float | tuple[float, float] = (0.5, 1.0)
     recombination = 0.7
@@ -242,5 +286,5 @@ def _search(node: Node | None, error) -> tuple[int | None, float | tuple[float, 
             else:
                 recombination = float(value.value)
         else:
-            error(node.keys[key], f"unknown key {key!r} in search (known: popsize, mutation, recombination)")
+            error(_key(node, key), f"unknown key {key!r} in search (known: popsize, mutation, recombination)")
     return popsize, mutation, recombination
