@@ -126,6 +126,10 @@ def test_gait_parameters_shape_the_frames(lizard):
      "objective: {path_error: {point: C, targets: [[1, 2]]}}\n", 2, 14, "no link 'bogus'"),
     ("mechanism: four-bar\nparamters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n",
      2, 1, "unknown key 'paramters'"),
+    ("mechanism: four-bar\nparameters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n"
+     "search: {mutation: [1.5, 0.5]}\n", 4, 20, "search.mutation"),
+    ("mechanism: four-bar\nparameters: {C.x: [3, 5]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n"
+     "search: {recombination: 2}\n", 4, 25, "search.recombination"),
 ])
 def test_spec_errors_are_located(tmp_path, capsys, text, line, column, words):
     path = tmp_path / "spec.yaml"
@@ -149,12 +153,11 @@ def test_path_synthesis_converges_to_the_known_point(spec_file):
 
 
 def test_same_seed_same_result_with_one_and_two_workers_and_an_external_scheduler(spec_file, tmp_path):
+    """In this process, on a local cluster of 1 worker, and on a `dask scheduler` process with 2 `dask worker`s."""
     spec = load_spec(spec_file)
-    serial = optimize(spec, budget=96, seed=5)
-    one = optimize(spec, budget=96, seed=5, workers=1)
-    assert one.workers == 1
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1])] + sys.path)}
     scheduler_file = tmp_path / "scheduler.json"
+    # the external scheduler and its workers start while the other two searches run
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
@@ -166,6 +169,8 @@ def test_same_seed_same_result_with_one_and_two_workers_and_an_external_schedule
         procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
                                        "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
                                       env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        serial = optimize(spec, budget=96, seed=5)
+        one = optimize(spec, budget=96, seed=5, workers=1)
         external = optimize(spec, budget=96, seed=5, scheduler=address)
     finally:
         for proc in reversed(procs):
@@ -175,11 +180,27 @@ def test_same_seed_same_result_with_one_and_two_workers_and_an_external_schedule
                 proc.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 proc.kill()
+    assert serial.workers == 0 and one.workers == 1
     assert external.workers >= 1
     for other in (one, external):
         assert other.parameters == serial.parameters
         assert other.best == serial.best and other.history == serial.history
     assert serial.best < serial.initial
+
+
+def test_the_search_settings_reach_differential_evolution(spec_file, tmp_path):
+    def second_generation(spec) -> list:
+        checkpoint = tmp_path / f"run{len(list(tmp_path.iterdir()))}.json"
+        optimize(spec, budget=32, seed=4, checkpoint=checkpoint)
+        first, second = json.loads(checkpoint.read_text())["generations"]
+        return [first["candidates"], second["candidates"]]
+
+    default = second_generation(load_spec(spec_file))
+    for text in ("search:\n  popsize: 16\n  recombination: 0.2\n", "search:\n  popsize: 16\n  mutation: 0.3\n"):
+        other = second_generation(load_spec_text(spec_text().replace("search:\n  popsize: 16\n", text), "x.yaml",
+                                                 DATA))
+        assert other[0] == default[0]           # the same first generation, other trials from it
+        assert other[1] != default[1]
 
 
 def test_a_checkpoint_resumes_to_the_same_result(spec_file, tmp_path):
@@ -248,3 +269,234 @@ def test_a_torque_search_lowers_the_peak_effort():
             "objective:\n  peak_effort: {gait: walk, friction: 1.23}\nsearch: {popsize: 6}\n")
     result = optimize(load_spec_text(text, "s.yaml"), budget=18, seed=0)
     assert result.sense == "min" and result.best <= result.initial
+
+
+# -- servo limits: the same verdicts as the checks on the send path --------------------------------
+def _lizard_with_servo(extra: str) -> str:
+    from topo.loader import resolve
+
+    old = "R1:  {channel: 0, pin: 3}"
+    return resolve("lizard").read_text().replace(old, old[:-1] + ", " + extra + "}")
+
+
+def test_servo_slew_limit_agrees_with_the_send_path_check():
+    from hardware.commands import slew_check
+    from hardware.player import gait_motion
+    from topo.optimize.constraints import servo_excess
+
+    # R1's largest key-frame step is 43 degrees in 0.5 s: 86 deg/s
+    for slew, refused in ((80.0, True), (86.5, False), (300.0, False)):
+        lizard = load_text(_lizard_with_servo(f"slew_deg_per_s: {slew}"), "lizard.yaml")
+        excess = servo_excess(lizard, ["walk"])
+        refusals = slew_check(lizard, lizard.hardware, gait_motion(lizard, lizard.gait("walk")))
+        assert bool(refusals) is refused and (set(excess) == {"walk R1 slew"}) is refused
+        if refused:
+            assert excess["walk R1 slew"] == pytest.approx(86.0 / slew - 1.0, rel=1e-12)
+            assert "(86 deg/s)" in refusals[0].message
+
+
+def test_servo_torque_limit_agrees_with_the_statics_of_every_pose():
+    from hardware.commands import Motion, torque_check
+    from topo.kinematics.gaitloads import gait_efforts
+    from topo.optimize.constraints import servo_excess
+
+    loads = {"R3": [0.0, -1.0]}
+    lizard = load("lizard")
+    run = gait_efforts(lizard, lizard.gait("walk"), loads={"R3": (0.0, -1.0)})
+    peak = run.peaks()["R1"]
+    for factor, refused in ((0.99, True), (1.01, False)):
+        rated = load_text(_lizard_with_servo(f"torque_nm: {peak * factor!r}"), "lizard.yaml")
+        excess = servo_excess(rated, ["walk"], loads=loads)
+        # the same poses through the send path's check: statics (a linear solve), not virtual work
+        motion = Motion({k: v for k, v in run.values.items()}, loads={"R3": (0.0, -1.0)})
+        assert bool(torque_check(rated, rated.hardware, motion)) is refused
+        assert (set(excess) == {"walk R1 torque"}) is refused
+        if refused:
+            assert excess["walk R1 torque"] == pytest.approx(1 / factor - 1, rel=1e-9)
+
+
+def test_a_search_under_a_slew_limit_stops_at_the_limit(tmp_path):
+    """The largest R1 amplitude that an 80 deg/s servo plays: 31 * 80 / 86 degrees (frames 0.5 s apart)."""
+    from hardware.commands import slew_check
+    from hardware.player import gait_motion
+    from topo.optimize.objectives import OBJECTIVES, register_objective
+
+    @register_objective("test_r1_amplitude", sense="max", replace=True)
+    def amplitude(mechanism, *, gait: str) -> float:
+        values = [f["R1"] for f in mechanism.gait(gait).frames]
+        return (max(values) - min(values)) / 2
+
+    try:
+        (tmp_path / "lizard.yaml").write_text(_lizard_with_servo("slew_deg_per_s: 80"))
+        (tmp_path / "spec.yaml").write_text(
+            "mechanism: lizard.yaml\nparameters:\n  walk.R1.amplitude: [5, 40]\n"
+            "objective:\n  test_r1_amplitude: {gait: walk}\nconstraints:\n  servos: {gaits: [walk]}\n"
+            "search: {popsize: 8}\n")
+        result = optimize(load_spec(tmp_path / "spec.yaml"), budget=96, seed=0)
+    finally:
+        del OBJECTIVES["test_r1_amplitude"]
+    limit = 31 * 80 / 86
+    assert result.initial is None  # the file's own gait asks 86 deg/s
+    assert limit * 0.97 < result.best <= limit
+    best = load_text(result.text, "best.yaml")
+    assert not slew_check(best, best.hardware, gait_motion(best, best.gait("walk")))
+
+
+def test_servo_constraint_errors_are_located(tmp_path):
+    path = tmp_path / "spec.yaml"
+    for constraint, column, words in (("{servos: {gaits: [run]}}", 23, "no gait 'run'"),
+                                      ("{servos: {loads: {R99: [0, 1]}}}", 23, "'R99' is not a joint"),
+                                      ("{servos: {speed: 2}}", 23, "unknown key 'speed'")):
+        path.write_text("mechanism: lizard\nparameters: {walk.R1.amplitude: [5, 40]}\n"
+                        f"objective: {{peak_effort: {{gait: walk}}}}\nconstraints: {constraint}\n")
+        with pytest.raises(MechanismFileError) as caught:
+            load_spec(path)
+        assert [(p.line, p.column) for p in caught.value.problems] == [(4, column)]
+        assert words in caught.value.problems[0].message
+    path.write_text("mechanism: four-bar\nparameters: {C.x: [3, 5]}\n"
+                    "objective: {path_error: {point: C, targets: [[1, 2]]}}\nconstraints: {servos: true}\n")
+    with pytest.raises(MechanismFileError, match="no hardware section"):
+        load_spec(path)
+
+
+# -- the picture of a search -------------------------------------------------------------------------
+def test_the_plotted_curve_is_the_closed_form_curve():
+    from topo.optimize.plot import point_curve
+
+    design = Design((DATA / "coupler-four-bar.yaml").read_text(), "coupler-four-bar.yaml", ["P.x", "P.y"])
+    curve = point_curve(design.build({"P.x": TRUE_P[0], "P.y": TRUE_P[1]}), "P")
+    assert curve.shape == (361, 2) and np.array_equal(curve[0], curve[-1])
+    closed_form = np.array([four_bar_point(t) for t in range(-180, 180)])
+    assert np.abs(curve[:-1] - closed_form).max() < 1e-9
+
+
+def test_cli_plot_draws_the_search_and_refuses_a_bad_name_first(spec_file, tmp_path, capsys):
+    import matplotlib.image
+
+    picture = tmp_path / "search.png"
+    assert main(["optimize", str(spec_file), "--workers", "0", "--budget", "32", "--plot", str(picture)]) == 0
+    image = matplotlib.image.imread(picture)
+    assert image.ndim == 3 and image.shape[1] > image.shape[0] > 200
+    assert len(np.unique(image.reshape(-1, image.shape[2]), axis=0)) > 50  # drawn, not blank
+    capsys.readouterr()
+    wrong = tmp_path / "search.gif"
+    assert main(["optimize", str(spec_file), "--workers", "0", "--plot", str(wrong)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and "must end in .png" in err and not wrong.exists()
+
+
+# -- branch changes along the motion ----------------------------------------------------------------
+def test_a_dyad_whose_ends_meet_changes_branch_there_and_the_bundled_motions_do_not():
+    from topo.analysis import assembly_plan
+    from topo.optimize.branches import branch_changes
+    from topo.optimize.constraints import violation
+
+    kite = load_file(DATA / "kite-four-bar.yaml")
+    plan = assembly_plan(kite)
+    turn = np.linspace(-179.5, 180.5, 360, endpoint=False)
+    solution = plan.solve({"A": turn}, path=True)
+    changed = np.flatnonzero(branch_changes(plan, solution))
+    # B = 2 (cos t, sin t) meets D = (2, 0) at t = 0 only (closed form), between -0.5 and 0.5 degrees
+    assert changed.tolist() == [int(np.searchsorted(turn, 0.0)) - 1]
+    assert violation(kite, {"no_branch_change": {"samples": 361}}) == pytest.approx(1 / 361)
+    for name in ("four-bar", "lizard", "strandbeest", "klann-walker"):
+        assert violation(load(name), {"no_branch_change": True}) == 0.0, name
+
+
+def test_a_dyad_followed_into_its_other_mode_is_a_branch_change_without_a_jump():
+    """The kite followed continuously through t = 0: C taken from the other mode beyond (closed form)."""
+    import dataclasses
+
+    from topo.analysis import assembly_plan
+    from topo.optimize.branches import branch_changes, dyad_orientations
+
+    kite = load_file(DATA / "kite-four-bar.yaml")
+    plan = assembly_plan(kite)
+    turn = np.linspace(-30.5, 30.5, 62)
+    solution = plan.solve({"A": turn}, path=True)
+    b, d = solution.joints["B"], solution.joints["D"]
+    c = solution.joints["C"].copy()  # reflected across the line B-D where t > 0
+    u = (d - b) / np.linalg.norm(d - b, axis=1, keepdims=True)
+    rel = c - b
+    mirrored = b + 2 * np.sum(rel * u, axis=1, keepdims=True) * u - rel
+    followed = np.where((turn > 0)[:, None], mirrored, c)
+    assert np.max(np.linalg.norm(np.diff(followed, axis=0), axis=1)) < 0.2  # continuous: no jump
+    assert np.max(np.linalg.norm(np.diff(c, axis=0), axis=1)) > 3.0         # the reference mode jumps
+    path = dataclasses.replace(solution, joints={**solution.joints, "C": followed})
+    signs = dyad_orientations(plan, path)["C"]
+    assert len(set(signs[turn < 0])) == 1 and len(set(signs[turn > 0])) == 1 and signs[0] != signs[-1]
+    assert np.flatnonzero(branch_changes(plan, path)).tolist() == [int(np.searchsorted(turn, 0.0)) - 1]
+
+
+def test_no_branch_change_constraint_errors_are_located(tmp_path):
+    path = tmp_path / "spec.yaml"
+    path.write_text("mechanism: lizard\nparameters: {walk.R1.amplitude: [5, 40]}\n"
+                    "objective: {peak_effort: {gait: walk}}\nconstraints: {no_branch_change: {gaits: [run]}}\n")
+    with pytest.raises(MechanismFileError) as caught:
+        load_spec(path)
+    assert [(p.line, p.column) for p in caught.value.problems] == [(4, 33)]
+    assert "no gait 'run'" in caught.value.problems[0].message
+
+
+# -- gaits given by foot paths ------------------------------------------------------------------------
+FEET_SPEC = """mechanism: lizard
+foot_paths:
+  walk:
+    foot_fl: "ellipse:-4.75,0.05,0.1,0.6,90"
+    foot_rr: "ellipse:4.85,-5.55,0.1,0.45,135"
+parameters:
+  walk.foot_fl.ry: [0.3, 0.7]
+  walk.foot_rr.ry: [0.3, 0.6]
+objective:
+  min_margin: {gait: walk}
+search: {popsize: 4}
+"""
+
+
+def _feet_on_their_paths(mechanism, shapes: dict) -> float:
+    """Largest distance of a foot from its path's key-frame point, by forward kinematics of the frames."""
+    from topo.analysis import assembly_plan
+    from topo.kinematics.footpaths import shape_points
+
+    plan = assembly_plan(mechanism)
+    frames = mechanism.gait("walk").frames
+    solution = plan.solve({a: np.array([f[a] for f in frames]) for a in plan.actuators})
+    assert solution.reachable.all()
+    return max(float(np.max(np.linalg.norm(solution.points[foot] - shape_points(shape, len(frames)), axis=1)))
+               for foot, shape in shapes.items())
+
+
+def test_foot_path_numbers_are_parameters_whose_frames_put_the_feet_on_the_paths():
+    spec = load_spec_text(FEET_SPEC, "feet.yaml")
+    design = spec.design
+    assert spec.start() == {"walk.foot_fl.ry": 0.6, "walk.foot_rr.ry": 0.45}
+    values = {"walk.foot_fl.ry": 0.4, "walk.foot_rr.ry": 0.35}
+    built = design.build(values)
+    assert built == load_text(design.render(values), "lizard")
+    shapes = design.shapes(values)["walk"]
+    assert shapes["foot_fl"] == "ellipse:-4.75,0.05,0.1,0.4,90.0"
+    assert _feet_on_their_paths(built, shapes) < 1e-5  # the frames are written to 6 decimals
+    assert _feet_on_their_paths(design.build({}), design.shapes({})["walk"]) < 1e-5
+    result = optimize(spec, budget=10, seed=0)  # two generations of five, differential evolution's least
+    assert result.evaluations == 10 and result.best >= result.initial > 0
+    best = load_text(result.text, "best.yaml")
+    assert _feet_on_their_paths(best, design.shapes(result.parameters)["walk"]) < 1e-5
+
+
+@pytest.mark.parametrize("change, line, column, words", [
+    ('    foot_fl: "ellipse:-4.75,0.05,0.1,0.6,90"', 4, 14, "expected ellipse:cx,cy,rx,ry"),
+    ("  walk:", 3, 3, "no gait 'run'"),
+    ('    foot_fl: "ellipse:-4.75,0.05,0.1,0.6,90"', 4, 5, "'toe' is not a joint or point"),
+    ("  walk.foot_fl.ry: [0.3, 0.7]", 7, 3, "has the numbers cx, cy, rx, ry, phase"),
+])
+def test_foot_path_errors_are_located(tmp_path, change, line, column, words):
+    replacement = {"no gait": "  run:", "expected ellipse": '    foot_fl: "ellipse:-4.75,0.05"',
+                   "'toe'": '    toe: "ellipse:-4.75,0.05,0.1,0.6,90"',
+                   "has the numbers": "  walk.foot_fl.size: [0.3, 0.7]"}
+    new = next(v for k, v in replacement.items() if k in words)
+    path = tmp_path / "spec.yaml"
+    path.write_text(FEET_SPEC.replace(change, new, 1))
+    with pytest.raises(MechanismFileError) as caught:
+        load_spec(path)
+    assert any(p.line == line and p.column == column and words in p.message for p in caught.value.problems), \
+        caught.value.problems
