@@ -113,14 +113,8 @@ CORE = ("topo.structure", "topo.kinematics", "topo.physics", "topo.plot")
 #: without taking it off this list, so the list only shrinks.
 KNOWN_BREACHES = {
     "topo.kinematics.footpaths imports topo.analysis (in a function)",
-    "topo.kinematics.footpaths imports topo.kinematics.gaits (in a function)",
-    "topo.kinematics.footpaths imports topo.kinematics.ik (in a function)",
     "topo.kinematics.gaitloads imports topo.analysis (in a function)",
-    "topo.kinematics.gaitloads imports topo.kinematics.statics (in a function)",
-    "topo.kinematics.gaitloads imports topo.kinematics.margins (in a function)",
     "topo.kinematics.margins imports topo.analysis (in a function)",
-    "topo.kinematics.margins imports topo.kinematics.gaitloads (in a function)",
-    "topo.kinematics.margins imports topo.kinematics.gaits (in a function)",
     "topo.kinematics.workspace imports topo.kinematics.margins (in a function)",
     "topo.physics.sideview imports topo.analysis (in a function)",
     "topo.physics.sideview imports topo.kinematics.gaits (in a function)",

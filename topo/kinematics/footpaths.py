@@ -34,6 +34,8 @@ from types import MappingProxyType
 import numpy as np
 
 from topo.errors import UnreachableError, UsageError
+from topo.kinematics.gaits import diagonal_contacts
+from topo.kinematics.ik import inverse
 from topo.model import Gait, Mechanism
 
 __all__ = ["shape_points", "csv_points", "parse_foot", "foot_gait"]
@@ -130,8 +132,6 @@ def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, perio
         residual are named).
     """
     from topo.analysis import assembly_plan
-    from topo.kinematics.gaits import diagonal_contacts
-    from topo.kinematics.ik import inverse
 
     if not (period > 0 and math.isfinite(period)):
         raise UsageError(f"the period must be a positive number of seconds, found {period}")

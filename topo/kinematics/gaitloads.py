@@ -33,21 +33,13 @@ from typing import Any
 import numpy as np
 
 from topo.errors import UnreachableError, UsageError
-from topo.kinematics.gaits import frame_times, interpolate, sample
+from topo.kinematics.gaits import frame_label, frame_times, interpolate, sample
+from topo.kinematics.margins import loop_margins
 from topo.kinematics.motion import differential
+from topo.kinematics.statics import load_site
 from topo.model import UNIT_SCALE, Gait, JointKind, Mechanism
 
-__all__ = ["GaitEfforts", "gait_efforts", "frame_label"]
-
-
-def frame_label(gait: Gait, t: float) -> str:
-    """``frame k`` at a key frame, ``between frames k and k+1 (t = ...)`` elsewhere (1-based)."""
-    n = len(gait.frames)
-    position = (t % gait.period) / gait.period * n
-    k = int(math.floor(position + 1e-9))
-    if abs(position - round(position)) < 1e-9:
-        return f"frame {int(round(position)) % n + 1}"
-    return f"between frames {k % n + 1} and {(k + 1) % n + 1} (t = {t:.3f} s)"
+__all__ = ["GaitEfforts", "gait_efforts", "frame_label"]  # frame_label: topo.kinematics.gaits
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,7 +98,6 @@ def gait_efforts(mechanism: Mechanism, gait: Gait, *, rate: float = 50.0,
         A pose that does not assemble, or a singular one (unbounded efforts).
     """
     from topo.analysis import assembly_plan
-    from topo.kinematics.statics import load_site
 
     if direction not in ("opposing", "worst"):
         raise UsageError(f"direction must be 'opposing' or 'worst', not {direction!r}")
@@ -123,8 +114,6 @@ def gait_efforts(mechanism: Mechanism, gait: Gait, *, rate: float = 50.0,
                                loop=error.loop, gap=error.gap)
     diff = differential(plan, solution)
     if diff.singular.any():
-        from topo.kinematics.margins import loop_margins
-
         i = int(np.flatnonzero(diff.singular)[0])
         margins = loop_margins(plan, solution, diff.constraints)
         loop = min(margins, key=lambda k: margins[k][i])

@@ -49,6 +49,7 @@ from topo.model import Gait, JointKind, Mechanism
 __all__ = [
     "StepError",
     "frame_times",
+    "frame_label",
     "key_values",
     "interpolate",
     "rates",
@@ -59,6 +60,19 @@ __all__ = [
     "assemble_gait",
     "diagonal_contacts",
 ]
+
+
+def frame_label(gait: Gait, t: float) -> str:
+    """Where ``t`` is in a gait cycle, for messages (1-based).
+
+    ``frame k`` at a key frame, ``between frames k and k+1 (t = ...)`` elsewhere.
+    """
+    n = len(gait.frames)
+    position = (t % gait.period) / gait.period * n
+    k = int(math.floor(position + 1e-9))
+    if abs(position - round(position)) < 1e-9:
+        return f"frame {int(round(position)) % n + 1}"
+    return f"between frames {k % n + 1} and {(k + 1) % n + 1} (t = {t:.3f} s)"
 
 
 def frame_times(gait: Gait) -> np.ndarray:

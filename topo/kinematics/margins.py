@@ -39,6 +39,7 @@ import itertools
 
 import numpy as np
 
+from topo.kinematics.gaits import frame_label, frame_times, interpolate, sample
 from topo.kinematics.motion import Constraints, constraints
 from topo.model import JointKind
 
@@ -230,8 +231,6 @@ def gait_margin(mechanism, gait, rate: float = 50.0, plan=None) -> dict:
     ('L1', True)
     """
     from topo.analysis import assembly_plan
-    from topo.kinematics.gaitloads import frame_label
-    from topo.kinematics.gaits import frame_times, interpolate, sample
 
     plan = assembly_plan(mechanism) if plan is None else plan
     names = list(plan.actuators)
