@@ -73,7 +73,8 @@ def test_eight_link_assortments_match_the_published_table():
                    ((2, 6), (3, 1), (5, 1)): 0, ((2, 7), (6, 1)): 0}
 
 
-@pytest.mark.parametrize("links, dof", [(links, dof) for links, dof, _ in PUBLISHED])
+@pytest.mark.parametrize("links, dof", [(n, f) if count < 200 else pytest.param(n, f, marks=pytest.mark.slow)
+                                        for n, f, count in PUBLISHED])
 def test_every_chain_is_a_valid_non_degenerate_chain(links, dof):
     for chain in atlas(links, dof):
         g = graph_of(chain)
@@ -202,7 +203,7 @@ def check_file(path: Path, dof: int) -> None:
     assert len(load(path).actuators) == dof
 
 
-@pytest.mark.parametrize("links, dof", [(4, 1), (6, 1), (8, 1), (5, 2), (7, 2)])
+@pytest.mark.parametrize("links, dof", [(4, 1), (6, 1), pytest.param(8, 1, marks=pytest.mark.slow), (5, 2), (7, 2)])
 def test_every_written_file_analyzes_with_the_dof_by_all_three_methods(capsys, tmp_path, links, dof):
     status, out, err = run_cli(capsys, "atlas", "--links", str(links), "--dof", str(dof),
                                "--out", str(tmp_path), "--json")
@@ -241,6 +242,7 @@ def lizard_graph() -> nx.Graph:
     return g
 
 
+@pytest.mark.slow
 def test_the_lizard_query_finds_the_lizard(capsys):
     status, out, err = run_cli(capsys, "atlas", "--links", "13", "--dof", "4", "--loops", "five-bar",
                                "--drivers-on-ground", "--kappa", "0", "--json")

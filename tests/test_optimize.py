@@ -152,6 +152,7 @@ def test_path_synthesis_converges_to_the_known_point(spec_file):
     assert math.dist((result.parameters["P.x"], result.parameters["P.y"]), TRUE_P) < 1e-2
 
 
+@pytest.mark.slow
 def test_same_seed_same_result_with_one_and_two_workers_and_an_external_scheduler(spec_file, tmp_path):
     """In this process, on a local cluster of 1 worker, and on a `dask scheduler` process with 2 `dask worker`s."""
     spec = load_spec(spec_file)
@@ -242,6 +243,7 @@ def test_cli_writes_a_design_that_reproduces_the_objective(spec_file, tmp_path, 
     assert "# the search moves this" in out.read_text()
 
 
+@pytest.mark.slow
 def test_walk_distance_of_the_lizard_gait_improves(tmp_path):
     text = ("mechanism: lizard\nparameters:\n  walk.R1.amplitude: [10, 40]\n  walk.R12.amplitude: [10, 40]\n"
             "objective:\n  walk_distance: {gait: walk, cycles: 3}\nsearch: {popsize: 4}\n")

@@ -114,7 +114,11 @@ def test_straight_path_respects_the_step_limits():
 
 # --- the check ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ALL)
+#: The bundled mechanisms whose physics check takes seconds here: the slow part of the suite.
+HEAVY = {"strandbeest", "stephenson-six-bar", "klann-walker", "3-rrr"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in HEAVY else n for n in ALL])
 def test_bundled_mechanisms_agree_with_the_kinematics(name):
     m = _bundled(name)
     plan = assembly_plan(m)
