@@ -52,12 +52,12 @@ TOP_KEYS = ("name", "description", "units", "ground", "output", "include", "link
             "points", "actuators", "hardware", "gaits")
 
 
-def load(name_or_path: str | os.PathLike) -> Mechanism:
+def load(name_or_path: str | os.PathLike[str]) -> Mechanism:
     """Load a mechanism from a file path or a bundled mechanism name."""
     return load_file(resolve(name_or_path))
 
 
-def load_file(path: str | os.PathLike, _including: frozenset[str] = frozenset()) -> Mechanism:
+def load_file(path: str | os.PathLike[str], _including: frozenset[str] = frozenset()) -> Mechanism:
     """Load and validate a mechanism file.
 
     Raises
@@ -108,7 +108,7 @@ class _Checker(BodyChecks, IncludeChecks, ActuatorChecks, CalibrationChecks, Gai
             raise MechanismFileError(self.problems)
         self.mark("", root)
         required = ("name", "links") if "include" in root.value else ("name", "links", "joints")
-        top = self.mapping(root, "the mechanism", TOP_KEYS, required=required)
+        top = self.mapping(root, "the mechanism", TOP_KEYS, required=required) or {}  # root is a mapping
         name = self.text(top["name"], "name") if "name" in top else None
         description = ""
         if "description" in top:
@@ -138,6 +138,7 @@ class _Checker(BodyChecks, IncludeChecks, ActuatorChecks, CalibrationChecks, Gai
         gaits = self.gaits(top.get("gaits"), actuators, hardware, joints, points)
         if self.problems:
             raise MechanismFileError(sorted(self.problems, key=lambda p: (p.line, p.column)))
+        assert name is not None  # a missing or bad name is one of the problems raised above
         return Mechanism(
             name=name, description=description, units=units, ground=ground, output=output,
             links=tuple(links), joints=tuple(joints), points=tuple(points),

@@ -8,7 +8,7 @@ direction, ``from`` the base's zero (an angle or a joint on the base), and
 
 from __future__ import annotations
 
-from topo.loading.fields import FileChecker, kind_of, suggest
+from topo.loading.fields import FileChecker, key_node, kind_of, suggest
 from topo.model import Actuator, Joint, JointKind, Point
 from topo.yamlsource import Node, is_number
 
@@ -28,7 +28,7 @@ class ActuatorChecks(FileChecker):
         by_name = {j.name: j for j in joints}
         result = []
         for name, value in items.items():
-            key = node.keys[name]
+            key = key_node(node, name)
             self.mark(f"actuators.{name}", key)
             if name not in by_name:
                 pin = name.split("#")[0]
@@ -36,11 +36,11 @@ class ActuatorChecks(FileChecker):
                     self.error(key, f"actuator {name!r} is not a joint{suggest(name, by_name)}")
                 continue
             joint = by_name[name]
-            fields: dict[str, Node] = {}
+            fields: dict[str, Node] | None = {}
             if value.value is not None:
                 fields = self.mapping(value, f"actuator {name!r}", ACTUATOR_KEYS)
-                if fields is None:
-                    continue
+            if fields is None:
+                continue
             rng = self.interval(fields["range"], f"range of actuator {name!r}") if "range" in fields else None
             if rng is not None and joint.kind is JointKind.R and rng[1] > rng[0] + 360:
                 self.error(fields["range"], f"range of actuator {name!r} spans more than 360 degrees")
@@ -59,7 +59,7 @@ class ActuatorChecks(FileChecker):
             if joint.kind is JointKind.P:
                 for extra in ("toward", "from"):
                     if extra in fields:
-                        self.error(value.keys[extra], f"{extra!r} is only for R actuators; {name!r} is P")
+                        self.error(key_node(value, extra), f"{extra!r} is only for R actuators; {name!r} is P")
                 result.append(Actuator(name, rng))
                 continue
             toward = self.toward(fields.get("toward"), value, joint, joints, points)
@@ -91,9 +91,10 @@ class ActuatorChecks(FileChecker):
             toward = options[0]
         else:
             where = node
-            toward = self.text(node, f"toward of actuator {joint.name!r}")
-            if toward is None:
+            named = self.text(node, f"toward of actuator {joint.name!r}")
+            if named is None:
                 return None
+            toward = named
             if toward not in options:
                 self.error(node, f"toward {toward!r} of actuator {joint.name!r} is not a joint or point on "
                                  f"the driven link {driven!r}{suggest(toward, options)}")

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from topo.loading.fields import FileChecker, fmt, kind_of, suggest
+from topo.loading.fields import FileChecker, fmt, key_node, kind_of, suggest
 from topo.model import Joint, JointKind, Link, Point
 from topo.yamlsource import Node
 
@@ -39,8 +39,8 @@ class BodyChecks(FileChecker):
             self.error(node, "links is empty: a mechanism needs at least two links")
         result = []
         for name, value in items.items():
-            self.mark(f"links.{name}", node.keys[name])
-            self.name(node.keys[name], name, "link")
+            self.mark(f"links.{name}", key_node(node, name))
+            self.name(key_node(node, name), name, "link")
             length = None
             if value.value is not None:
                 fields = self.mapping(value, f"link {name!r}", LINK_KEYS)
@@ -63,7 +63,7 @@ class BodyChecks(FileChecker):
             self.error(node, "joints is empty: a mechanism needs joints between its links")
         result: list[Joint] = []
         for name, value in items.items():
-            key = node.keys[name]
+            key = key_node(node, name)
             self.mark(f"joints.{name}", key)
             self.joint_keys[name] = key
             if not self.name(key, name, "joint"):
@@ -99,7 +99,7 @@ class BodyChecks(FileChecker):
                         else:
                             axis = (axis[0] / norm, axis[1] / norm)
             elif "axis" in fields:
-                self.error(node.value[name].keys["axis"],
+                self.error(key_node(node.value[name], "axis"),
                            f"axis is only for P joints; joint {name!r} is R")
             if members is None or at is None or (kind is JointKind.P and axis is None):
                 self.broken = True
@@ -162,7 +162,7 @@ class BodyChecks(FileChecker):
         pins = {j.pin for j in joints}
         result = []
         for name, value in items.items():
-            key = node.keys[name]
+            key = key_node(node, name)
             self.mark(f"points.{name}", key)
             self.name(key, name, "point")
             if name in pins:
@@ -184,12 +184,12 @@ class BodyChecks(FileChecker):
     def topology(self, node: Node | None, links: list[Link], joints: list[Joint], ground: str) -> None:
         if node is None or not node.is_map or self.broken:
             return
-        degree = {link.name: set() for link in links}
+        degree: dict[str, set[str]] = {link.name: set() for link in links}
         for joint in joints:
             for member in joint.links:
                 degree[member].add(joint.pin)
         for link in links:
-            key = node.keys.get(link.name) or self.included_at[link.name]
+            key = (node.keys or {}).get(link.name) or self.included_at[link.name]
             if not degree[link.name]:
                 self.error(key, f"link {link.name!r} has no joint")
             elif link.length is not None and len(degree[link.name]) != 2:
@@ -210,6 +210,6 @@ class BodyChecks(FileChecker):
                     todo.append(other)
         cut = [link.name for link in links if link.name not in seen and degree[link.name]]
         if cut:
-            where = node.keys.get(cut[0]) or self.included_at[cut[0]]
+            where = (node.keys or {}).get(cut[0]) or self.included_at[cut[0]]
             self.error(where, f"the mechanism is in several pieces: links cut off from the ground {ground!r}: "
                               f"{', '.join(cut)}")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from topo.loading.fields import FileChecker, fmt, suggest
+from topo.loading.fields import FileChecker, fmt, key_node, suggest
 from topo.model import Actuator, Joint, ServoCalibration
 from topo.yamlsource import Node
 
@@ -37,7 +37,7 @@ class CalibrationChecks(FileChecker):
         channels: dict[int, str] = {}
         result = []
         for name, value in items.items():
-            key = node.keys[name]
+            key = key_node(node, name)
             self.mark(f"hardware.{name}", key)
             if name not in names:
                 self.error(key, f"hardware {name!r} is not an actuator{suggest(name, names)}")

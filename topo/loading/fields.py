@@ -50,6 +50,12 @@ def name_problem(name: str) -> str | None:
     return None
 
 
+def key_node(node: Node, key: str) -> Node:
+    """The node of ``key`` itself in the mapping ``node`` (where a message about the key points)."""
+    keys: dict[str, Node] = node.keys or {}
+    return keys[key]
+
+
 def suggest(word: str, options: Iterable[str]) -> str:
     """`` (did you mean 'x'?)`` for the closest of ``options``, or nothing.
 
@@ -101,9 +107,9 @@ class FileChecker:
             return None
         if allowed is not None:
             allowed = tuple(allowed)
-            for key, key_node in node.keys.items():
+            for key, key_at in (node.keys or {}).items():
                 if key not in allowed:
-                    self.error(key_node, f"unknown key {key!r} in {what}{suggest(key, allowed)}")
+                    self.error(key_at, f"unknown key {key!r} in {what}{suggest(key, allowed)}")
         for key in required:
             if key not in node.value:
                 self.error(node, f"{what} is missing the required key {key!r}")
@@ -138,19 +144,18 @@ class FileChecker:
         if not node.is_seq or len(node.value) != 2:
             self.error(node, f"{what} must be a pair [x, y], found {kind_of(node)}")
             return None
-        values = [self.number(item, f"{what} coordinate") for item in node.value]
-        if None in values:
+        x, y = (self.number(item, f"{what} coordinate") for item in node.value)
+        if x is None or y is None:
             return None
-        return (values[0], values[1])
+        return (x, y)
 
     def interval(self, node: Node, what: str) -> tuple[float, float] | None:
         if not node.is_seq or len(node.value) != 2:
             self.error(node, f"{what} must be [low, high], found {kind_of(node)}")
             return None
-        values = [self.number(item, f"{what} bound") for item in node.value]
-        if None in values:
+        lo, hi = (self.number(item, f"{what} bound") for item in node.value)
+        if lo is None or hi is None:
             return None
-        lo, hi = values
         if not lo < hi:
             self.error(node, f"{what} [{fmt(lo)}, {fmt(hi)}] is reversed or empty: low must be below high")
             return None

@@ -31,7 +31,7 @@ def shown(path: str, limit: int = 120) -> str:
     return path if len(path) <= limit else f"{path[:40]}...{path[-60:]} ({len(path)} characters)"
 
 
-def resolve(name_or_path: str | os.PathLike) -> Path:
+def resolve(name_or_path: str | os.PathLike[str]) -> Path:
     """Return the file of a path or of a bundled mechanism name.
 
     Raises
@@ -56,7 +56,7 @@ def resolve(name_or_path: str | os.PathLike) -> Path:
     raise UsageError(f"{text}: no such file or bundled mechanism{hint}")
 
 
-def read_text(path: str | os.PathLike) -> str:
+def read_text(path: str | os.PathLike[str]) -> str:
     """The text of a mechanism file.
 
     Raises

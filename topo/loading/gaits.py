@@ -13,8 +13,8 @@ from __future__ import annotations
 from types import MappingProxyType
 
 from topo.kinematics.gaits import StepError, key_values
-from topo.loading.fields import FileChecker, fmt, suggest
-from topo.model import Actuator, Gait, Joint, JointKind, Point, ServoCalibration, command_problems
+from topo.loading.fields import FileChecker, fmt, key_node, suggest
+from topo.model import Actuator, Frame, Gait, Joint, JointKind, Point, ServoCalibration, command_problems
 from topo.yamlsource import Node
 
 GAIT_KEYS = ("period", "frames", "contacts", "turns")
@@ -36,8 +36,8 @@ class GaitChecks(FileChecker):
         point_names = [p.name for p in points]
         result = []
         for name, value in items.items():
-            self.mark(f"gaits.{name}", node.keys[name])
-            self.name(node.keys[name], name, "gait")
+            self.mark(f"gaits.{name}", key_node(node, name))
+            self.name(key_node(node, name), name, "gait")
             fields = self.mapping(value, f"gait {name!r}", GAIT_KEYS, required=("period", "frames"))
             if fields is None or "period" not in fields or "frames" not in fields:
                 continue
@@ -53,7 +53,7 @@ class GaitChecks(FileChecker):
             if period is None or frames is None or turns is None or (contacts is None and "contacts" in fields):
                 continue
             wrapping = frozenset(a.joint for a in actuators if a.full_turn)
-            gait = Gait(name, period, tuple(MappingProxyType(f) for f in frames), contacts,
+            gait = Gait(name, period, tuple(Frame(f) for f in frames), contacts,
                         MappingProxyType(turns), wrapping)
             if self.steps(gait, fields, joints):
                 result.append(gait)
@@ -69,7 +69,7 @@ class GaitChecks(FileChecker):
             act = declared.get(key)
             if act is None or not act.continuous:
                 why = "not an actuator" if act is None else "not continuous (give it 'continuous: true')"
-                self.error(node.keys[key], f"turns of gait {gait!r} names {key!r}, which is {why}"
+                self.error(key_node(node, key), f"turns of gait {gait!r} names {key!r}, which is {why}"
                                            f"{suggest(key, declared) if act is None else ''}")
                 result = None
                 continue
@@ -114,9 +114,9 @@ class GaitChecks(FileChecker):
                 continue
             frame: dict[str, float] = {}
             for key, value in fields.items():
-                key_node = item.keys[key]
+                key_at = key_node(item, key)
                 if key not in names:
-                    self.error(key_node, f"{where} names {key!r}, which is not an actuator{suggest(key, names)}")
+                    self.error(key_at, f"{where} names {key!r}, which is not an actuator{suggest(key, names)}")
                     ok = False
                     continue
                 number = self.number(value, f"{key} in {where}")
@@ -140,7 +140,7 @@ class GaitChecks(FileChecker):
             frames.append(frame)
         return frames if ok else None
 
-    def contacts(self, node: Node, gait: str, frames: list | None,
+    def contacts(self, node: Node, gait: str, frames: list[dict[str, float]] | None,
                  point_names: list[str]) -> tuple[tuple[str, ...], ...] | None:
         if not node.is_seq:
             self.error(node, f"contacts of gait {gait!r} must be a list with one list of points per frame")

@@ -11,19 +11,21 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
 from topo.analysis import assembly_plan
 from topo.errors import MechanismFileError, UsageError
-from topo.include import place
-from topo.loading.fields import FileChecker, kind_of, suggest
+from topo.include import Part, place
+from topo.loading.fields import FileChecker, key_node, kind_of, suggest
 from topo.loading.files import resolve
 from topo.model import Joint, JointKind, Link, Mechanism, Point
 from topo.yamlsource import Node
 
 INCLUDE_KEYS = ("file", "prefix", "links", "pins", "set", "mirror", "rotate", "offset")
+
+#: One read include entry: the placed part, the entry's node and its fields.
+Placed = tuple[Part, Node, dict[str, Node]]
 
 
 class IncludeChecks(FileChecker):
@@ -31,7 +33,7 @@ class IncludeChecks(FileChecker):
 
     load_included: Callable[[Path], Mechanism]
 
-    def includes(self, node: Node | None, body_links: list[Link], units: str) -> list[tuple[Any, Node, dict]]:
+    def includes(self, node: Node | None, body_links: list[Link], units: str) -> list[Placed]:
         """Read every ``include:`` entry into a placed :class:`topo.include.Part` (in order)."""
         if node is None:
             return []
@@ -51,7 +53,7 @@ class IncludeChecks(FileChecker):
                 self.mark(f"links.{link.name}", entry)
         return parts
 
-    def include(self, entry: Node, index: int, taken: set[str], units: str) -> tuple[Any, Node, dict] | None:
+    def include(self, entry: Node, index: int, taken: set[str], units: str) -> Placed | None:
         what = f"include {index + 1}"
         fields = self.mapping(entry, what, INCLUDE_KEYS, required=("file", "prefix"))
         if fields is None or "file" not in fields or "prefix" not in fields:
@@ -75,7 +77,7 @@ class IncludeChecks(FileChecker):
             return None
         for pin in pin_map:
             if any(j.kind is JointKind.P for j in leg.joints if j.pin == pin):
-                self.error(fields["pins"].keys[pin], f"pins of {what}: {pin!r} is a P joint; only revolute "
+                self.error(key_node(fields["pins"], pin), f"pins of {what}: {pin!r} is a P joint; only revolute "
                                                      "pins can be merged")
                 ok = False
         for pin in leg.pins:  # a pin between mapped links only would double a pair of the body
@@ -144,7 +146,7 @@ class IncludeChecks(FileChecker):
         for key, value in fields.items():
             target = self.text(value, f"{what}: {key}")
             if key not in keys:
-                self.error(node.keys[key], f"{what}: {key!r} is not {kind} {source}{suggest(key, keys)}")
+                self.error(key_node(node, key), f"{what}: {key!r} is not {kind} {source}{suggest(key, keys)}")
                 result = None
             elif target is not None and values is not None and target not in values:
                 self.error(value, f"{what}: {target!r} is not a link of this file{suggest(target, values)}")
@@ -155,7 +157,8 @@ class IncludeChecks(FileChecker):
                 result[key] = target
         return result
 
-    def redrawn(self, node: Node | None, what: str, leg: Mechanism):
+    def redrawn(self, node: Node | None, what: str,
+                leg: Mechanism) -> tuple[dict[str, tuple[float, float]], dict[str, tuple[float, float]]] | None:
         """``set: {ACTUATOR: value}``: the included file's pins and points re-drawn there (its assembly)."""
         if node is None:
             return {}, {}
@@ -166,7 +169,7 @@ class IncludeChecks(FileChecker):
         values = {}
         for key, value in fields.items():
             if key not in plan.actuators:
-                self.error(node.keys[key], f"set of {what}: {key!r} is not an actuator of {leg.source}"
+                self.error(key_node(node, key), f"set of {what}: {key!r} is not an actuator of {leg.source}"
                                            f"{suggest(key, plan.actuators)}")
                 return None
             number = self.number(value, f"set of {what}: {key}")
@@ -182,20 +185,20 @@ class IncludeChecks(FileChecker):
         if not bool(sol.reachable[0]):
             self.error(node, f"set of {what}: {plan.failure(sol, 0)}")
             return None
-        drawn = {pin: tuple(float(v) for v in sol.joints[pin][0]) for pin in leg.pins}
+        drawn = {pin: _xy(sol.joints[pin][0]) for pin in leg.pins}
         for pair in leg.joints:
             if pair.kind is JointKind.P:
-                drawn[pair.pin] = tuple(float(v) for v in sol.joints[pair.name][0])
-        drawn.update({p.name: tuple(float(v) for v in sol.points[p.name][0]) for p in leg.points})
+                drawn[pair.pin] = _xy(sol.joints[pair.name][0])
+        drawn.update({p.name: _xy(sol.points[p.name][0]) for p in leg.points})
         axes = {}
         for pair in leg.joints:
-            if pair.kind is JointKind.P:
+            if pair.kind is JointKind.P and pair.axis is not None:  # a P pair always has its axis
                 turn = float(sol.angles[pair.links[0]][0])
                 c, s = math.cos(turn), math.sin(turn)
                 axes[pair.name] = (c * pair.axis[0] - s * pair.axis[1], s * pair.axis[0] + c * pair.axis[1])
         return drawn, axes
 
-    def merge(self, joints: list[Joint], parts: list[tuple[Any, Node, dict]]) -> list[Joint]:
+    def merge(self, joints: list[Joint], parts: list[Placed]) -> list[Joint]:
         """Add the included pins, and the included links of merged pins to the pins they merge onto."""
         result = list(joints)
         for part, entry, fields in parts:
@@ -243,7 +246,7 @@ class IncludeChecks(FileChecker):
                 result[pairs[-1] + 1:pairs[-1] + 1] = added
         return result
 
-    def included_points(self, points: list[Point], parts: list[tuple[Any, Node, dict]],
+    def included_points(self, points: list[Point], parts: list[Placed],
                         joints: list[Joint]) -> list[Point]:
         result = list(points)
         pins = {j.pin for j in joints}
@@ -257,3 +260,7 @@ class IncludeChecks(FileChecker):
                 self.mark(f"points.{point.name}", entry)
                 result.append(point)
         return result
+
+
+def _xy(point: Sequence[float]) -> tuple[float, float]:
+    return (float(point[0]), float(point[1]))
