@@ -50,7 +50,11 @@ def _random_reachable(plan, count, rng):
     return {a: np.array(v) for a, v in values.items()}
 
 
-@pytest.mark.parametrize("name", BUNDLED)
+#: Mechanisms whose round trip takes seconds here (many actuators or loops): the slow part of the suite.
+SLOW_IK = {"strandbeest", "quadruped", "klann-walker"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_IK else n for n in BUNDLED])
 def test_ik_round_trips_solve(name):
     plan = assembly_plan(topo.load(name))
     rng = np.random.default_rng(sum(map(ord, name)))

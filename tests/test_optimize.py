@@ -372,6 +372,7 @@ def test_the_plotted_curve_is_the_closed_form_curve():
     assert np.abs(curve[:-1] - closed_form).max() < 1e-9
 
 
+@pytest.mark.slow
 def test_cli_plot_draws_the_search_and_refuses_a_bad_name_first(spec_file, tmp_path, capsys):
     import matplotlib.image
 
@@ -468,6 +469,7 @@ def _feet_on_their_paths(mechanism, shapes: dict) -> float:
                for foot, shape in shapes.items())
 
 
+@pytest.mark.slow
 def test_foot_path_numbers_are_parameters_whose_frames_put_the_feet_on_the_paths():
     spec = load_spec_text(FEET_SPEC, "feet.yaml")
     design = spec.design
