@@ -40,6 +40,7 @@ Examples
 
 from __future__ import annotations
 
+import heapq
 from collections.abc import Iterable, Mapping
 
 import solvers as solver_registry
@@ -73,6 +74,9 @@ from topo.loops import Loop
 from topo.model import JointKind, Mechanism
 
 __all__ = ["Planner", "body_sites", "Sites", "reference_parameters"]
+
+#: Where an edge comes in :meth:`Planner.edges`: ``(0, pin, link on it)`` or ``(1, P pair)``, as indexes.
+EdgeKey = tuple[int, ...]
 
 #: Body-frame coordinates of every site (pin, P pair, point) on every link: ``(link, site) -> (x, y)``.
 Sites = Mapping[tuple[str, str], tuple[float, float]]
@@ -154,6 +158,39 @@ class Planner:
         self.placed = {mechanism.ground}
         self.closed: set[str] = set()
         self.r_pins = [p for p in mechanism.pins if self.kind[p] is JointKind.R]
+        # the indexes that keep planning near-linear in the mechanism's size (see _close_search)
+        self.members: dict[str, list[str]] = {}
+        for name, g in self.group.items():
+            self.members.setdefault(g, []).append(name)
+        self.link_order = order
+        self.pin_index = {p: i for i, p in enumerate(mechanism.pins)}
+        self.p_index = {name: i for i, name in enumerate(self.p_joint)}
+        self.p_of_link: dict[str, list[str]] = {}
+        for joint in self.p_joint.values():
+            for link in dict.fromkeys(joint.links):
+                self.p_of_link.setdefault(link, []).append(joint.name)
+        self.drives_of_group: dict[str, list[int]] = {}
+        for i, d in enumerate(drive_list):
+            if d.kind is JointKind.R:
+                for g in dict.fromkeys((self.group[d.base], self.group[d.driven])):
+                    self.drives_of_group.setdefault(g, []).append(i)
+        self.loops_of_link: dict[str, list[int]] = {}
+        self.missing = []
+        for i, loop in enumerate(loops):
+            links = set(loop.links)
+            self.missing.append(len(links - self.placed))
+            for link in links:
+                self.loops_of_link.setdefault(link, []).append(i)
+        self.ready = [i for i, count in enumerate(self.missing) if count == 0]
+        # what propagation and the cycle search look at again (everything, at first)
+        self.drive_todo = set(range(len(drive_list)))
+        self.link_todo = {link.name for link in mechanism.links}
+        self.dirty = {link.name for link in mechanism.links}
+        self.component: dict[str, int] = {}
+        self.component_links: dict[int, list[str]] = {}
+        self.component_cycle: dict[int, tuple[int, EdgeKey, Walk] | None] = {}
+        self.next_component = 0
+        self.checked = False
 
     # -- helpers -----------------------------------------------------------
     def fail(self, message: str) -> MechanismFileError:
@@ -165,38 +202,91 @@ class Planner:
         return next((l for l in self.m.pin_links(pin) if l in self.placed), None)
 
     def newly_closed(self) -> tuple[str, ...]:
-        done = tuple(l.id for l in self.loops if l.id not in self.closed and all(x in self.placed for x in l.links))
+        """Loops whose links are all placed now and were not before (in the loops' order)."""
+        done = tuple(self.loops[i].id for i in sorted(self.ready) if self.loops[i].id not in self.closed)
+        self.ready = []
         self.closed.update(done)
         return done
 
+    def mark_placed(self, link: str) -> None:
+        """Record ``link`` as placed: its loops, neighbours and component are looked at again."""
+        self.placed.add(link)
+        for i in self.loops_of_link.get(link, ()):
+            self.missing[i] -= 1
+            if self.missing[i] == 0:
+                self.ready.append(i)
+        self.dirty.add(link)
+        for pin in self.m.link_pins(link):
+            if self.kind[pin] is JointKind.R:
+                self.link_todo.update(l for l in self.m.pin_links(pin) if l not in self.placed)
+        for name in self.p_of_link.get(link, ()):
+            self.link_todo.update(l for l in self.p_joint[name].links if l not in self.placed)
+
+    def mark_known(self, group: str) -> None:
+        """Record the rotation of ``group`` as known."""
+        self.known_groups.add(group)
+        self.drive_todo.update(self.drives_of_group.get(group, ()))
+        self.link_todo.update(self.members[group])
+        self.dirty.update(self.members[group])
+
     # -- propagation -------------------------------------------------------
     def propagate(self) -> None:
+        """Turn what actuators fix and place what a placed neighbour fixes, until nothing changes.
+
+        Sweeps the drives in order, then the links in order, and repeats while
+        either did something; only drives and links whose neighbourhood changed
+        are looked at (``drive_todo``, ``link_todo``), in the order a full sweep
+        would meet them, so the steps are those of a full sweep.
+        """
+        if not self.checked:
+            self.checked = True
+            for d in self.drives:
+                if d.kind is JointKind.R and self.group[d.base] == self.group[d.driven]:
+                    raise self.fail(f"actuator {d.name!r} joins links that cannot turn relative to each other")
         changed = True
         while changed:
             changed = False
-            for i, d in enumerate(self.drives):
+            heap = sorted(self.drive_todo)
+            self.drive_todo = set()
+            queued = set(heap)
+            while heap:
+                i = heapq.heappop(heap)
+                d = self.drives[i]
                 if d.kind is not JointKind.R:
                     continue
                 gb, gd = self.group[d.base], self.group[d.driven]
-                if gb == gd:
-                    raise self.fail(f"actuator {d.name!r} joins links that cannot turn relative to each other")
                 if (gb in self.known_groups) == (gd in self.known_groups):
                     continue
                 target, source, sign = (gd, gb, 1) if gb in self.known_groups else (gb, gd, -1)
-                self.known_groups.add(target)
-                self.steps.append(Turn(tuple(l for l, g in self.group.items() if g == target), group=target,
-                                       source=source, drive=i, sign=sign, loops=self.newly_closed(),
-                                       detail=f"actuator {d.name}"))
+                self.mark_known(target)
+                for j in self.drive_todo - queued:  # later drives in this sweep, earlier ones in the next
+                    if j > i:
+                        heapq.heappush(heap, j)
+                        queued.add(j)
+                self.drive_todo = {j for j in self.drive_todo if j <= i or j not in queued}
+                self.steps.append(Turn(tuple(self.members[target]), group=target, source=source, drive=i,
+                                       sign=sign, loops=self.newly_closed(), detail=f"actuator {d.name}"))
                 changed = True
-            for link in self.m.links:
-                name = link.name
+            order = self.link_order
+            links = sorted(self.link_todo, key=order.__getitem__)
+            self.link_todo = set()
+            heap_links = [(order[name], name) for name in links]
+            queued_links = set(links)
+            while heap_links:
+                at, name = heapq.heappop(heap_links)
                 if name in self.placed or self.group[name] not in self.known_groups:
                     continue
                 via = self.place_via(name)
-                if via is not None:
-                    self.placed.add(name)
-                    self.steps.append(Place((name,), via, loops=self.newly_closed(), detail=f"at {via.site}"))
-                    changed = True
+                if via is None:
+                    continue
+                self.mark_placed(name)
+                for other in self.link_todo - queued_links:  # later links in this sweep
+                    if order[other] > at:
+                        heapq.heappush(heap_links, (order[other], other))
+                        queued_links.add(other)
+                self.link_todo = {l for l in self.link_todo if order[l] <= at or l not in queued_links}
+                self.steps.append(Place((name,), via, loops=self.newly_closed(), detail=f"at {via.site}"))
+                changed = True
 
     def place_via(self, link: str) -> Via | None:
         for pin in self.m.link_pins(link):
@@ -250,8 +340,102 @@ class Planner:
         return found
 
     def small_cycle(self) -> Walk | None:
-        """The shortest cycle through PLACED with one or two unknowns, or None."""
-        adjacency = self.adjacency(self.edges())
+        """The shortest cycle through PLACED with one or two unknowns, or None.
+
+        Of the shortest, the first a depth-first search from PLACED meets,
+        taking the edges in the order of :meth:`edges`. A cycle stays inside
+        one component of the open part of the graph, so each component's
+        first shortest cycle is kept until a link in it is placed or turned
+        (:meth:`mark_placed`, :meth:`mark_known`), and the one to close is the
+        shortest of them, the earliest first edge breaking ties: a search of
+        the whole graph would find the same one.
+        """
+        self.refresh_components()
+        best: tuple[int, EdgeKey, Walk] | None = None
+        for found in self.component_cycle.values():
+            if found is not None and (best is None or found[:2] < best[:2]):
+                best = found
+        return best[2] if best is not None else None
+
+    def edge_key(self, key: Edge) -> EdgeKey:
+        """Position of an edge in :meth:`edges` (the search's order)."""
+        if isinstance(key, PinEdge):
+            return (0, self.pin_index[key.pin], self.m.pin_links(key.pin).index(key.link))
+        return (1, self.p_index[key.joint])
+
+    def refresh_components(self) -> None:
+        """Find again the components (and their first shortest cycles) that changed."""
+        if not self.dirty:
+            return
+        seeds = set()
+        for link in self.dirty:
+            number = self.component.pop(link, None)
+            if number is not None and number in self.component_links:
+                seeds.update(self.component_links.pop(number))
+                self.component_cycle.pop(number, None)
+            seeds.add(link)
+        self.dirty = set()
+        for link in seeds:
+            self.component.pop(link, None)
+        for link in sorted(seeds, key=self.link_order.__getitem__):
+            if link in self.placed or link in self.component:
+                continue
+            number = self.next_component
+            self.next_component += 1
+            adjacency, links = self.component_adjacency(link)
+            for name in links:
+                self.component[name] = number
+            self.component_links[number] = links
+            self.component_cycle[number] = self.search(adjacency)
+
+    def open_edges(self, node: Node) -> list[tuple[Edge, Node]]:
+        """The edges of ``node`` in the contracted graph (as :meth:`edges` has them), in their order."""
+        out: list[tuple[Edge, Node]] = []
+        if isinstance(node, PinNode):
+            out = [(PinEdge(node.pin, l, False), LinkNode(l)) for l in self.m.pin_links(node.pin)]
+        elif isinstance(node, LinkNode):
+            link = node.link
+            for pin in self.m.link_pins(link):
+                if self.kind[pin] is not JointKind.R:
+                    continue
+                if self.placed_source(pin) is not None:
+                    out.append((PinEdge(pin, link, True), PLACED))
+                else:
+                    out.append((PinEdge(pin, link, False), PinNode(pin)))
+            for name in self.p_of_link.get(link, ()):
+                x, y = self.p_joint[name].links
+                other = y if x == link else x
+                if other == link:
+                    continue
+                out.append((SlideEdge(name), PLACED if other in self.placed else LinkNode(other)))
+        out.sort(key=lambda item: self.edge_key(item[0]))
+        return out
+
+    def component_adjacency(self, link: str) -> tuple[dict[Node, list[tuple[Edge, Node]]], list[str]]:
+        """Adjacency lists of the open component holding ``link`` (and of PLACED, its edges into it)."""
+        start: Node = LinkNode(link)
+        adjacency: dict[Node, list[tuple[Edge, Node]]] = {}
+        todo = [start]
+        seen = {start}
+        into_placed: list[tuple[Edge, Node]] = []
+        while todo:
+            node = todo.pop()
+            edges = self.open_edges(node)
+            adjacency[node] = edges
+            for key, other in edges:
+                if other is PLACED:
+                    into_placed.append((key, node))
+                elif other not in seen:
+                    seen.add(other)
+                    todo.append(other)
+        if into_placed:
+            into_placed.sort(key=lambda item: self.edge_key(item[0]))
+            adjacency[PLACED] = into_placed
+        links = [n.link for n in adjacency if isinstance(n, LinkNode)]
+        return adjacency, links
+
+    def search(self, adjacency: Mapping[Node, list[tuple[Edge, Node]]]) -> tuple[int, EdgeKey, Walk] | None:
+        """The first shortest cycle through PLACED with one or two unknowns: (length, first edge's key, walk)."""
         if PLACED not in adjacency:
             return None
         best: list[Walk] = []
@@ -278,7 +462,9 @@ class Planner:
                 search(other, path + [(key, other)], seen | {other}, extra)
 
         search(PLACED, [], {PLACED}, frozenset())
-        return best[0] if best else None
+        if not best:
+            return None
+        return len(best[0]), self.edge_key(best[0][0][0]), best[0]
 
     # -- building a closure step -----------------------------------------
     def placed_point(self, key: Edge) -> tuple[str, tuple[float, float]]:
@@ -370,8 +556,10 @@ class Planner:
                 relation_values.append(RelationValue(f"r:{d.name}", "slide", i))
         reference = reference_parameters(offsets, directions.values(), relation_values)
         for link in links:
-            self.placed.add(link)
-        self.known_groups.update(groups)
+            self.mark_placed(link)
+        for g in groups:
+            if g not in self.known_groups:
+                self.mark_known(g)
         closed = self.newly_closed()
         label = "+".join(closed) if closed else "+".join(label_links)
         problem = LoopProblem(tuple(groups), tuple(slides), tuple(out_cycles), tuple(relations), reference, label)
@@ -390,8 +578,7 @@ class Planner:
         if solver.singular_reference(problem, self.scale):
             self.warnings.append(f"loop {label} is drawn at a singular pose (its links are collinear): the "
                                  "assembly mode to keep is ambiguous, +1 taken")
-        pins = sorted({key.site for walk in cycles for key, _ in walk},
-                      key=lambda p: self.m.pins.index(p) if p in self.m.pins else 0)
+        pins = sorted({key.site for walk in cycles for key, _ in walk}, key=lambda p: self.pin_index.get(p, 0))
         self.steps.append(Close(
             tuple(links), solver=solver.name, problem=problem, loops=closed,
             detail=f"links {' '.join(links)} through {' '.join(pins)}", via=tuple(placements),
