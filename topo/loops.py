@@ -75,10 +75,14 @@ class Loop:
         return tuple(dict.fromkeys(name for step in self.steps for name, _ in step))
 
 
-def _step(mechanism: Mechanism, pin: str, before: str, after: str) -> tuple[tuple[str, int], ...]:
-    """Signed pairs of pin ``pin`` for the motion of ``after`` relative to ``before``."""
+def _step(mechanism: Mechanism, pin: str, before: str, after: str,
+          pairs_of: dict[str, list[str]] | None = None) -> tuple[tuple[str, int], ...]:
+    """Signed pairs of pin ``pin`` for the motion of ``after`` relative to ``before``.
+
+    ``pairs_of`` maps each pin to its pairs in file order (:func:`pin_pairs`; found here if not given).
+    """
     members = mechanism.pin_links(pin)
-    pairs = [j.name for j in mechanism.joints if j.pin == pin]
+    pairs = (pairs_of or pin_pairs(mechanism))[pin]
 
     def rel(link: str) -> tuple[tuple[str, int], ...]:
         # motion of `link` relative to the pin's first link
@@ -87,6 +91,14 @@ def _step(mechanism: Mechanism, pin: str, before: str, after: str) -> tuple[tupl
         return ((pairs[members.index(link) - 1], 1),)
 
     return tuple(rel(after)) + tuple((name, -sign) for name, sign in rel(before))
+
+
+def pin_pairs(mechanism: Mechanism) -> dict[str, list[str]]:
+    """The pairs of every pin, in file order (a pin through k links has k - 1)."""
+    out: dict[str, list[str]] = {}
+    for joint in mechanism.joints:
+        out.setdefault(joint.pin, []).append(joint.name)
+    return out
 
 
 def find_loops(mechanism: Mechanism) -> tuple[Loop, ...]:
@@ -101,6 +113,7 @@ def find_loops(mechanism: Mechanism) -> tuple[Loop, ...]:
         for link in mechanism.pin_links(pin):
             graph[link_node(link)].append(pin_node(pin))
     pin_order = {pin: i for i, pin in enumerate(mechanism.pins)}
+    pairs_of = pin_pairs(mechanism)
     cycles = minimum_cycle_basis(graph)
     expected = len(mechanism.joints) - len(mechanism.links) + 1
     if len(cycles) != expected:  # a bug, not a user error: both count the same graph
@@ -129,7 +142,7 @@ def find_loops(mechanism: Mechanism) -> tuple[Loop, ...]:
         links_after = [n[1] for n in walk[1::2]]  # links[i + 1]
         links = tuple([heads[1][1][1]] + links_after[:-1])
         steps = tuple(
-            _step(mechanism, pin, links[i], links[(i + 1) % len(links)])
+            _step(mechanism, pin, links[i], links[(i + 1) % len(links)], pairs_of)
             for i, pin in enumerate(joints)
         )
         key = sorted(pin_order[p] for p in joints)

@@ -174,7 +174,8 @@ def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], mobility: M
     # away from a singular reference the generic F* can only be lower: computed when it can differ
     f_nearby = (min(p.null.shape[1] - _rank(p.null[idx]) for p in nearby)
                 if nearby and f_star else None)
-    inactive = tuple(n for n in names if n in set(mob.inactive()))
+    still = set(mob.inactive())
+    inactive = tuple(n for n in names if n in still)
     # relations among the active driven rates, and what they lock
     over: tuple[str, ...] = ()
     relations = len(idx) - rank_d - len(inactive)
@@ -245,7 +246,9 @@ def _independent(rows: np.ndarray, order: Iterable[int], threshold: float,
     A row is taken when it keeps more than ``threshold`` of its norm after
     projection off the rows taken; rows of norm below ``NULL_ATOL`` never are.
     """
-    basis = np.zeros((0, rows.shape[1]))
+    # the basis rows are preallocated (at most one per column, or ``limit``): no copy per row taken
+    room = min(rows.shape[1], limit if limit is not None else rows.shape[1], rows.shape[0])
+    store = np.zeros((room, rows.shape[1]))
     taken: list[int] = []
     for i in order:
         if limit is not None and len(taken) == limit:
@@ -254,10 +257,11 @@ def _independent(rows: np.ndarray, order: Iterable[int], threshold: float,
         norm = float(np.linalg.norm(row))
         if norm < NULL_ATOL:
             continue
+        basis = store[:len(taken)]
         rest = row - basis.T @ (basis @ row)
         rest -= basis.T @ (basis @ rest)  # twice is enough (Kahan)
         size = float(np.linalg.norm(rest))
-        if size > threshold * norm:
-            basis = np.vstack([basis, rest / size])
+        if size > threshold * norm and len(taken) < room:
+            store[len(taken)] = rest / size
             taken.append(i)
     return taken

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from topo.loops import Loop, loop_kind
+from topo.loops import Loop, loop_kind, pin_pairs
 from topo.model import JointKind, Mechanism
 from topo.structure.factor import RANK_RTOL, Factor, Structure, factor
 
@@ -112,19 +112,19 @@ def loop_walk(mechanism: Mechanism, loop: Loop) -> tuple[Move, ...]:
     >>> [(s.pair, s.sign, s.start, s.end) for s in loop_walk(m, find_loops(m)[0])][:2]
     [('A', 1, 'ground', 'crank'), ('B', 1, 'crank', 'coupler')]
     """
-    joints = {j.name: j for j in mechanism.joints}
     moves = []
     for step in loop.steps:
         for name, sign in sorted(step, key=lambda item: item[1]):
-            base, other = joints[name].links
+            base, other = mechanism.joint(name).links
             moves.append(Move(name, sign, base, other) if sign > 0 else Move(name, sign, other, base))
     return tuple(moves)
 
 
-def _pin_step(mechanism: Mechanism, pin: str, before: str, after: str) -> tuple[tuple[str, int], ...]:
+def _pin_step(mechanism: Mechanism, pin: str, before: str, after: str,
+              pairs_of: dict[str, list[str]]) -> tuple[tuple[str, int], ...]:
     # signed pairs of `pin` for the motion of `after` relative to `before` (see topo.loops)
     members = mechanism.pin_links(pin)
-    pairs = [j.name for j in mechanism.joints if j.pin == pin]
+    pairs = pairs_of[pin]
 
     def rel(link: str) -> tuple[tuple[str, int], ...]:
         return () if link == members[0] else ((pairs[members.index(link) - 1], 1),)
@@ -174,6 +174,7 @@ def fast_loops(mechanism: Mechanism) -> tuple[Loop, ...]:
                 right.append(parent[right[-1]])
         cycles.append(left + right[-2::-1])  # pin_end ... meet ... link_end
     loops = []
+    pairs_of = pin_pairs(mechanism)
     for cycle in cycles:
         # rotate to start at the earliest pin, going toward its earlier-listed neighbour pin
         start = min((i for i, n in enumerate(cycle) if n[0] == "pin"), key=lambda i: order[cycle[i][1]])
@@ -184,7 +185,7 @@ def fast_loops(mechanism: Mechanism) -> tuple[Loop, ...]:
         joints = tuple(n[1] for n in cycle[0::2])
         links = tuple([cycle[-1][1]] + [n[1] for n in cycle[1:k - 1:2]])
         steps = tuple(
-            _pin_step(mechanism, pin, links[i], links[(i + 1) % len(links)])
+            _pin_step(mechanism, pin, links[i], links[(i + 1) % len(links)], pairs_of)
             for i, pin in enumerate(joints)
         )
         loops.append((sorted(order[p] for p in joints), joints, links, steps))
