@@ -132,12 +132,15 @@ class AssemblyPlan:
         self.steps = tuple(planner.steps)
         self.warnings = tuple(planner.warnings)
         self._group = planner.group
+        first_step: dict[str, int] = {}
+        for i, step in enumerate(self.steps):
+            for loop_id in step.loops:
+                first_step.setdefault(loop_id, i)
         self.solvers = {}
         for loop in self.loops:
-            step = next(s for s in self.steps if loop.id in s.loops)
+            step = self.steps[first_step[loop.id]]
             self.solvers[loop.id] = step.solver if isinstance(step, Close) else "placement"
-        self._loop_step = {loop.id: next(i for i, s in enumerate(self.steps) if loop.id in s.loops)
-                           for loop in self.loops}
+        self._loop_step = {loop.id: first_step[loop.id] for loop in self.loops}
         # report a pin from the link on it placed first: the ground's pins stay constants and a
         # crank tip depends on its crank's actuator only (a sweep then computes it on that axis)
         placed_at = {mechanism.ground: -1}

@@ -222,7 +222,7 @@ class OnePose:
 
     def _residual(self, loop: Loop) -> Callable[[_State], float]:
         """Largest joint mismatch around ``loop`` (as the batch path's ``_loop_residual``)."""
-        kind = {j.pin: j for j in self.plan.mechanism.joints}
+        kind = self.plan._joint_of
         k = len(loop.links)
         parts = []
         for i, pin in enumerate(loop.joints):

@@ -546,7 +546,11 @@ class Planner:
                 group_index(link)
         relations, relation_values = [], []
         group_set = set(groups)
-        for i, d in enumerate(self.drives):
+        # only the drives of these groups and slides can relate them (in the drives' order)
+        near = {i for g in groups for i in self.drives_of_group.get(g, ())}
+        near.update(self.drive_index[name] for name in slides if name in self.drive_index)
+        for i in sorted(near):
+            d = self.drives[i]
             if d.kind is JointKind.R and self.group[d.driven] in group_set and self.group[d.base] in group_set:
                 relations.append(Relation("angle", groups.index(self.group[d.driven]),
                                           groups.index(self.group[d.base]), f"r:{d.name}"))
