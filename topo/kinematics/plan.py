@@ -190,6 +190,7 @@ class Planner:
         self.component_links: dict[int, list[str]] = {}
         self.component_cycle: dict[int, tuple[int, EdgeKey, Walk] | None] = {}
         self.next_component = 0
+        self.cycle_heap: list[tuple[int, EdgeKey, int]] = []
         self.checked = False
 
     # -- helpers -----------------------------------------------------------
@@ -248,7 +249,7 @@ class Planner:
             changed = False
             heap = sorted(self.drive_todo)
             self.drive_todo = set()
-            queued = set(heap)
+            queued, later = set(heap), set()
             while heap:
                 i = heapq.heappop(heap)
                 d = self.drives[i]
@@ -259,19 +260,22 @@ class Planner:
                     continue
                 target, source, sign = (gd, gb, 1) if gb in self.known_groups else (gb, gd, -1)
                 self.mark_known(target)
-                for j in self.drive_todo - queued:  # later drives in this sweep, earlier ones in the next
-                    if j > i:
+                for j in self.drive_todo:  # later drives in this sweep, earlier ones in the next
+                    if j <= i:
+                        later.add(j)
+                    elif j not in queued:
                         heapq.heappush(heap, j)
                         queued.add(j)
-                self.drive_todo = {j for j in self.drive_todo if j <= i or j not in queued}
+                self.drive_todo = set()
                 self.steps.append(Turn(tuple(self.members[target]), group=target, source=source, drive=i,
                                        sign=sign, loops=self.newly_closed(), detail=f"actuator {d.name}"))
                 changed = True
+            self.drive_todo = later
             order = self.link_order
             links = sorted(self.link_todo, key=order.__getitem__)
             self.link_todo = set()
             heap_links = [(order[name], name) for name in links]
-            queued_links = set(links)
+            queued_links, later_links = set(links), set()
             while heap_links:
                 at, name = heapq.heappop(heap_links)
                 if name in self.placed or self.group[name] not in self.known_groups:
@@ -280,13 +284,16 @@ class Planner:
                 if via is None:
                     continue
                 self.mark_placed(name)
-                for other in self.link_todo - queued_links:  # later links in this sweep
-                    if order[other] > at:
+                for other in self.link_todo:  # later links in this sweep, earlier ones in the next
+                    if order[other] <= at:
+                        later_links.add(other)
+                    elif other not in queued_links:
                         heapq.heappush(heap_links, (order[other], other))
                         queued_links.add(other)
-                self.link_todo = {l for l in self.link_todo if order[l] <= at or l not in queued_links}
+                self.link_todo = set()
                 self.steps.append(Place((name,), via, loops=self.newly_closed(), detail=f"at {via.site}"))
                 changed = True
+            self.link_todo = later_links
 
     def place_via(self, link: str) -> Via | None:
         for pin in self.m.link_pins(link):
@@ -351,11 +358,13 @@ class Planner:
         the whole graph would find the same one.
         """
         self.refresh_components()
-        best: tuple[int, EdgeKey, Walk] | None = None
-        for found in self.component_cycle.values():
-            if found is not None and (best is None or found[:2] < best[:2]):
-                best = found
-        return best[2] if best is not None else None
+        heap = self.cycle_heap  # (length, first edge's key, component), stale entries dropped here
+        while heap:
+            found = self.component_cycle.get(heap[0][2])
+            if found is not None:
+                return found[2]
+            heapq.heappop(heap)
+        return None
 
     def edge_key(self, key: Edge) -> EdgeKey:
         """Position of an edge in :meth:`edges` (the search's order)."""
@@ -386,7 +395,9 @@ class Planner:
             for name in links:
                 self.component[name] = number
             self.component_links[number] = links
-            self.component_cycle[number] = self.search(adjacency)
+            found = self.component_cycle[number] = self.search(adjacency)
+            if found is not None:
+                heapq.heappush(self.cycle_heap, (found[0], found[1], number))
 
     def open_edges(self, node: Node) -> list[tuple[Edge, Node]]:
         """The edges of ``node`` in the contracted graph (as :meth:`edges` has them), in their order."""
