@@ -58,7 +58,9 @@ import numpy as np
 
 from topo.analysis import assembly_plan
 from topo.errors import HardwareError, UnreachableError, UsageError
+from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.gaits import frame_times, interpolate, key_values, rates
+from topo.kinematics.solution import Solution
 from topo.model import Gait, Mechanism, ServoCalibration
 
 from .base import Backend
@@ -103,6 +105,10 @@ class Schedule:
     period : float
         Seconds per cycle (0 for a pose). After the last cycle, the first
         pose is sent once more at ``cycles * period`` (the gait closes).
+    mode_changes : tuple of dict
+        Where a loop went on in another assembly mode along the gait's path
+        (``{"sample", "t", "loop", "from", "to"}``, spec section 5); empty
+        for a pose.
     """
 
     mechanism: str
@@ -113,6 +119,7 @@ class Schedule:
     cycle_pulses: Mapping[int, np.ndarray]
     cycles: int = 1
     period: float = 0.0
+    mode_changes: tuple[dict[str, Any], ...] = ()
 
     def __len__(self) -> int:
         if self.gait is None:
@@ -185,7 +192,7 @@ def _cycle_times(gait: Gait, rate: float) -> np.ndarray:
     grid = np.arange(count) / rate
     times = np.sort(np.concatenate([grid[grid < gait.period - _SAME_TIME_S], frame_times(gait)]))
     keep = np.concatenate([[True], np.diff(times) > _SAME_TIME_S])
-    return times[keep]
+    return np.asarray(times[keep])
 
 
 def _frame_of(gait: Gait, t: float) -> tuple[int, bool]:
@@ -220,7 +227,7 @@ def gait_motion(mechanism: Mechanism, gait: Gait, speed: float = 1.0) -> Motion:
 
 
 def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ, cycles: int = 1,
-              plan=None, loads: Mapping[str, tuple[float, float]] | None = None,
+              plan: AssemblyPlan | None = None, loads: Mapping[str, tuple[float, float]] | None = None,
               moments: Mapping[str, float] | None = None) -> Schedule:
     """Plan and check every pose of a gait (nothing is sent).
 
@@ -261,18 +268,19 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
 
     times = _cycle_times(chosen, rate)
     values = interpolate(chosen, actuators, times)
-    _check_assembly(mechanism, plan, values,
-                    lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, times[i])}",
-                    lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}"),
+    solved = _check_assembly(mechanism, plan, values,
+                    lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, float(times[i]))}",
+                    lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, float(times[i]))[0]}"),
                     f"gait {chosen.name!r}", path=True)
     pulses = servo_commands(mechanism, calibrations, Motion(
         values, speeds=rates(chosen, actuators, times), loads=dict(loads or {}), moments=dict(moments or {}),
         pose=lambda i: f"t = {times[i]:.6g} s, {_where(chosen, times[i])} of gait {chosen.name!r}",
         locate=lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, times[i])[0]}")))
-    return Schedule(mechanism.name, chosen.name, calibrations, times, values, pulses, int(cycles), chosen.period)
+    return Schedule(mechanism.name, chosen.name, calibrations, times, values, pulses, int(cycles), chosen.period,
+                    tuple(solved.mode_changes_json(times)))
 
 
-def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan=None,
+def plan_pose(mechanism: Mechanism, settings: Mapping[str, float], *, plan: AssemblyPlan | None = None,
               loads: Mapping[str, tuple[float, float]] | None = None,
               moments: Mapping[str, float] | None = None) -> Schedule:
     """Plan and check one pose (``topo drive --set J=V ...``); unset actuators keep their reference values.
@@ -348,9 +356,12 @@ def _where(gait: Gait, t: float) -> str:
     return f"between frames {index + 1} and {(index + 1) % n + 1}"
 
 
-def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: str,
-                    path: bool = False) -> None:
+def _check_assembly(mechanism: Mechanism, plan: AssemblyPlan | None, values: Mapping[str, np.ndarray],
+                    describe: Callable[[int], str], locate: Callable[[int], tuple[int, int] | None], what: str,
+                    path: bool = False) -> Solution:
     """Solve every pose at once (as a path for a gait); refuse all of them if one does not assemble.
+
+    Returns the solution.
 
     ``describe(i)`` says where pose ``i`` is (" at t = ... s, frame 2"),
     ``locate(i)`` gives its (line, column) in the file or None. The reason is
@@ -361,9 +372,10 @@ def _check_assembly(mechanism: Mechanism, plan, values, describe, locate, what: 
     solution = plan.solve(values, path=path)
     bad = np.flatnonzero(~np.asarray(solution.reachable, dtype=bool))
     if not bad.size:
-        return
+        return solution
     i = int(bad[0])
     reason = plan.failure(solution, i)
+    assert reason is not None  # pose i is unreachable, so the plan names why
     spot = locate(i)
     prefix = f"{mechanism.source}:{spot[0]}:{spot[1]}: " if spot is not None else ""
     count = f"{bad.size} of {len(solution.reachable)} poses fail, " if len(solution.reachable) > 1 else ""

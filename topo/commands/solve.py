@@ -13,15 +13,11 @@ reports each loop's margin to singularity (:mod:`topo.kinematics.margins`).
 from __future__ import annotations
 
 from topo.analysis import assembly_plan
-from topo.commands import Output, add_mechanism_argument, to_json
+from topo.commands import Output, add_pose_arguments, to_json
 
 
 def configure(parser) -> None:
-    add_mechanism_argument(parser)
-    parser.add_argument("--set", dest="settings", action="append", default=[], metavar="J=VALUE",
-                        help="an actuator value (degrees for R, length units for P); repeatable")
-    parser.add_argument("--solver", default="auto",
-                        help="'auto' (analytic before numeric, per loop) or a solver name, e.g. 'newton'")
+    add_pose_arguments(parser, "'auto' (analytic before numeric, per loop) or a solver name, e.g. 'newton'")
     parser.add_argument("--rate", dest="rates", action="append", default=[], metavar="J=W",
                         help="an actuator rate (deg/s for R, units/s for P; unset rates are 0): adds velocities")
     parser.add_argument("--accel", dest="accels", action="append", default=[], metavar="J=A",
@@ -148,13 +144,17 @@ def _trace(mechanism, args) -> Output:
 
     def write(temp: str) -> None:
         with open(temp, "w", encoding="utf-8", newline="") as stream:
-            rows["count"] = write_gait_trace(plan, args.gait, args.trace_rate, stream)
+            rows["count"] = write_gait_trace(plan, args.gait, args.trace_rate, stream, changes=rows)
 
     write_atomically(args.trace, write, "--trace")
     gait = mechanism.gait(args.gait)
     summary = {"gait": gait.name, "period": gait.period, "rate": args.trace_rate, "rows": rows["count"],
-               "trace": str(args.trace)}
+               "trace": str(args.trace), "mode_changes": rows["mode_changes"]}
     if args.json:
         return Output(to_json(summary))
-    return Output(f"{mechanism.name}: gait {gait.name!r} traced over one cycle ({gait.period:g} s): "
-                  f"{rows['count']} time steps at {args.trace_rate:g} Hz and every key frame, written to {args.trace}")
+    from topo.kinematics.solution import mode_change_text
+
+    return Output("\n".join([
+        f"{mechanism.name}: gait {gait.name!r} traced over one cycle ({gait.period:g} s): "
+        f"{rows['count']} time steps at {args.trace_rate:g} Hz and every key frame, written to {args.trace}",
+        *mode_change_text(rows["mode_changes"])]))

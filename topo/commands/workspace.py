@@ -42,6 +42,10 @@ def configure(parser) -> None:
     parser.add_argument("--max-samples", type=int, default=MAX_SAMPLES, metavar="S",
                         help=f"refuse sweeps of more than S samples (default {MAX_SAMPLES:.0e}); raise it "
                              "to sweep more")
+    parser.add_argument("--kernel", choices=("auto", "numpy", "numba"), default="auto",
+                        help="the sweep's counts and bounds: 'numpy' (the reference), 'numba' (compiled, the same "
+                             "figures; pip install topo[fast]) or 'auto' (numba where installed, it covers the "
+                             "mechanism, there is no --plot and the grid is large enough to gain; default)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -109,7 +113,7 @@ def run(args) -> Output:
     progress = Progress(total, "workspace", "pose")
     start = time.perf_counter()
     try:
-        result = sweep(plan, args.grid, keep=KEEP if args.plot else 0, progress=progress.update)
+        result = sweep(plan, args.grid, keep=KEEP if args.plot else 0, progress=progress.update, kernel=args.kernel)
     finally:
         progress.close()
     seconds = time.perf_counter() - start
@@ -139,7 +143,8 @@ def run(args) -> Output:
                  f"on {max((v['samples'] for v in margins.values()), default=0):,} samples):")
     for loop_id, entry in margins.items():
         low = "never closes" if entry["min"] is None else (
-            f"min {entry['min']:.3g}, {100 * entry['near_singular']:.1f} % of its poses below 0.05")
+            f"min {entry['min']:.3g}, {entry['near_singular_count']:,} of its poses "
+            f"({100 * entry['near_singular']:.1f} %) below 0.05")
         lines.append(f"    {loop_id}  {low}")
     if args.curves:
         lines.append(f"  curves: {args.curves} ({result.samples:,} rows, --grid {args.grid})")

@@ -404,6 +404,10 @@ class Pose:
             return np.array([any(v == _OTHER_BRANCH for v in self.status.values())])
         if name == "solvers":
             return dict(plan.solvers)
+        if name == "modes":
+            return {}   # one pose is no path: it keeps the drawing's mode
+        if name == "mode_changes":
+            return ()
         raise AttributeError(name)
 
     def solution(self) -> Solution:
