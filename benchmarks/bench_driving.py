@@ -5,9 +5,11 @@ bell-crank with the next (``COUNT`` loops, ``COUNT + 1`` degrees of freedom),
 writes the YAML to a temporary file, loads it with the real loader and times:
 loading, the loops (the report's minimum cycle basis), the Jacobian rank at
 the reference and nearby poses, Yang's POC analysis, the greedy driving-pair
-choice and its check, and the coupling degree; then the whole report of
-``topo analyze`` (all of the above plus the solved reference pose) on its own.
-The goal is well under a second for 100 five-bars.
+choice and its check, and the coupling degree; then the assembly plan and one
+pose through it (the reference, on floats); then the whole report of ``topo
+analyze`` (all of the above plus the solved reference pose) on its own. The
+goals: well under a second for 100 five-bars; for 1000, the report in 5 s
+and the plan with one pose in 0.5 s.
 
 Usage: ``python benchmarks/bench_driving.py [--count N] [--runs R]``
 """
@@ -82,6 +84,22 @@ def run_once(path: Path) -> dict[str, float]:
         out[key] = stamp - last
         last = stamp
     out["total"] = last - start
+    from topo.kinematics.actuation import default_actuator
+    from topo.kinematics.assembly import AssemblyPlan
+
+    actuators = tuple(default_actuator(mechanism, pair) for pair in chosen)
+    begin = time.perf_counter()
+    plan = AssemblyPlan(mechanism, actuators, loops, source="auto")
+    out["plan"] = time.perf_counter() - begin
+    begin = time.perf_counter()
+    pose = plan.solve_one({})
+    out["one pose"] = time.perf_counter() - begin
+    assert pose.reachable[0], "the reference pose must assemble"
+    out["plan + one pose"] = out["plan"] + out["one pose"]
+    from topo import analysis as cache
+
+    cache._CACHE.clear()  # equal mechanisms share their analysis: time the report from nothing
+    getattr(cache, "_LAST", {}).clear()
     begin = time.perf_counter()
     report = analyze(mechanism)
     out["topo analyze report"] = time.perf_counter() - begin
@@ -102,7 +120,7 @@ def main() -> None:
           f"F = {args.count + 1}; median of {args.runs} runs", file=sys.stdout)
     for key in runs[0]:
         print(f"  {key:<16} {statistics.median(r[key] for r in runs) * 1000:8.1f} ms")
-    print("goal: total well under 1000 ms")
+    print("goals: total well under 1000 ms at 100; at 1000 the report in 5000 ms, plan + one pose in 500 ms")
 
 
 if __name__ == "__main__":

@@ -122,84 +122,34 @@ def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]]) -> list[list[tuple
         if a != b:
             adjacency[b].append((a, index))
     weight = [len(path) for _, _, path in edges]
-    # Horton's candidates up to a radius, doubled until they hold a basis: every candidate no
-    # longer than the radius is found (both its ends lie within it), so the greedy choice over
-    # them is the one over all candidates; a linkage's loops are short, so most roots reach
-    # only their neighbourhood.
-    radius = 4 * max(weight)
-    total = sum(weight)
-    while True:
-        chosen = _greedy(_candidates(branch, edges, adjacency, weight, radius), rank, radius)
-        if len(chosen) == rank or radius >= total:
-            break
-        radius *= 2
-    result = []
-    for cycle in chosen:
-        original = []
-        for index in _bits(cycle):
-            original.extend(edges[index][2])
-        result.append(original)
-    return result
-
-
-def _candidates(branch: list[Node], edges: list[tuple[Node, Node, list]], adjacency: Mapping[Node, list],
-                weight: list[int], radius: int) -> dict[int, int]:
-    """Horton's candidate cycles (edge bits -> length) from shortest-path trees cut at ``radius``.
-
-    Each tree keeps, per node, the edge to its parent and the first edge out of the root: an
-    edge is in the tree when it is one of its ends' parent edge, and the paths to its two ends
-    share an edge when they leave the root by the same one. A candidate's edge bits are built
-    only for the cycles kept.
-    """
-    candidates: dict[int, int] = {}
+    candidates: dict[int, int] = {}  # edge bits -> length
     for root in branch:
-        dist = {root: 0}
-        parent: dict[Node, tuple[Node, int]] = {root: (root, -1)}
-        first = {root: -1}
-        order = [(0, 0, root)]
+        dist, mask, order = {root: 0}, {root: 0}, [(0, 0, root)]
         tick, done = 0, set()
-        while order:  # Dijkstra, ties in the order the nodes were reached
+        while order:  # Dijkstra with the path to each node as edge bits
             d, _, node = heapq.heappop(order)
             if node in done:
                 continue
             done.add(node)
             for other, index in adjacency[node]:
                 nd = d + weight[index]
-                if nd <= radius and (other not in dist or nd < dist[other]):
-                    dist[other], parent[other] = nd, (node, index)
-                    first[other] = index if node == root else first[node]
+                if other not in dist or nd < dist[other]:
+                    dist[other], mask[other] = nd, mask[node] | (1 << index)
                     tick += 1
                     heapq.heappush(order, (nd, tick, other))
-        seen = set()
-        for node in dist:
-            for _, index in adjacency[node]:
-                if index in seen:
-                    continue
-                seen.add(index)
-                a, b, _ = edges[index]
-                if a not in dist or b not in dist:
-                    continue  # beyond the radius, or another component
-                if parent[a][1] == index or parent[b][1] == index:
-                    continue  # a tree edge
-                if first[a] == first[b] and not (a == root and b == root):
-                    continue  # paths that share a start: found from another root
-                cycle = 1 << index
-                for end in (a, b):
-                    while end != root:
-                        end, up = parent[end]
-                        cycle ^= 1 << up
-                candidates.setdefault(cycle, dist[a] + dist[b] + weight[index])
-    return candidates
-
-
-def _greedy(candidates: Mapping[int, int], rank: int, radius: int) -> list[int]:
-    """Independent candidates no longer than ``radius``, shortest first, until ``rank`` of them."""
+        for index, (a, b, _) in enumerate(edges):
+            bit = 1 << index
+            if a not in mask or b not in mask:
+                continue  # another component
+            if mask[a] & bit or mask[b] & bit or mask[a] & mask[b]:
+                continue  # a tree edge, or paths that share a start: found from another root
+            cycle = mask[a] ^ mask[b] ^ bit
+            candidates.setdefault(cycle, dist[a] + dist[b] + weight[index])
     basis: dict[int, int] = {}  # pivot bit -> reduced vector
     chosen: list[int] = []
     # shortest first; among equally short cycles the one whose edges come first in the
     # graph's order (for a mechanism: the file's order), so ties never depend on a hash seed
-    short = [(length, _bits(cycle), cycle) for cycle, length in candidates.items() if length <= radius]
-    for _, _, cycle in sorted(short):
+    for cycle, _ in sorted(candidates.items(), key=lambda item: (item[1], _bits(item[0]))):
         vector = cycle
         while vector:
             pivot = vector.bit_length() - 1
@@ -210,4 +160,10 @@ def _greedy(candidates: Mapping[int, int], rank: int, radius: int) -> list[int]:
             vector ^= basis[pivot]
         if len(chosen) == rank:
             break
-    return chosen
+    result = []
+    for cycle in chosen:
+        original = []
+        for index in _bits(cycle):  # its edges in the graph's order
+            original.extend(edges[index][2])
+        result.append(original)
+    return result

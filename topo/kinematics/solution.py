@@ -200,6 +200,10 @@ class _Deferred(Solution):
         object.__setattr__(self, name, value)
         return value
 
+    def __repr__(self) -> str:
+        text = Solution.__repr__(self)  # every field, built
+        return "Solution" + text[text.index("("):]
+
 
 def format_pose(pose: Mapping[str, Any], units: str = "", indent: str = "  ",
                 defaulted: tuple[str, ...] = ()) -> list[str]:
