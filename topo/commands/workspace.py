@@ -44,7 +44,7 @@ def configure(parser) -> None:
                              "to sweep more")
     parser.add_argument("--kernel", choices=("auto", "numpy", "numba"), default="auto",
                         help="the sweep's counts and bounds: 'numpy' (the reference), 'numba' (compiled, the same "
-                             "figures; pip install topo[fast]) or 'auto' (numba where installed, it covers the "
+                             "figures; pip install topo-linkage[fast]) or 'auto' (numba where installed, it covers the "
                              "mechanism, there is no --plot and the grid is large enough to gain; default)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 

@@ -10,7 +10,7 @@ and per loop) and the bounds of every joint and point, nothing else: the
 result is the numpy sweep's counts and bounds, bit for bit (the tests compare
 both on every bundled mechanism the kernel covers), in a few bytes of memory.
 
-numba is optional (``pip install topo[fast]``); without it, or for a plan
+numba is optional (``pip install topo-linkage[fast]``); without it, or for a plan
 with a step the kernel does not cover (a Newton loop, an ``dyad-rpr`` or
 ``rigid`` closure, an actuator relation, a loop closed by placements alone),
 :func:`compile_sweep` raises :class:`Unsupported` and the numpy sweep is
@@ -488,7 +488,7 @@ class CompiledSweep:
         self.plan = plan
         self.source = kernel_source(plan)
         if not numba_available():
-            raise Unsupported("numba is not installed (pip install topo[fast])")
+            raise Unsupported("numba is not installed (pip install topo-linkage[fast])")
         sites = _sites(plan)
         self.kernel = _load_kernel(self.source, plan.mechanism.name,
                                    (len(plan.drives), len(plan.loops) + 1, sum(a is None for *_, a in sites)))

@@ -1,0 +1,105 @@
+"""The grid sweep's kernels side by side: numpy (the reference) and numba (compiled), with a peer.
+
+In one process, CPU time (user + system of this process, so the figures hold
+on a busy machine), best of ``--runs`` runs after one untimed run (which
+compiles or loads the numba kernel; its time is printed apart):
+
+* the five-bar at 2000 x 2000 and 4000 x 4000 poses, the four-bar over
+  4 M crank angles, the lizard at 45^4 poses: :func:`topo.kinematics.workspace.sweep`
+  with ``kernel="numpy"`` (as before) and ``kernel="numba"`` (now), checking
+  that both give the same counts and bounds exactly, and which kernel
+  ``kernel="auto"`` takes;
+* pylinkage's numba ``Linkage.step_fast`` on the same four-bar over the
+  same 4 M crank angles, where pylinkage is installed (pyslvs has no grid
+  sweep to compare; it is reported as installed or not).
+
+Goal: the five-bar sweep at least 150 M poses/s with the compiled kernel.
+
+Usage: ``python benchmarks/bench_kernels.py [--runs R]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+
+def cpu_best(runs: int, work) -> tuple[float, object]:
+    """Smallest CPU time of ``runs`` calls of ``work()`` (after one untimed call) and its result."""
+    result = work()
+    times = []
+    for _ in range(runs):
+        start = time.process_time()
+        result = work()
+        times.append(time.process_time() - start)
+    return min(times), result
+
+
+def same(a, b) -> str:
+    if (a.samples, a.reachable, a.loops) != (b.samples, b.reachable, b.loops):
+        return "counts differ"
+    return "identical counts and bounds" if a.bounds == b.bounds else "bounds differ"
+
+
+def pylinkage_four_bar(poses: int):
+    """pylinkage's compiled solver on the bundled four-bar, ``poses`` crank angles over one turn."""
+    import pylinkage as pl
+
+    b, c = (0.75, 1.299038105676658), (4.090800943395862, 3.49882197156106)
+    ground_a, ground_d = pl.Ground(0, 0, name="A"), pl.Ground(4, 0, name="D")
+    crank = pl.Crank(anchor=ground_a, radius=1.5, angular_velocity=2 * math.pi / poses,
+                     initial_angle=math.atan2(b[1], b[0]), name="B")
+    rocker = pl.RRRDyad(anchor1=crank.output, anchor2=ground_d, distance1=math.dist(b, c),
+                        distance2=math.dist(c, (4, 0)), x=c[0], y=c[1], name="C")
+    linkage = pl.Linkage([ground_a, ground_d, crank, rocker], name="four-bar")
+    return lambda: linkage.step_fast(iterations=poses)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=3)
+    args = parser.parse_args()
+
+    from topo.analysis import assembly_plan
+    from topo.kinematics.compiled import compile_sweep, numba_available
+    from topo.kinematics.workspace import AUTO_SAMPLES, sweep
+    from topo.loader import load
+
+    print(f"{os.cpu_count()} cores; CPU seconds of this process, best of {args.runs}")
+    if not numba_available():
+        print("numba is not installed (pip install topo-linkage[fast]): only the numpy kernel runs")
+    print(f"{'case':<22} {'poses':>11} {'numpy M/s':>10} {'numba M/s':>10} {'first call s':>12}  auto   check")
+    for name, grid in (("five-bar", 2000), ("five-bar", 4000), ("four-bar", 4_000_000), ("lizard", 45)):
+        plan = assembly_plan(load(name))
+        poses = grid ** len(plan.drives)
+        t_numpy, reference = cpu_best(args.runs, lambda plan=plan, grid=grid: sweep(plan, grid, kernel="numpy"))
+        row = f"{name + ' ' + 'x'.join([str(grid)] * len(plan.drives)):<22} {poses:>11,} {poses / t_numpy / 1e6:>10.1f}"
+        if numba_available():
+            start = time.process_time()
+            compile_sweep(plan, "numba")
+            first = time.process_time() - start
+            t_numba, fast = cpu_best(args.runs, lambda plan=plan, grid=grid: sweep(plan, grid, kernel="numba"))
+            sizes = [grid] * len(plan.drives)
+            auto = "numba" if poses >= AUTO_SAMPLES and compile_sweep(plan, "auto", sizes) else "numpy"
+            row += f" {poses / t_numba / 1e6:>10.1f} {first:>12.2f}  {auto:<5}  {same(reference, fast)}"
+        print(row)
+    try:
+        import pylinkage
+    except ImportError:
+        print("pylinkage: not installed (pip install pylinkage)")
+    else:
+        poses = 4_000_000
+        t_peer, _ = cpu_best(args.runs, pylinkage_four_bar(poses))
+        print(f"{'pylinkage ' + pylinkage.__version__ + ' step_fast':<22} {poses:>11,} {'':>10} "
+              f"{poses / t_peer / 1e6:>10.1f}  (four-bar, compiled with numba)")
+    try:
+        import pyslvs  # noqa: F401
+    except ImportError:
+        print("pyslvs: not installed (pip install pyslvs where a wheel exists; see benchmarks/README.md)")
+    print("goal: the five-bar at least 150 M poses/s with the numba kernel")
+
+
+if __name__ == "__main__":
+    main()
