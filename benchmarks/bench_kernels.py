@@ -63,7 +63,7 @@ def main() -> None:
     args = parser.parse_args()
 
     from topo.analysis import assembly_plan
-    from topo.kinematics.compiled import compile_sweep, numba_available
+    from topo.kinematics.sweepkernel import compile_sweep, numba_available
     from topo.kinematics.workspace import AUTO_SAMPLES, sweep
     from topo.loader import load
 

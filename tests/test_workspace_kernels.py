@@ -12,7 +12,7 @@ from conftest import BUNDLED
 from topo import cache
 from topo.analysis import assembly_plan
 from topo.errors import UsageError
-from topo.kinematics import compiled
+from topo.kinematics import sweepkernel as compiled
 from topo.kinematics.workspace import grid_values, sweep
 from topo.loader import load, load_text
 

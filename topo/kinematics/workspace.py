@@ -212,7 +212,7 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
         Called with the number of samples done after each chunk.
     kernel : {"numpy", "numba", "auto"}
         ``"numpy"``: the array sweep (the reference). ``"numba"``: the
-        compiled kernel of :mod:`topo.kinematics.compiled` (the same counts
+        compiled kernel of :mod:`topo.kinematics.sweepkernel` (the same counts
         and bounds; UsageError where it does not apply, with ``keep``, or
         without numba). ``"auto"``: the compiled kernel where numba is
         installed, it covers the plan, ``keep`` is 0, the grid has at least
@@ -227,7 +227,7 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
         raise UsageError("--kernel numba gives counts and bounds only, not the positions a plot needs; "
                          "use --kernel numpy or auto")
     if not keep and (kernel == "numba" or (kernel == "auto" and samples >= AUTO_SAMPLES)):
-        from topo.kinematics.compiled import compile_sweep
+        from topo.kinematics.sweepkernel import compile_sweep
 
         compiled = compile_sweep(plan, kernel, sizes)
         if compiled is not None:
