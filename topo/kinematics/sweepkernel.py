@@ -31,7 +31,9 @@ from __future__ import annotations
 import functools
 import math
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -79,11 +81,15 @@ class _E:
         return max(self.deps) + 1
 
 
+#: A value while the code is written: a generated variable, a float constant or a flag.
+Val = Any
+
+
 def _lit(value: float) -> str:
     return f"({float(value)!r})"
 
 
-def _code(a) -> str:
+def _code(a: Val) -> str:
     if isinstance(a, _E):
         return a.code
     if isinstance(a, bool):
@@ -91,11 +97,11 @@ def _code(a) -> str:
     return _lit(a)
 
 
-def _deps(*items) -> frozenset[int]:
+def _deps(*items: Val) -> frozenset[int]:
     return frozenset().union(*(a.deps for a in items if isinstance(a, _E)))
 
 
-def _level(*items) -> int:
+def _level(*items: Val) -> int:
     return max([a.level for a in items if isinstance(a, _E)] + [0])
 
 
@@ -118,7 +124,7 @@ class _Writer:
         self.values.append(value)
         return value
 
-    def op(self, a, sign: str, b):
+    def op(self, a: Val, sign: str, b: Val) -> Val:
         """``a sign b`` (+, -, *, /) as numpy computes it; two constants are folded (the same IEEE operation)."""
         if not isinstance(a, _E) and not isinstance(b, _E):
             a, b = float(a), float(b)
@@ -127,10 +133,10 @@ class _Writer:
             return a + b if sign == "+" else a - b if sign == "-" else a * b
         return self.bind(f"{_code(a)} {sign} {_code(b)}", _deps(a, b))
 
-    def neg(self, a):
+    def neg(self, a: Val) -> Val:
         return -float(a) if not isinstance(a, _E) else self.bind(f"-{a.code}", a.deps)
 
-    def both(self, a, b):
+    def both(self, a: Val, b: Val) -> Val:
         """``a & b`` for validity flags (True where an operand is the constant True)."""
         if a is True:
             return b
@@ -140,12 +146,12 @@ class _Writer:
             return False
         return self.bind(f"{_code(a)} & {_code(b)}", _deps(a, b))  # no branch, unlike "and"
 
-    def where(self, cond, yes, no):
+    def where(self, cond: Val, yes: Val, no: Val) -> Val:
         if cond is True:
             return yes
         return self.bind(f"{_code(yes)} if {_code(cond)} else {_code(no)}", _deps(cond, yes, no))
 
-    def call(self, function: str, *args):
+    def call(self, function: str, *args: Val) -> Val:
         return self.bind(f"{function}({', '.join(_code(a) for a in args)})", _deps(*args))
 
 
@@ -192,11 +198,12 @@ class _Trace:
             else:
                 self.close(step)
 
-    def rotation(self, group: str):
+    def rotation(self, group: str) -> tuple[Val, Val]:
         value = self.rot[group]
-        return value() if callable(value) else value
+        pair: tuple[Val, Val] = value() if callable(value) else value  # a closure's rotation: when first used
+        return pair
 
-    def world(self, link: str, xy) -> tuple:
+    def world(self, link: str, xy: tuple[float, float]) -> tuple[Val, Val]:
         body, (ax, ay) = self.anchor[link]
         if xy == body:
             return ax, ay
@@ -206,12 +213,13 @@ class _Trace:
         return (w.op(w.op(w.op(c, "*", x), "-", w.op(s, "*", y)), "+", ax),
                 w.op(w.op(w.op(s, "*", x), "+", w.op(c, "*", y)), "+", ay))
 
-    def place(self, via: Via, ok) -> None:
+    def place(self, via: Via, ok: Val) -> None:
         plan, w = self.plan, self.w
         link = via.link
         x, y = self.world(via.source, plan._local[(via.source, via.site)])
         if via.slide_sign:
             c, s = self.rotation(plan._group[link])
+            assert via.axis is not None  # a placement along a P pair has its axis
             ux, uy = via.axis
             amount = w.op(float(via.slide_sign), "*", self.slide[via.site])
             x = w.op(x, "+", w.op(amount, "*", w.op(w.op(c, "*", ux), "-", w.op(s, "*", uy))))
@@ -265,16 +273,16 @@ class _Trace:
         for loop in step.loops:
             self.loops[loop] = ok
 
-    def _offset(self, problem, params):
+    def _offset(self, problem: Any, params: dict[str, Any]) -> tuple[Val, Val]:
         key = problem.cycles[0].offset
         return (0.0, 0.0) if key is None else params[key]
 
-    def _rrr(self, step: Close, params):
+    def _rrr(self, step: Close, params: dict[str, Any]) -> tuple[Val, tuple[Any, ...], tuple[Val, ...]]:
         """:meth:`solvers.dyad.DyadRRR._lean`, operation for operation."""
         from solvers.dyad import _segments
 
         w, problem, plan = self.w, step.problem, self.plan
-        solver = solver_registry.get_solver("dyad-rrr")
+        solver: Any = solver_registry.get_solver("dyad-rrr")  # an analytic solver: it has mode()
         v1, v2 = _segments(problem, 0), _segments(problem, 1)
         l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
         cx, cy = self._offset(problem, params)
@@ -306,24 +314,24 @@ class _Trace:
 
         # the numpy sweep computes a rotation when it is first used (a Lazy pair): so does the code
         @functools.cache
-        def first():
+        def first() -> tuple[Val, Val]:
             a, b = v1[0] / (l1 * l1), v1[1] / (l1 * l1)
             return (w.op(w.op(a, "*", w1x), "+", w.op(b, "*", w1y)), w.op(w.op(a, "*", w1y), "-", w.op(b, "*", w1x)))
 
         @functools.cache
-        def second():
+        def second() -> tuple[Val, Val]:
             a, b = v2[0] / (l2 * l2), v2[1] / (l2 * l2)
             w2x, w2y = w.op(w.neg(cx), "-", w1x), w.op(w.neg(cy), "-", w1y)
             return (w.op(w.op(a, "*", w2x), "+", w.op(b, "*", w2y)), w.op(w.op(a, "*", w2y), "-", w.op(b, "*", w2x)))
 
         return closed, (first, second), ()
 
-    def _rrp(self, step: Close, params):
+    def _rrp(self, step: Close, params: dict[str, Any]) -> tuple[Val, tuple[Any, ...], tuple[Val, ...]]:
         """:meth:`solvers.dyad.DyadRRP.solve`, operation for operation."""
         from solvers.dyad import _segments, _slide_term
 
         w, problem, plan = self.w, step.problem, self.plan
-        solver = solver_registry.get_solver("dyad-rrp")
+        solver: Any = solver_registry.get_solver("dyad-rrp")
         v = _segments(problem, 0)
         length = float(np.hypot(*v))
         cx, cy = self._offset(problem, params)
@@ -507,7 +515,8 @@ class CompiledSweep:
                 out.append(np.ascontiguousarray(np.asarray(v, float)[None, :]))
         return out
 
-    def run(self, values: list[np.ndarray], progress=None, block: int = 1 << 22):
+    def run(self, values: list[np.ndarray], progress: Callable[[int], None] | None = None,
+            block: int = 1 << 22) -> tuple[int, dict[str, int], dict[str, list[float] | None]]:
         """``(reachable, {loop: count}, {name: [xmin, ymin, xmax, ymax] or None})`` over the grid ``values``.
 
         The first axis is cut into blocks of about ``block`` samples, after
@@ -534,7 +543,7 @@ class CompiledSweep:
         return reachable, loops, {name: table[name] for name in self.order}
 
 
-def _load_kernel(source: str, label: str, shape: tuple[int, int, int]):
+def _load_kernel(source: str, label: str, shape: tuple[int, int, int]) -> Any:
     """The numba-compiled ``kernel`` of ``source``: from the user's cache where it is safe, else compiled now.
 
     A damaged entry (its text, or numba's files beside it) is removed and
@@ -546,7 +555,7 @@ def _load_kernel(source: str, label: str, shape: tuple[int, int, int]):
 
     from topo import cache
 
-    options = {"fastmath": False, "nogil": True, "error_model": "numpy"}
+    options: dict[str, Any] = {"fastmath": False, "nogil": True, "error_model": "numpy"}
     digest = hashlib.sha256(source.encode()).hexdigest()[:32]
     folder = cache.folder("kernels")
     if folder is not None:
@@ -565,7 +574,7 @@ def _load_kernel(source: str, label: str, shape: tuple[int, int, int]):
     return numba.njit(**options)(namespace["kernel"])
 
 
-def _cached_module(path, source: str, digest: str):
+def _cached_module(path: Path, source: str, digest: str) -> Any:
     """The module of the cache entry ``path``, (re)written first unless its text is exactly ``source``.
 
     The module runs ``source`` itself, never what the file holds; the file is
@@ -587,7 +596,7 @@ def _cached_module(path, source: str, digest: str):
     return module
 
 
-def _warm_up(function, shape: tuple[int, int, int]) -> None:
+def _warm_up(function: Any, shape: tuple[int, int, int]) -> None:
     """Compile (or load) ``function`` now, on one sample, so a damaged cache entry shows here.
 
     ``shape`` is (actuators, counts, sites).
