@@ -113,13 +113,21 @@ class _Writer:
         self.count = 0
         self.known: dict[str, _E] = {}
         self.values: list[_E] = []
+        # values that depend on one later axis alone (the tip of the second crank): computed once per
+        # value of that axis before the loops, into a table the loops read
+        self.tables: dict[int, list[tuple[str, str, bool]]] = {a: [] for a in range(1, k)}
 
-    def bind(self, code: str, deps: frozenset[int]) -> _E:
+    def bind(self, code: str, deps: frozenset[int], boolean: bool = False) -> _E:
         if code in self.known:  # the same operation on the same operands: computed once
             return self.known[code]
         value = _E(f"v{self.count}", deps)
         self.count += 1
-        self.levels[value.level if deps else 0].append(f"{value.code} = {code}")
+        (axis,) = deps if len(deps) == 1 else (0,)
+        if axis > 0:
+            self.tables[axis].append((value.code, code, boolean))
+            self.levels[value.level].append(f"{value.code} = t{value.code}[i{axis}]")
+        else:
+            self.levels[value.level if deps else 0].append(f"{value.code} = {code}")
         self.known[code] = value
         self.values.append(value)
         return value
@@ -144,7 +152,7 @@ class _Writer:
             return a
         if a is False or b is False:
             return False
-        return self.bind(f"{_code(a)} & {_code(b)}", _deps(a, b))  # no branch, unlike "and"
+        return self.bind(f"{_code(a)} & {_code(b)}", _deps(a, b), True)  # no branch, unlike "and"
 
     def where(self, cond: Val, yes: Val, no: Val) -> Val:
         if cond is True:
@@ -291,11 +299,11 @@ class _Trace:
         sigma, tol = solver.mode(problem, plan.scale), SINGULAR_TOLERANCE * plan.scale
         d2 = w.op(w.op(cx, "*", cx), "+", w.op(cy, "*", cy))
         total, diff = l1 + l2, abs(l1 - l2)
-        closed = w.bind(f"{_code(d2)} <= {_lit((total + tol) ** 2)}", _deps(d2))
+        closed = w.bind(f"{_code(d2)} <= {_lit((total + tol) ** 2)}", _deps(d2), True)
         if diff > tol:
-            closed = w.both(closed, w.bind(f"{_code(d2)} >= {_lit((diff - tol) ** 2)}", _deps(d2)))
+            closed = w.both(closed, w.bind(f"{_code(d2)} >= {_lit((diff - tol) ** 2)}", _deps(d2), True))
         else:
-            closed = w.both(closed, w.bind(f"{_code(d2)} > {_lit(tol * tol)}", _deps(d2)))
+            closed = w.both(closed, w.bind(f"{_code(d2)} > {_lit(tol * tol)}", _deps(d2), True))
         area = w.op(w.op(total * total, "-", d2), "*", w.op(d2, "-", diff * diff))
         area = w.call("max", area, 0.0)
         area = w.call("sqrt", area)
@@ -342,7 +350,7 @@ class _Trace:
         along = w.op(w.op(cx, "*", wx), "+", w.op(cy, "*", wy))
         off_line = w.call("abs", w.op(w.op(cx, "*", wy), "-", w.op(cy, "*", wx)))
         margin = w.op(length, "-", off_line)
-        closed = w.bind(f"{_code(margin)} >= {_lit(-SINGULAR_TOLERANCE * plan.scale)}", _deps(margin))
+        closed = w.bind(f"{_code(margin)} >= {_lit(-SINGULAR_TOLERANCE * plan.scale)}", _deps(margin), True)
         root = w.call("sqrt", w.op(w.call("max", margin, 0.0), "*", w.op(length, "+", off_line)))
         mode = float(solver.mode(problem, plan.scale))
         s = w.where(closed, w.op(w.neg(along), "+", w.op(mode, "*", root)), 0.0)
@@ -400,21 +408,45 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
         """Samples below one iteration at ``level``: the product of the later axes' sizes."""
         return " * ".join([f"n{a}" for a in range(level, k)]) or "1"
 
+    def single_axis(x: Val, y: Val) -> int:
+        """The axis a site depends on alone (a table value), else 0."""
+        deps = _deps(x, y)
+        return next(iter(deps)) if len(deps) == 1 and next(iter(deps)) > 0 else 0
+
+    def widen(i: int, x: str, y: str, level: int, depth: int) -> list[str]:
+        # the numpy sweep adds 0.0 (an unselected sample's offset) to array positions: -0.0 becomes 0.0
+        xs, ys = (x, y) if level == 0 else (f"{x} + 0.0", f"{y} + 0.0")
+        return [f"{pad * depth}b{i}_{j} = {pick}(b{i}_{j}, {value})"
+                for j, (value, pick) in enumerate(((xs, "min"), (ys, "min"), (xs, "max"), (ys, "max")))]
+
     def bounds_update(level: int, depth: int) -> list[str]:
         lines = []
         for name, x, y in sites:
             if _level(x, y) != level:
                 continue
-            i = index[name]
-            # the numpy sweep adds 0.0 (an unselected sample's offset) to array positions: -0.0 becomes 0.0
-            xs, ys = (_code(x), _code(y)) if level == 0 else (f"{_code(x)} + 0.0", f"{_code(y)} + 0.0")
-            for j, (value, pick) in enumerate(((xs, "min"), (ys, "min"), (xs, "max"), (ys, "max"))):
-                lines.append(f"{pad * depth}b{i}_{j} = {pick}(b{i}_{j}, {value})")
+            axis = single_axis(x, y)
+            if axis:  # marked now, widened once per value of its axis after the loops
+                lines.append(f"{pad * depth}hit{axis}[i{axis}] = True")
+            else:
+                lines += widen(index[name], _code(x), _code(y), level, depth)
+        return list(dict.fromkeys(lines))
+
+    def table_bounds() -> list[str]:
+        lines = []
+        for axis in range(1, k):
+            on = [(name, x, y) for name, x, y in sites if single_axis(x, y) == axis]
+            if not on:
+                continue
+            lines += [f"{pad}for i{axis} in range(n{axis}):", f"{pad * 2}if hit{axis}[i{axis}]:"]
+            for name, x, y in on:
+                xs, ys = (f"t{v.code}[i{axis}]" if isinstance(v, _E) else _code(v) for v in (x, y))
+                lines += widen(index[name], xs, ys, axis + 1, 3)
         return lines
 
     head = [f"def kernel({', '.join(f'a{a}' for a in range(k))}, counts, bounds):"]
     head += [f"{pad}n{a} = a{a}.shape[1]" for a in range(k)]
     head += [f"{pad}c{j} = 0" for j in range(len(ok_loops) + 1)]
+    head += [f"{pad}hit{a} = np.zeros(n{a}, np.bool_)" for a in range(1, k)]
     for name in names:
         i = index[name]
         head += [f"{pad}b{i}_{j} = bounds[{i}, {j}]" for j in range(4)]
@@ -423,6 +455,15 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
     def emit(level: int, depth: int) -> None:
         ind = pad * depth
         body.extend(ind + line for line in w.levels[level])
+        if level == 0:
+            for axis, table in w.tables.items():
+                if not table:
+                    continue
+                body.extend(f"{ind}t{name} = np.empty(n{axis}, np.{'bool_' if flag else 'float64'})"
+                            for name, _, flag in table)
+                body.append(f"{ind}for i{axis} in range(n{axis}):")
+                for name, code, _ in table:
+                    body.extend([f"{ind}{pad}{name} = {code}", f"{ind}{pad}t{name}[i{axis}] = {name}"])
         for j, ok in enumerate(ok_loops):
             if _level(ok) == level:
                 body.extend([f"{ind}if {_code(ok)}:", f"{ind}{pad}c{j + 1} += {mult(level)}"])
@@ -441,12 +482,12 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
         body.extend(bounds_update(level, depth + 1) or [f"{ind}{pad}pass"])
 
     emit(0, 1)
-    tail = [f"{pad}counts[{j}] += c{j}" for j in range(len(ok_loops) + 1)]
+    tail = table_bounds() + [f"{pad}counts[{j}] += c{j}" for j in range(len(ok_loops) + 1)]
     for name in names:
         i = index[name]
         tail += [f"{pad}bounds[{i}, {j}] = b{i}_{j}" for j in range(4)]
     preamble = [f'"""The sweep kernel of {plan.mechanism.name}, generated by topo.kinematics.sweepkernel."""', "",
-                "from math import sqrt", "", ""]
+                "from math import sqrt", "", "import numpy as np", "", ""]
     return "\n".join(preamble + head + body + tail) + "\n", [v.deps for v in w.values]
 
 
