@@ -55,6 +55,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from .base import BlockResult, Lazy, LoopProblem, Status, Vector
+from .branches import follow_nearest, mode_signs
 
 __all__ = ["circle_intersection", "DyadRRR", "DyadRRP", "DyadRPR", "RigidClosure", "SINGULAR_TOLERANCE",
            "OVERDETERMINED_TOLERANCE", "ScalarResult", "ScalarSolve"]
@@ -170,7 +171,7 @@ def _mode(value: float, tol: float) -> int:
     return -1 if value < -tol else 1
 
 
-def _finish(problem, rotations, slides, status, gap, margin) -> BlockResult:
+def _finish(problem, rotations, slides, status, gap, margin, modes=None) -> BlockResult:
     closed = status == Status.CLOSED
     return BlockResult(
         rotations=tuple(rotations),
@@ -178,6 +179,7 @@ def _finish(problem, rotations, slides, status, gap, margin) -> BlockResult:
         status=status.astype(np.int8),
         gap=np.where(closed, 0.0, np.maximum(gap, 0.0)),
         margin=np.where(closed, np.maximum(margin, 0.0), 0.0),
+        modes=modes,
     )
 
 
@@ -199,6 +201,35 @@ def _scalar_finish(status: int, gap: float, margin: float) -> tuple[int, float, 
     if status == _CLOSED:
         return status, 0.0, max(margin, 0.0)
     return status, max(gap, 0.0), 0.0
+
+
+def _between(x, y, source):
+    """Unit directions halfway between the vectors ``(x, y)`` at ``source[:, 0]`` and ``source[:, 1]``.
+
+    Where there is no second sample (-1), or the two are opposite, the first one's direction.
+    """
+    first, second = source[:, 0], source[:, 1]
+    ax, ay = x[first], y[first]
+    na = np.hypot(ax, ay)
+    ax, ay = ax / np.where(na > 0, na, 1.0), ay / np.where(na > 0, na, 1.0)
+    has = second >= 0
+    bx, by = np.where(has, x[second], 0.0), np.where(has, y[second], 0.0)
+    nb = np.hypot(bx, by)
+    mx = ax + np.where(nb > 0, bx / np.where(nb > 0, nb, 1.0), 0.0)
+    my = ay + np.where(nb > 0, by / np.where(nb > 0, nb, 1.0), 0.0)
+    nm = np.hypot(mx, my)
+    use = nm > 1e-9
+    return np.where(use, mx / np.where(use, nm, 1.0), ax), np.where(use, my / np.where(use, nm, 1.0), ay)
+
+
+def _along_path(path: bool, *arrays) -> tuple | None:
+    """The arrays as one-dimensional samples when they are a path of two or more, else None."""
+    if not path:
+        return None
+    flat = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays))
+    if flat[0].ndim != 1 or flat[0].size < 2:
+        return None
+    return tuple(np.array(a) for a in flat)
 
 
 class _Analytic:
@@ -234,20 +265,47 @@ class DyadRRR(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once (``guess`` and ``path`` are not needed)."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch.
+
+        ``guess`` is not needed. Along a path the ends of the dyad may pass
+        through each other (equal links: both branches meet there); the
+        links then keep their direction and the path goes on in the mode
+        nearest its previous pose (``modes`` of the result).
+        """
         v1, v2 = _segments(problem, 0), _segments(problem, 1)
         l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
         cx, cy = _offset(problem, params)
-        if not detail and (np.ndim(cx) or np.ndim(cy)):
+        if not detail and not path and (np.ndim(cx) or np.ndim(cy)):
             return self._lean(v1, v2, l1, l2, cx, cy, self.mode(problem, scale), SINGULAR_TOLERANCE * scale)
         dx, dy = -cx, -cy
-        (w1x, w1y), status, margin = _two_segments(dx, dy, l1, l2, self.mode(problem, scale),
-                                                   SINGULAR_TOLERANCE * scale)
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        modes = None
+        spans = _along_path(path, dx, dy)
+        if spans is not None:
+            dx, dy = spans
+        (w1x, w1y), status, margin = _two_segments(dx, dy, l1, l2, sigma, tol)
+        w2x, w2y = dx - w1x, dy - w1y
+        if spans is not None:
+            # the other intersection is the mirror image of w1 across the span
+            along = (w1x * dx + w1y * dy) / np.where(status == Status.CLOSED, dx * dx + dy * dy, 1.0)
+            fx, fy = 2.0 * along * dx - w1x, 2.0 * along * dy - w1y
+            free = status == Status.INDETERMINATE
+            other, source = follow_nearest((w1x, w1y, w2x, w2y), (fx, fy, dx - fx, dy - fy),
+                                           status == Status.CLOSED, free)
+            w1x, w1y = np.where(other, fx, w1x), np.where(other, fy, w1y)
+            w2x, w2y = dx - w1x, dy - w1y
+            # coincident ends crossed along the path: the links turn the way between their neighbours
+            kept = np.flatnonzero(source[:, 0] >= 0)
+            ux, uy = _between(w1x, w1y, source[kept])
+            w1x[kept], w1y[kept] = l1 * ux, l1 * uy
+            w2x[kept], w2y[kept] = -l2 * ux, -l2 * uy
+            status[kept] = Status.CLOSED
+            modes = mode_signs(sigma, other)
         closed = status == Status.CLOSED
         r1 = _rotation_onto(v1, w1x, w1y, l1 * l1, closed)
-        r2 = _rotation_onto(v2, dx - w1x, dy - w1y, l2 * l2, closed)
+        r2 = _rotation_onto(v2, w2x, w2y, l2 * l2, closed)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
-        return _finish(problem, (r1, r2), (), status, gap, margin)
+        return _finish(problem, (r1, r2), (), status, gap, margin, modes)
 
     def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
         """The closure of one pose on floats (the arithmetic of :meth:`solve`).
@@ -375,21 +433,31 @@ class DyadRRP(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch."""
         v = _segments(problem, 0)
         length = float(np.hypot(*v))
         cx, cy = _offset(problem, params)
         wx, wy = _direction(problem, params)
+        sigma, modes = self.mode(problem, scale), None
+        spans = _along_path(path, cx, cy, wx, wy)
+        if spans is not None:
+            cx, cy, wx, wy = spans
         along = cx * wx + cy * wy
         off_line = np.abs(cx * wy - cy * wx)  # distance of the line from the crank pin
         margin = length - off_line
         closed = margin >= -SINGULAR_TOLERANCE * scale
         root = np.sqrt(np.maximum(margin, 0.0) * (length + off_line))
-        s = np.where(closed, -along + self.mode(problem, scale) * root, 0.0)
+        s = np.where(closed, -along + sigma * root, 0.0)
+        if spans is not None:
+            flip = np.where(closed, -along - sigma * root, 0.0)
+            other, _ = follow_nearest((-cx - s * wx, -cy - s * wy, s), (-cx - flip * wx, -cy - flip * wy, flip),
+                                      closed)
+            s = np.where(other, flip, s)
+            modes = mode_signs(sigma, other)
         tx, ty = -cx - s * wx, -cy - s * wy
         rot = _rotation_onto(v, tx, ty, length * length, closed)
         status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
-        return _finish(problem, (rot,), (s,), status, -margin, margin)
+        return _finish(problem, (rot,), (s,), status, -margin, margin, modes)
 
     def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
         """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
@@ -441,24 +509,46 @@ class DyadRPR(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch."""
         v, u, along, off_line = self._geometry(problem)
         cx, cy = _offset(problem, params)
+        sigma, modes = self.mode(problem, scale), None
+        spans = _along_path(path, cx, cy)
+        if spans is not None:
+            cx, cy = spans
         d = np.sqrt(cx * cx + cy * cy)
         tol = SINGULAR_TOLERANCE * scale
         margin = d - off_line
         indeterminate = (d <= tol) & (off_line <= tol)
         closed = (margin >= -tol) & ~indeterminate
         root = np.sqrt(np.maximum(margin, 0.0) * (d + off_line))
-        s = np.where(closed, -along + self.mode(problem, scale) * root, 0.0)
-        ex, ey = v[0] + s * u[0], v[1] + s * u[1]
-        # rotate v + s u onto -c: cos = e.(-c)/d^2, sin = e x (-c)/d^2
         safe = np.where(closed, d * d, 1.0)
-        cos = np.where(closed, -(ex * cx + ey * cy) / safe, 1.0)
-        sin = np.where(closed, -(ex * cy - ey * cx) / safe, 0.0)
+
+        def turn(slide):
+            # rotate v + s u onto -c: cos = e.(-c)/d^2, sin = e x (-c)/d^2
+            ex, ey = v[0] + slide * u[0], v[1] + slide * u[1]
+            return (np.where(closed, -(ex * cx + ey * cy) / safe, 1.0),
+                    np.where(closed, -(ex * cy - ey * cx) / safe, 0.0))
+
+        s = np.where(closed, -along + sigma * root, 0.0)
+        cos, sin = turn(s)
         status = np.where(closed, Status.CLOSED, np.where(indeterminate, Status.INDETERMINATE, Status.UNREACHABLE))
+        if spans is not None:
+            flip = np.where(closed, -along - sigma * root, 0.0)
+            fcos, fsin = turn(flip)
+            other, source = follow_nearest((cos * v[0] - sin * v[1], sin * v[0] + cos * v[1], s),
+                                           (fcos * v[0] - fsin * v[1], fsin * v[0] + fcos * v[1], flip),
+                                           closed, indeterminate)
+            s, cos, sin = np.where(other, flip, s), np.where(other, fcos, cos), np.where(other, fsin, sin)
+            # the ends coincide on the slide's line crossed along the path: the link turns the way
+            # between its neighbours
+            kept = np.flatnonzero(source[:, 0] >= 0)
+            cos[kept], sin[kept] = _between(cos, sin, source[kept])
+            s[kept] = -along
+            status[kept] = Status.CLOSED
+            modes = mode_signs(sigma, other)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
-        return _finish(problem, ((cos, sin),), (s,), status, gap, margin)
+        return _finish(problem, ((cos, sin),), (s,), status, gap, margin, modes)
 
     def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
         """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""

@@ -39,16 +39,33 @@ from typing import Any
 import numpy as np
 
 import solvers as solver_registry
-from solvers.dyad import SINGULAR_TOLERANCE
+from solvers.dyad import SINGULAR_TOLERANCE, _segments, _slide_term
+from topo import cache
 from topo.errors import UsageError
 from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.steps import Close, Place, PlacedPoint, Turn, Via
 from topo.model import JointKind
 
-__all__ = ["Unsupported", "numba_available", "kernel_source", "compile_sweep", "CompiledSweep", "KERNELS"]
+__all__ = ["plan_sites", "Unsupported", "numba_available", "kernel_source", "compile_sweep", "CompiledSweep", "KERNELS"]
 
 #: The choices of ``topo workspace --kernel``.
 KERNELS = ("auto", "numpy", "numba")
+
+
+def plan_sites(plan: AssemblyPlan) -> list[tuple[str, str, tuple, str | None]]:
+    """(name, link, body coordinates, alias) of every pin and point.
+
+    A point drawn exactly on a pin of its own link (a five-bar's tip on its
+    apex) is that pin's position: ``alias`` names the pin, computed once.
+    """
+    m = plan.mechanism
+    sites: list[tuple[str, str, tuple, str | None]] = [
+        (pin, plan._first_link[pin], plan._local[(plan._first_link[pin], pin)], None) for pin in m.pins]
+    for point in m.points:
+        xy = plan._local[(point.link, point.name)]
+        alias = next((pin for pin in m.link_pins(point.link) if plan._local.get((point.link, pin)) == xy), None)
+        sites.append((point.name, point.link, xy, alias))
+    return sites
 
 
 class Unsupported(Exception):
@@ -287,7 +304,6 @@ class _Trace:
 
     def _rrr(self, step: Close, params: dict[str, Any]) -> tuple[Val, tuple[Any, ...], tuple[Val, ...]]:
         """:meth:`solvers.dyad.DyadRRR._lean`, operation for operation."""
-        from solvers.dyad import _segments
 
         w, problem, plan = self.w, step.problem, self.plan
         solver: Any = solver_registry.get_solver("dyad-rrr")  # an analytic solver: it has mode()
@@ -336,7 +352,6 @@ class _Trace:
 
     def _rrp(self, step: Close, params: dict[str, Any]) -> tuple[Val, tuple[Any, ...], tuple[Val, ...]]:
         """:meth:`solvers.dyad.DyadRRP.solve`, operation for operation."""
-        from solvers.dyad import _segments, _slide_term
 
         w, problem, plan = self.w, step.problem, self.plan
         solver: Any = solver_registry.get_solver("dyad-rrp")
@@ -380,7 +395,6 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
     loop's to ``counts`` (int64, loops + 1) and widens ``bounds`` (float,
     sites x 4: xmin, ymin, xmax, ymax) over the reachable samples.
     """
-    from topo.kinematics.workspace import _sites
 
     k = len(plan.drives)
     w = _Writer(k)
@@ -395,7 +409,7 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
     for ok in ok_loops:
         every = w.both(every, ok)
     sites = []
-    for name, link, xy, alias in _sites(plan):
+    for name, link, xy, alias in plan_sites(plan):
         if alias is None:
             x, y = trace.world(link, xy)
             sites.append((name, x, y))
@@ -532,13 +546,12 @@ class CompiledSweep:
     """
 
     def __init__(self, plan: AssemblyPlan):
-        from topo.kinematics.workspace import _sites
 
         self.plan = plan
         self.source = kernel_source(plan)
         if not numba_available():
             raise Unsupported("numba is not installed (pip install topo-linkage[fast])")
-        sites = _sites(plan)
+        sites = plan_sites(plan)
         self.kernel = _load_kernel(self.source, plan.mechanism.name,
                                    (len(plan.drives), len(plan.loops) + 1, sum(a is None for *_, a in sites)))
         self.names = [name for name, _, _, alias in sites if alias is None]
@@ -594,7 +607,6 @@ def _load_kernel(source: str, label: str, shape: tuple[int, int, int]) -> Any:
 
     import numba
 
-    from topo import cache
 
     options: dict[str, Any] = {"fastmath": False, "nogil": True, "error_model": "numpy"}
     digest = hashlib.sha256(source.encode()).hexdigest()[:32]
@@ -623,7 +635,6 @@ def _cached_module(path: Path, source: str, digest: str) -> Any:
     """
     import types
 
-    from topo import cache
 
     if not path.is_file() or path.read_text(encoding="utf-8") != source:  # missing, or not what topo wrote
         cache.write_atomically(path, source)

@@ -1,0 +1,130 @@
+"""Following the nearest branch along a path (spec section 5).
+
+A closed-form dyad has two assembly modes, the two intersections of its
+circles (or of a circle and a line). Away from a path every sample keeps the
+mode of the drawing. Along a path (samples in order, such as an interpolated
+gait) the mechanism moves continuously: where the two branches meet (a dyad
+whose ends coincide, a folded or stretched dyad) the physical mechanism goes
+on along the branch nearest its previous pose, which may be the other mode.
+
+:func:`follow_nearest` makes that choice for every sample at once: given both
+candidates of every sample as a few numbers each (the dyad's link vectors and
+slides), it finds where the nearest candidate to the previous choice is not
+the same mode, and walks only those samples in order. Between them the mode
+is constant, so a path of thousands of samples costs a few array operations.
+
+Examples
+--------
+Two candidates swap places between samples 2 and 3 (the way a dyad's two
+solutions swap when its ends pass through each other): the path stays on the
+nearer one, so from sample 3 on it is on the other mode.
+
+>>> import numpy as np
+>>> a = [np.array([0.0, 0.1, 0.2, 1.0, 1.1])]
+>>> b = [np.array([1.0, 1.1, 1.2, 0.3, 0.4])]
+>>> other, source = follow_nearest(a, b, np.ones(5, dtype=bool))
+>>> other.tolist()
+[False, False, False, True, True]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["follow_nearest", "mode_signs"]
+
+
+def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], closed: np.ndarray,
+                   bridge: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Which samples of a path are on the other branch, each nearest its predecessor.
+
+    Parameters
+    ----------
+    keep, flip : sequence of ndarray (S,)
+        The components describing each sample's candidate in the drawn mode
+        (``keep``) and in the other mode (``flip``), compared by squared
+        Euclidean distance.
+    closed : ndarray of bool (S,)
+        Samples where both candidates exist. A path restarts in the drawn
+        mode after a sample that does not close.
+    bridge : ndarray of bool (S,), optional
+        Samples with no distinct candidates (a dyad whose ends coincide: its
+        links may turn freely) that the path crosses: they keep the mode of
+        the last closed sample before them, their pose is taken between the
+        closed samples either side (``source``), and the next sample is
+        compared with the one before them.
+
+    Returns
+    -------
+    other : ndarray of bool (S,)
+        True where the path is on the other mode.
+    source : ndarray of int (S, 2)
+        For a bridged sample, the closed samples before and after it
+        between which it lies (-1 where there is none; both -1 for every
+        other sample and for a bridge with no closed sample before it).
+    """
+    closed = np.asarray(closed, dtype=bool).reshape(-1)
+    count = closed.size
+    other = np.zeros(count, dtype=bool)
+    source = np.full((count, 2), -1, dtype=np.intp)
+    bridge = np.zeros(count, dtype=bool) if bridge is None else np.asarray(bridge, dtype=bool).reshape(-1) & ~closed
+    if count < 2:
+        return other, source
+    own = np.flatnonzero(~bridge)          # samples with their own candidates
+    if own.size == 0:
+        return other, source
+
+    def components(values):
+        flat = [np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (count,)) for v in values]
+        return flat if own.size == count else [v[own] for v in flat]
+
+    a, b = components(keep), components(flip)
+    ok = closed[own]
+    # consecutive own samples (only bridged ones lie between them) are linked when both close
+    link = ok[1:] & ok[:-1]
+    stay_keep = _squared(a, a) <= _squared(a, b)       # from the drawn mode, is it still the nearest?
+    stay_flip = _squared(b, b) <= _squared(b, a)       # from the other mode, is it still the nearest?
+    # each step either sets the mode (a restart, or only one candidate is nearest whichever mode the
+    # path is in) or swaps it (each is nearest the other: the candidates crossed) or keeps it; the
+    # mode is the last one set, swapped once per swap since
+    sets_flip = link & ~stay_keep & stay_flip
+    sets = ~link | (stay_keep & ~stay_flip) | sets_flip
+    swaps = np.concatenate([[0], np.cumsum(link & ~stay_keep & ~stay_flip)])
+    position = np.arange(own.size)
+    last = np.maximum.accumulate(np.where(np.concatenate([[True], sets]), position, 0))
+    value = np.concatenate([[False], sets_flip])[last]
+    mode = value ^ ((swaps - swaps[last]) % 2 == 1)
+    other[own] = mode
+    if bridge.any():
+        # a bridged sample takes the mode of the last own sample before it, if that closed, and is
+        # placed between it and the next own sample, if that closed too
+        index = np.flatnonzero(bridge)
+        slot = np.searchsorted(own, index, side="left")
+        prior, following = own[np.maximum(slot - 1, 0)], own[np.minimum(slot, own.size - 1)]
+        linked = (slot > 0) & closed[prior]
+        ahead = linked & (slot < own.size) & closed[following]
+        other[index[linked]] = other[prior[linked]]
+        source[index[linked], 0] = prior[linked]
+        source[index[ahead], 1] = following[ahead]
+    return other, source
+
+
+def _squared(before: list[np.ndarray], after: list[np.ndarray]) -> np.ndarray:
+    """Squared distances from candidate ``before`` at each sample to candidate ``after`` at the next."""
+    total = np.zeros(before[0].size - 1)
+    for u, v in zip(before, after, strict=True):
+        d = v[1:] - u[:-1]
+        d *= d
+        total += d
+    return total
+
+
+def mode_signs(reference: int, other: np.ndarray) -> np.ndarray:
+    """Per-sample mode signs: ``reference`` where not ``other``, ``-reference`` where it is.
+
+    >>> mode_signs(-1, np.array([False, True])).tolist()
+    [-1, 1]
+    """
+    return np.where(other, -reference, reference).astype(np.int8)
