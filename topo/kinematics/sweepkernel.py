@@ -52,14 +52,14 @@ __all__ = ["plan_sites", "Unsupported", "numba_available", "kernel_source", "com
 KERNELS = ("auto", "numpy", "numba")
 
 
-def plan_sites(plan: AssemblyPlan) -> list[tuple[str, str, tuple, str | None]]:
+def plan_sites(plan: AssemblyPlan) -> list[tuple[str, str, tuple[float, float], str | None]]:
     """(name, link, body coordinates, alias) of every pin and point.
 
     A point drawn exactly on a pin of its own link (a five-bar's tip on its
     apex) is that pin's position: ``alias`` names the pin, computed once.
     """
     m = plan.mechanism
-    sites: list[tuple[str, str, tuple, str | None]] = [
+    sites: list[tuple[str, str, tuple[float, float], str | None]] = [
         (pin, plan._first_link[pin], plan._local[(plan._first_link[pin], pin)], None) for pin in m.pins]
     for point in m.points:
         xy = plan._local[(point.link, point.name)]
