@@ -10,7 +10,7 @@ and per loop) and the bounds of every joint and point, nothing else: the
 result is the numpy sweep's counts and bounds, bit for bit (the tests compare
 both on every bundled mechanism the kernel covers), in a few bytes of memory.
 
-numba is optional (``pip install topo[fast]``); without it, or for a plan
+numba is optional (``pip install topo-linkage[fast]``); without it, or for a plan
 with a step the kernel does not cover (a Newton loop, an ``dyad-rpr`` or
 ``rigid`` closure, an actuator relation, a loop closed by placements alone),
 :func:`compile_sweep` raises :class:`Unsupported` and the numpy sweep is
@@ -31,7 +31,9 @@ from __future__ import annotations
 import functools
 import math
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -50,14 +52,15 @@ __all__ = ["plan_sites", "Unsupported", "numba_available", "kernel_source", "com
 KERNELS = ("auto", "numpy", "numba")
 
 
-def plan_sites(plan: AssemblyPlan) -> list[tuple[str, str, tuple, str | None]]:
+def plan_sites(plan: AssemblyPlan) -> list[tuple[str, str, tuple[float, float], str | None]]:
     """(name, link, body coordinates, alias) of every pin and point.
 
     A point drawn exactly on a pin of its own link (a five-bar's tip on its
     apex) is that pin's position: ``alias`` names the pin, computed once.
     """
     m = plan.mechanism
-    sites = [(pin, plan._first_link[pin], plan._local[(plan._first_link[pin], pin)], None) for pin in m.pins]
+    sites: list[tuple[str, str, tuple[float, float], str | None]] = [
+        (pin, plan._first_link[pin], plan._local[(plan._first_link[pin], pin)], None) for pin in m.pins]
     for point in m.points:
         xy = plan._local[(point.link, point.name)]
         alias = next((pin for pin in m.link_pins(point.link) if plan._local.get((point.link, pin)) == xy), None)
@@ -95,11 +98,15 @@ class _E:
         return max(self.deps) + 1
 
 
+#: A value while the code is written: a generated variable, a float constant or a flag.
+Val = Any
+
+
 def _lit(value: float) -> str:
     return f"({float(value)!r})"
 
 
-def _code(a) -> str:
+def _code(a: Val) -> str:
     if isinstance(a, _E):
         return a.code
     if isinstance(a, bool):
@@ -107,11 +114,11 @@ def _code(a) -> str:
     return _lit(a)
 
 
-def _deps(*items) -> frozenset[int]:
+def _deps(*items: Val) -> frozenset[int]:
     return frozenset().union(*(a.deps for a in items if isinstance(a, _E)))
 
 
-def _level(*items) -> int:
+def _level(*items: Val) -> int:
     return max([a.level for a in items if isinstance(a, _E)] + [0])
 
 
@@ -123,18 +130,26 @@ class _Writer:
         self.count = 0
         self.known: dict[str, _E] = {}
         self.values: list[_E] = []
+        # values that depend on one later axis alone (the tip of the second crank): computed once per
+        # value of that axis before the loops, into a table the loops read
+        self.tables: dict[int, list[tuple[str, str, bool]]] = {a: [] for a in range(1, k)}
 
-    def bind(self, code: str, deps: frozenset[int]) -> _E:
+    def bind(self, code: str, deps: frozenset[int], boolean: bool = False) -> _E:
         if code in self.known:  # the same operation on the same operands: computed once
             return self.known[code]
         value = _E(f"v{self.count}", deps)
         self.count += 1
-        self.levels[value.level if deps else 0].append(f"{value.code} = {code}")
+        (axis,) = deps if len(deps) == 1 else (0,)
+        if axis > 0:
+            self.tables[axis].append((value.code, code, boolean))
+            self.levels[value.level].append(f"{value.code} = t{value.code}[i{axis}]")
+        else:
+            self.levels[value.level if deps else 0].append(f"{value.code} = {code}")
         self.known[code] = value
         self.values.append(value)
         return value
 
-    def op(self, a, sign: str, b):
+    def op(self, a: Val, sign: str, b: Val) -> Val:
         """``a sign b`` (+, -, *, /) as numpy computes it; two constants are folded (the same IEEE operation)."""
         if not isinstance(a, _E) and not isinstance(b, _E):
             a, b = float(a), float(b)
@@ -143,10 +158,10 @@ class _Writer:
             return a + b if sign == "+" else a - b if sign == "-" else a * b
         return self.bind(f"{_code(a)} {sign} {_code(b)}", _deps(a, b))
 
-    def neg(self, a):
+    def neg(self, a: Val) -> Val:
         return -float(a) if not isinstance(a, _E) else self.bind(f"-{a.code}", a.deps)
 
-    def both(self, a, b):
+    def both(self, a: Val, b: Val) -> Val:
         """``a & b`` for validity flags (True where an operand is the constant True)."""
         if a is True:
             return b
@@ -154,14 +169,14 @@ class _Writer:
             return a
         if a is False or b is False:
             return False
-        return self.bind(f"{_code(a)} & {_code(b)}", _deps(a, b))  # no branch, unlike "and"
+        return self.bind(f"{_code(a)} & {_code(b)}", _deps(a, b), True)  # no branch, unlike "and"
 
-    def where(self, cond, yes, no):
+    def where(self, cond: Val, yes: Val, no: Val) -> Val:
         if cond is True:
             return yes
         return self.bind(f"{_code(yes)} if {_code(cond)} else {_code(no)}", _deps(cond, yes, no))
 
-    def call(self, function: str, *args):
+    def call(self, function: str, *args: Val) -> Val:
         return self.bind(f"{function}({', '.join(_code(a) for a in args)})", _deps(*args))
 
 
@@ -208,11 +223,12 @@ class _Trace:
             else:
                 self.close(step)
 
-    def rotation(self, group: str):
+    def rotation(self, group: str) -> tuple[Val, Val]:
         value = self.rot[group]
-        return value() if callable(value) else value
+        pair: tuple[Val, Val] = value() if callable(value) else value  # a closure's rotation: when first used
+        return pair
 
-    def world(self, link: str, xy) -> tuple:
+    def world(self, link: str, xy: tuple[float, float]) -> tuple[Val, Val]:
         body, (ax, ay) = self.anchor[link]
         if xy == body:
             return ax, ay
@@ -222,12 +238,13 @@ class _Trace:
         return (w.op(w.op(w.op(c, "*", x), "-", w.op(s, "*", y)), "+", ax),
                 w.op(w.op(w.op(s, "*", x), "+", w.op(c, "*", y)), "+", ay))
 
-    def place(self, via: Via, ok) -> None:
+    def place(self, via: Via, ok: Val) -> None:
         plan, w = self.plan, self.w
         link = via.link
         x, y = self.world(via.source, plan._local[(via.source, via.site)])
         if via.slide_sign:
             c, s = self.rotation(plan._group[link])
+            assert via.axis is not None  # a placement along a P pair has its axis
             ux, uy = via.axis
             amount = w.op(float(via.slide_sign), "*", self.slide[via.site])
             x = w.op(x, "+", w.op(amount, "*", w.op(w.op(c, "*", ux), "-", w.op(s, "*", uy))))
@@ -281,15 +298,15 @@ class _Trace:
         for loop in step.loops:
             self.loops[loop] = ok
 
-    def _offset(self, problem, params):
+    def _offset(self, problem: Any, params: dict[str, Any]) -> tuple[Val, Val]:
         key = problem.cycles[0].offset
         return (0.0, 0.0) if key is None else params[key]
 
-    def _rrr(self, step: Close, params):
+    def _rrr(self, step: Close, params: dict[str, Any]) -> tuple[Val, tuple[Any, ...], tuple[Val, ...]]:
         """:meth:`solvers.dyad.DyadRRR._lean`, operation for operation."""
 
         w, problem, plan = self.w, step.problem, self.plan
-        solver = solver_registry.get_solver("dyad-rrr")
+        solver: Any = solver_registry.get_solver("dyad-rrr")  # an analytic solver: it has mode()
         v1, v2 = _segments(problem, 0), _segments(problem, 1)
         l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
         cx, cy = self._offset(problem, params)
@@ -298,11 +315,11 @@ class _Trace:
         sigma, tol = solver.mode(problem, plan.scale), SINGULAR_TOLERANCE * plan.scale
         d2 = w.op(w.op(cx, "*", cx), "+", w.op(cy, "*", cy))
         total, diff = l1 + l2, abs(l1 - l2)
-        closed = w.bind(f"{_code(d2)} <= {_lit((total + tol) ** 2)}", _deps(d2))
+        closed = w.bind(f"{_code(d2)} <= {_lit((total + tol) ** 2)}", _deps(d2), True)
         if diff > tol:
-            closed = w.both(closed, w.bind(f"{_code(d2)} >= {_lit((diff - tol) ** 2)}", _deps(d2)))
+            closed = w.both(closed, w.bind(f"{_code(d2)} >= {_lit((diff - tol) ** 2)}", _deps(d2), True))
         else:
-            closed = w.both(closed, w.bind(f"{_code(d2)} > {_lit(tol * tol)}", _deps(d2)))
+            closed = w.both(closed, w.bind(f"{_code(d2)} > {_lit(tol * tol)}", _deps(d2), True))
         area = w.op(w.op(total * total, "-", d2), "*", w.op(d2, "-", diff * diff))
         area = w.call("max", area, 0.0)
         area = w.call("sqrt", area)
@@ -321,23 +338,23 @@ class _Trace:
 
         # the numpy sweep computes a rotation when it is first used (a Lazy pair): so does the code
         @functools.cache
-        def first():
+        def first() -> tuple[Val, Val]:
             a, b = v1[0] / (l1 * l1), v1[1] / (l1 * l1)
             return (w.op(w.op(a, "*", w1x), "+", w.op(b, "*", w1y)), w.op(w.op(a, "*", w1y), "-", w.op(b, "*", w1x)))
 
         @functools.cache
-        def second():
+        def second() -> tuple[Val, Val]:
             a, b = v2[0] / (l2 * l2), v2[1] / (l2 * l2)
             w2x, w2y = w.op(w.neg(cx), "-", w1x), w.op(w.neg(cy), "-", w1y)
             return (w.op(w.op(a, "*", w2x), "+", w.op(b, "*", w2y)), w.op(w.op(a, "*", w2y), "-", w.op(b, "*", w2x)))
 
         return closed, (first, second), ()
 
-    def _rrp(self, step: Close, params):
+    def _rrp(self, step: Close, params: dict[str, Any]) -> tuple[Val, tuple[Any, ...], tuple[Val, ...]]:
         """:meth:`solvers.dyad.DyadRRP.solve`, operation for operation."""
 
         w, problem, plan = self.w, step.problem, self.plan
-        solver = solver_registry.get_solver("dyad-rrp")
+        solver: Any = solver_registry.get_solver("dyad-rrp")
         v = _segments(problem, 0)
         length = float(np.hypot(*v))
         cx, cy = self._offset(problem, params)
@@ -348,7 +365,7 @@ class _Trace:
         along = w.op(w.op(cx, "*", wx), "+", w.op(cy, "*", wy))
         off_line = w.call("abs", w.op(w.op(cx, "*", wy), "-", w.op(cy, "*", wx)))
         margin = w.op(length, "-", off_line)
-        closed = w.bind(f"{_code(margin)} >= {_lit(-SINGULAR_TOLERANCE * plan.scale)}", _deps(margin))
+        closed = w.bind(f"{_code(margin)} >= {_lit(-SINGULAR_TOLERANCE * plan.scale)}", _deps(margin), True)
         root = w.call("sqrt", w.op(w.call("max", margin, 0.0), "*", w.op(length, "+", off_line)))
         mode = float(solver.mode(problem, plan.scale))
         s = w.where(closed, w.op(w.neg(along), "+", w.op(mode, "*", root)), 0.0)
@@ -405,21 +422,45 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
         """Samples below one iteration at ``level``: the product of the later axes' sizes."""
         return " * ".join([f"n{a}" for a in range(level, k)]) or "1"
 
+    def single_axis(x: Val, y: Val) -> int:
+        """The axis a site depends on alone (a table value), else 0."""
+        deps = _deps(x, y)
+        return next(iter(deps)) if len(deps) == 1 and next(iter(deps)) > 0 else 0
+
+    def widen(i: int, x: str, y: str, level: int, depth: int) -> list[str]:
+        # the numpy sweep adds 0.0 (an unselected sample's offset) to array positions: -0.0 becomes 0.0
+        xs, ys = (x, y) if level == 0 else (f"{x} + 0.0", f"{y} + 0.0")
+        return [f"{pad * depth}b{i}_{j} = {pick}(b{i}_{j}, {value})"
+                for j, (value, pick) in enumerate(((xs, "min"), (ys, "min"), (xs, "max"), (ys, "max")))]
+
     def bounds_update(level: int, depth: int) -> list[str]:
         lines = []
         for name, x, y in sites:
             if _level(x, y) != level:
                 continue
-            i = index[name]
-            # the numpy sweep adds 0.0 (an unselected sample's offset) to array positions: -0.0 becomes 0.0
-            xs, ys = (_code(x), _code(y)) if level == 0 else (f"{_code(x)} + 0.0", f"{_code(y)} + 0.0")
-            for j, (value, pick) in enumerate(((xs, "min"), (ys, "min"), (xs, "max"), (ys, "max"))):
-                lines.append(f"{pad * depth}b{i}_{j} = {pick}(b{i}_{j}, {value})")
+            axis = single_axis(x, y)
+            if axis:  # marked now, widened once per value of its axis after the loops
+                lines.append(f"{pad * depth}hit{axis}[i{axis}] = True")
+            else:
+                lines += widen(index[name], _code(x), _code(y), level, depth)
+        return list(dict.fromkeys(lines))
+
+    def table_bounds() -> list[str]:
+        lines = []
+        for axis in range(1, k):
+            on = [(name, x, y) for name, x, y in sites if single_axis(x, y) == axis]
+            if not on:
+                continue
+            lines += [f"{pad}for i{axis} in range(n{axis}):", f"{pad * 2}if hit{axis}[i{axis}]:"]
+            for name, x, y in on:
+                xs, ys = (f"t{v.code}[i{axis}]" if isinstance(v, _E) else _code(v) for v in (x, y))
+                lines += widen(index[name], xs, ys, axis + 1, 3)
         return lines
 
     head = [f"def kernel({', '.join(f'a{a}' for a in range(k))}, counts, bounds):"]
     head += [f"{pad}n{a} = a{a}.shape[1]" for a in range(k)]
     head += [f"{pad}c{j} = 0" for j in range(len(ok_loops) + 1)]
+    head += [f"{pad}hit{a} = np.zeros(n{a}, np.bool_)" for a in range(1, k)]
     for name in names:
         i = index[name]
         head += [f"{pad}b{i}_{j} = bounds[{i}, {j}]" for j in range(4)]
@@ -428,6 +469,15 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
     def emit(level: int, depth: int) -> None:
         ind = pad * depth
         body.extend(ind + line for line in w.levels[level])
+        if level == 0:
+            for axis, table in w.tables.items():
+                if not table:
+                    continue
+                body.extend(f"{ind}t{name} = np.empty(n{axis}, np.{'bool_' if flag else 'float64'})"
+                            for name, _, flag in table)
+                body.append(f"{ind}for i{axis} in range(n{axis}):")
+                for name, code, _ in table:
+                    body.extend([f"{ind}{pad}{name} = {code}", f"{ind}{pad}t{name}[i{axis}] = {name}"])
         for j, ok in enumerate(ok_loops):
             if _level(ok) == level:
                 body.extend([f"{ind}if {_code(ok)}:", f"{ind}{pad}c{j + 1} += {mult(level)}"])
@@ -446,12 +496,12 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
         body.extend(bounds_update(level, depth + 1) or [f"{ind}{pad}pass"])
 
     emit(0, 1)
-    tail = [f"{pad}counts[{j}] += c{j}" for j in range(len(ok_loops) + 1)]
+    tail = table_bounds() + [f"{pad}counts[{j}] += c{j}" for j in range(len(ok_loops) + 1)]
     for name in names:
         i = index[name]
         tail += [f"{pad}bounds[{i}, {j}] = b{i}_{j}" for j in range(4)]
     preamble = [f'"""The sweep kernel of {plan.mechanism.name}, generated by topo.kinematics.sweepkernel."""', "",
-                "from math import sqrt", "", ""]
+                "from math import sqrt", "", "import numpy as np", "", ""]
     return "\n".join(preamble + head + body + tail) + "\n", [v.deps for v in w.values]
 
 
@@ -500,7 +550,7 @@ class CompiledSweep:
         self.plan = plan
         self.source = kernel_source(plan)
         if not numba_available():
-            raise Unsupported("numba is not installed (pip install topo[fast])")
+            raise Unsupported("numba is not installed (pip install topo-linkage[fast])")
         sites = plan_sites(plan)
         self.kernel = _load_kernel(self.source, plan.mechanism.name,
                                    (len(plan.drives), len(plan.loops) + 1, sum(a is None for *_, a in sites)))
@@ -519,7 +569,8 @@ class CompiledSweep:
                 out.append(np.ascontiguousarray(np.asarray(v, float)[None, :]))
         return out
 
-    def run(self, values: list[np.ndarray], progress=None, block: int = 1 << 22):
+    def run(self, values: list[np.ndarray], progress: Callable[[int], None] | None = None,
+            block: int = 1 << 22) -> tuple[int, dict[str, int], dict[str, list[float] | None]]:
         """``(reachable, {loop: count}, {name: [xmin, ymin, xmax, ymax] or None})`` over the grid ``values``.
 
         The first axis is cut into blocks of about ``block`` samples, after
@@ -546,7 +597,7 @@ class CompiledSweep:
         return reachable, loops, {name: table[name] for name in self.order}
 
 
-def _load_kernel(source: str, label: str, shape: tuple[int, int, int]):
+def _load_kernel(source: str, label: str, shape: tuple[int, int, int]) -> Any:
     """The numba-compiled ``kernel`` of ``source``: from the user's cache where it is safe, else compiled now.
 
     A damaged entry (its text, or numba's files beside it) is removed and
@@ -557,7 +608,7 @@ def _load_kernel(source: str, label: str, shape: tuple[int, int, int]):
     import numba
 
 
-    options = {"fastmath": False, "nogil": True, "error_model": "numpy"}
+    options: dict[str, Any] = {"fastmath": False, "nogil": True, "error_model": "numpy"}
     digest = hashlib.sha256(source.encode()).hexdigest()[:32]
     folder = cache.folder("kernels")
     if folder is not None:
@@ -576,7 +627,7 @@ def _load_kernel(source: str, label: str, shape: tuple[int, int, int]):
     return numba.njit(**options)(namespace["kernel"])
 
 
-def _cached_module(path, source: str, digest: str):
+def _cached_module(path: Path, source: str, digest: str) -> Any:
     """The module of the cache entry ``path``, (re)written first unless its text is exactly ``source``.
 
     The module runs ``source`` itself, never what the file holds; the file is
@@ -597,7 +648,7 @@ def _cached_module(path, source: str, digest: str):
     return module
 
 
-def _warm_up(function, shape: tuple[int, int, int]) -> None:
+def _warm_up(function: Any, shape: tuple[int, int, int]) -> None:
     """Compile (or load) ``function`` now, on one sample, so a damaged cache entry shows here.
 
     ``shape`` is (actuators, counts, sites).
