@@ -13,17 +13,22 @@ stops after the generation under way with the best design so far.
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from topo.commands import Output, to_json
 from topo.errors import UsageError
+
+if TYPE_CHECKING:
+    from topo.optimize import OptimizeResult, OptimizeSpec
 
 #: Most evaluations a search may be asked for without --max-evaluations.
 MAX_BUDGET = 1_000_000
 
 
-def configure(parser) -> None:
+def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("spec", metavar="SPEC", help="the search's spec file (YAML)")
     parser.add_argument("--workers", type=int, default=2,
                         help="Dask worker processes of the local cluster (default 2; 0: score in this process)")
@@ -67,7 +72,7 @@ class _Progress:
             self.bar.close()
 
 
-def _check(args) -> None:
+def _check(args: argparse.Namespace) -> None:
     if args.workers < 0 or args.workers > 256:
         raise UsageError(f"--workers must be from 0 to 256, found {args.workers}")
     if not 1 <= args.budget <= MAX_BUDGET:
@@ -76,7 +81,7 @@ def _check(args) -> None:
         raise UsageError(f"--scheduler {args.scheduler!r}: expected an address such as tcp://127.0.0.1:8786")
 
 
-def run(args) -> Output:
+def run(args: argparse.Namespace) -> Output:
     from topo.optimize import load_spec, optimize
     from topo.optimize.write import check_target, write_design
 
@@ -103,7 +108,7 @@ def run(args) -> Output:
     return Output(_format(spec, result, args.out))
 
 
-def _plot(spec, result, out: str, seed: int) -> None:
+def _plot(spec: OptimizeSpec, result: OptimizeResult, out: str, seed: int) -> None:
     from topo.loader import load_text
     from topo.optimize.plot import plot_search
 
@@ -115,7 +120,7 @@ def _plot(spec, result, out: str, seed: int) -> None:
                       f"({result.evaluations} evaluations, seed {seed})")
 
 
-def _format(spec, result, out: str | None) -> str:
+def _format(spec: OptimizeSpec, result: OptimizeResult, out: str | None) -> str:
     def shown(value: float | None) -> str:
         return "infeasible" if value is None else f"{value:.6g}"
 

@@ -13,14 +13,28 @@ at an address (``tcp://host:port``) with its own workers.
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, Protocol
 
 import numpy as np
 
 from topo.errors import UsageError
 
-__all__ = ["LocalEvaluator", "DaskEvaluator", "score_chunk"]
+__all__ = ["Evaluator", "LocalEvaluator", "DaskEvaluator", "score_chunk", "evaluator_for"]
+
+Scores = list[tuple[float, float | None]]
+
+
+class Evaluator(Protocol):
+    """Scores one generation, in order; a context manager that releases its workers."""
+
+    workers: int
+
+    def __call__(self, vectors: Sequence[np.ndarray]) -> Scores: ...
+
+    def __enter__(self) -> Evaluator: ...
+
+    def __exit__(self, *exc: object) -> None: ...
 
 
 def score_chunk(vectors: Sequence[np.ndarray], task: Any) -> list[tuple[float, float | None]]:
@@ -67,24 +81,26 @@ class DaskEvaluator:
     """
 
     def __init__(self, task: Any, *, workers: int = 1, scheduler: str | None = None, timeout: float = 30.0):
-        from distributed import Client, LocalCluster
+        import distributed
 
-        self._cluster = None
+        dask: Any = distributed  # untyped: its calls are not checked
+        self._cluster: Any = None
+        self.client: Any = None
         try:
             if scheduler:
-                self.client = Client(scheduler, timeout=timeout, set_as_default=False)
+                self.client = dask.Client(scheduler, timeout=timeout, set_as_default=False)
             else:
-                self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                             host="127.0.0.1", dashboard_address=None,
-                                             silence_logs=logging.ERROR)
-                self.client = Client(self._cluster, set_as_default=False)
+                self._cluster = dask.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                  host="127.0.0.1", dashboard_address=None,
+                                                  silence_logs=logging.ERROR)
+                self.client = dask.Client(self._cluster, set_as_default=False)
             self.client.wait_for_workers(1, timeout=timeout)
         except (OSError, TimeoutError) as exc:
             self.close()
             where = f"the Dask scheduler at {scheduler}" if scheduler else "a local Dask cluster"
             raise UsageError(f"cannot use {where}: {exc}") from None
-        self.address = scheduler or self._cluster.scheduler_address
-        self.workers = len(self.client.scheduler_info()["workers"])
+        self.address: str = scheduler or self._cluster.scheduler_address
+        self.workers: int = len(self.client.scheduler_info()["workers"])
         self._task = self.client.scatter(task, broadcast=True, hash=False)
 
     def __call__(self, vectors: Sequence[np.ndarray]) -> list[tuple[float, float | None]]:
@@ -111,7 +127,7 @@ class DaskEvaluator:
         self.close()
 
 
-def evaluator_for(task: Any, *, workers: int, scheduler: str | None) -> Callable:
+def evaluator_for(task: Any, *, workers: int, scheduler: str | None) -> Evaluator:
     """A :class:`DaskEvaluator` when ``workers`` or ``scheduler`` is given, else a :class:`LocalEvaluator`."""
     if scheduler or workers > 0:
         return DaskEvaluator(task, workers=max(workers, 1), scheduler=scheduler)

@@ -62,7 +62,9 @@ from typing import Any
 import numpy as np
 
 from topo.errors import TopoError, UnreachableError
-from topo.model import JointKind, Mechanism
+from topo.kinematics.assembly import AssemblyPlan
+from topo.kinematics.solution import Solution
+from topo.model import Gait, JointKind, Mechanism
 
 __all__ = ["Objective", "OBJECTIVES", "OptionError", "Infeasible", "register_objective", "objective",
            "path_error", "walk_distance", "workspace_area", "min_margin", "peak_effort"]
@@ -107,7 +109,8 @@ OBJECTIVES: dict[str, Objective] = {}
 _ENTRY_POINTS_LOADED = False
 
 
-def register_objective(name: str, *, sense: str = "min", replace: bool = False):
+def register_objective(name: str, *, sense: str = "min",
+                       replace: bool = False) -> Callable[[Callable[..., float]], Callable[..., float]]:
     """Register the decorated function as objective ``name`` (``sense`` ``"min"`` or ``"max"``).
 
     A taken name is refused (``ValueError``) unless ``replace`` is true.
@@ -145,8 +148,9 @@ def _site(mechanism: Mechanism, key: str, name: Any) -> str:
     return name
 
 
-def _positions(solution, name: str) -> np.ndarray:
-    return solution.points[name] if name in solution.points else solution.joints[name]
+def _positions(solution: Solution, name: str) -> np.ndarray:
+    found: np.ndarray = solution.points[name] if name in solution.points else solution.joints[name]
+    return found
 
 
 def _xy_list(key: str, value: Any, at_least: int = 1) -> np.ndarray:
@@ -159,7 +163,7 @@ def _xy_list(key: str, value: Any, at_least: int = 1) -> np.ndarray:
     return arr
 
 
-def _actuator(plan, name: Any) -> str:
+def _actuator(plan: AssemblyPlan, name: Any) -> str:
     names = list(plan.actuators)
     mechanism = plan.mechanism
     if name is None:
@@ -198,7 +202,7 @@ def _distance_to_polyline(targets: np.ndarray, curve: np.ndarray, segments: np.n
         u = np.clip(np.einsum("tij,ij->ti", rel, d) / length2, 0.0, 1.0)
         foot = a[None, :, :] + u[..., None] * d[None, :, :]
         best = np.minimum(best, np.min(np.linalg.norm(targets[:, None, :] - foot, axis=2), axis=1))
-    return best
+    return np.asarray(best, dtype=float)
 
 
 # -- built-in objectives ----------------------------------------------------------------------
@@ -257,14 +261,14 @@ def walk_distance(mechanism: Mechanism, *, gait: str, view: str = "top", cycles:
     if view == "side":
         from topo.physics.sideview import walk_side
 
-        run = walk_side(mechanism, gait, cycles=cycles)
+        seen: Any = walk_side(mechanism, gait, cycles=cycles)
     else:
-        run = walk(mechanism, gait, cycles=cycles)
-    drift = abs(run.drift_per_cycle)
+        seen = walk(mechanism, gait, cycles=cycles)
+    drift = abs(seen.drift_per_cycle)
     if drift > max_drift:
         raise Infeasible(f"the heading drifts {drift:.3g} degrees per cycle, over {max_drift:g}",
                          (drift - max_drift) / max_drift)
-    return float(run.distance_per_cycle)
+    return float(seen.distance_per_cycle)
 
 
 @register_objective("workspace_area", sense="max")
@@ -289,7 +293,7 @@ def workspace_area(mechanism: Mechanism, *, point: str, grid: int = 24) -> float
     return len(cells) * cell * cell if math.isfinite(cell) else 0.0
 
 
-def _gait_of(mechanism: Mechanism, gait: Any):
+def _gait_of(mechanism: Mechanism, gait: Any) -> Gait:
     if gait not in {g.name for g in mechanism.gaits}:
         raise OptionError("gait", f"gait: {mechanism.name} has no gait {gait!r}")
     return mechanism.gait(gait)

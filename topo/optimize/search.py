@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from topo.errors import TopoError, UsageError
+from topo.optimize.cluster import Evaluator
 from topo.optimize.constraints import violation
 from topo.optimize.design import Design
 from topo.optimize.objectives import Infeasible, objective
@@ -82,7 +83,8 @@ class Task:
     def unit(self, values: Mapping[str, float]) -> np.ndarray:
         """The point of the unit box of parameter ``values``."""
         x = np.array([values[n] for n in self.names], dtype=float)
-        return (x - self.low) / (self.high - self.low)
+        unit: np.ndarray = (x - self.low) / (self.high - self.low)
+        return unit
 
     def score(self, unit: np.ndarray) -> tuple[float, float | None]:
         """(score, objective value or None when infeasible) of one candidate."""
@@ -94,7 +96,9 @@ class Task:
             broken = violation(mechanism, self.constraints)
             if broken > 0:
                 return PENALTY * (1.0 + min(broken, 1.0)), None
-            value = float(objective(self.objective).function(mechanism, **self.options))
+            found = objective(self.objective)
+            assert found is not None  # the spec was validated
+            value = float(found.function(mechanism, **self.options))
         except Infeasible as missed:
             return PENALTY * (1.0 + min(missed.violation, 1.0)), None
         except TopoError:
@@ -160,7 +164,8 @@ def _read_checkpoint(path: Path, digest: str) -> list[dict[str, Any]]:
         raise UsageError(f"checkpoint {path}: not a topo optimize checkpoint")
     if data.get("digest") != digest:
         raise UsageError(f"checkpoint {path}: it belongs to another search (spec, seed or population differ)")
-    return data["generations"]
+    generations: list[dict[str, Any]] = data["generations"]
+    return generations
 
 
 def _write_checkpoint(path: Path, digest: str, generations: list[dict[str, Any]]) -> None:
@@ -178,24 +183,26 @@ def _write_checkpoint(path: Path, digest: str, generations: list[dict[str, Any]]
 class _Generations:
     """The map scipy calls once per generation: replays a checkpoint, else scores, and keeps the best."""
 
-    def __init__(self, evaluate, budget: int, replay: list[dict[str, Any]], path: Path | None, digest: str,
-                 progress):
+    def __init__(self, evaluate: Evaluator, budget: int, replay: list[dict[str, Any]], path: Path | None,
+                 digest: str, progress: Callable[[int, int, float | None], None] | None):
         self.evaluate, self.budget, self.replay, self.path, self.digest = evaluate, budget, replay, path, digest
         self.progress = progress
         self.generations: list[dict[str, Any]] = []
         self.evaluations = 0
-        self.best_score, self.best_unit, self.best_value = math.inf, None, None
+        self.best_score = math.inf
+        self.best_unit: np.ndarray | None = None
+        self.best_value: float | None = None
         self.initial: float | None = None
         self.history: list[float | None] = []
 
-    def __call__(self, func, population) -> list[float]:
+    def __call__(self, func: Callable[[np.ndarray], float], population: Any) -> list[float]:
         units = [np.asarray(u, dtype=float) for u in population]
         index = len(self.generations)
         if index < len(self.replay):
             known = self.replay[index]
             if not np.allclose(np.asarray(known["candidates"]), np.asarray(units), rtol=0, atol=1e-12):
                 raise UsageError(f"checkpoint {self.path}: its candidates differ from this search's")
-            scores = [tuple(s) for s in known["scores"]]
+            scores: list[tuple[float, float | None]] = [(float(s), v) for s, v in known["scores"]]
             self.generations.append(known)
         else:
             scores = self.evaluate(units)
@@ -216,7 +223,7 @@ class _Generations:
 
 
 def optimize(spec: OptimizeSpec, *, budget: int = 200, seed: int = 0, workers: int = 0,
-             scheduler: str | None = None, checkpoint: str | os.PathLike | None = None,
+             scheduler: str | None = None, checkpoint: str | os.PathLike[str] | None = None,
              progress: Callable[[int, int, float | None], None] | None = None) -> OptimizeResult:
     """Search ``spec``'s parameters for the best objective value within ``budget`` evaluations.
 

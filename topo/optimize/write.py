@@ -12,7 +12,7 @@ from topo.loader import load_text
 __all__ = ["check_target", "write_design"]
 
 
-def check_target(out: str | os.PathLike) -> None:
+def check_target(out: str | os.PathLike[str]) -> None:
     """Refuse an ``--out`` that cannot be written, before a search spends its time."""
     path = Path(out)
     if path.is_dir():
@@ -23,7 +23,7 @@ def check_target(out: str | os.PathLike) -> None:
         raise UsageError(f"--out {out}: the file is read-only")
 
 
-def write_design(out: str | os.PathLike, text: str, source: str) -> Path:
+def write_design(out: str | os.PathLike[str], text: str, source: str) -> Path:
     """Check that ``text`` loads, then write it to ``out`` atomically."""
     load_text(text, source)
     return write_text_atomic(Path(out), text)
