@@ -53,6 +53,7 @@ def run(args) -> Output:
     from topo.errors import MechanismFileError, Problem, UsageError
     from topo.kinematics.actuation import parse_settings
     from topo.kinematics.margins import gait_margin
+    from topo.kinematics.solution import mode_change_text
     from topo.loader import load
 
     mechanism = load(args.file)
@@ -109,7 +110,8 @@ def run(args) -> Output:
         return Output(to_json({"backend": backend.name, "mechanism": mechanism.name, "gait": schedule.gait,
                                "frames_sent": played.sent, "late_s": round(played.late_s, 6),
                                "commands": schedule.transcript(),
-                               **({"margin": low} if low is not None else {})}))
+                               **({"margin": low} if low is not None else {}),
+                               **({"mode_changes": list(schedule.mode_changes)} if schedule.gait else {})}))
     if schedule.gait:
         head = f"gait {schedule.gait!r} on {device}"
         done = f"{played.sent} pose commands over {schedule.duration:g} s, then STOP"
@@ -120,6 +122,7 @@ def run(args) -> Output:
     lines = [f"{mechanism.name}: {head}", f"  {done}"]
     if low is not None:
         lines.append(f"  smallest margin to singularity: {low['margin']:.3g} (loop {low['loop']}) at {low['where']}")
+    lines += mode_change_text(list(schedule.mode_changes))
     for calib in schedule.calibrations:
         us = schedule.cycle_pulses[calib.channel]
         span = f"{int(us.min())}..{int(us.max())}" if us.min() != us.max() else f"{int(us[0])}"
