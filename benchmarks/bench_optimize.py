@@ -1,8 +1,8 @@
 """Design search: path synthesis against the peers, the lizard's walk, and scaling on Dask.
 
-1. **Path synthesis.** The coupler point of the bundled crank-rocker four-bar
-   is drawn away from its place (2.6, 4.1); the targets are nine points of the
-   true curve (closed form). ``topo optimize`` (differential evolution) places
+1. **Path synthesis** (``optimize/coupler-path.yaml``). The coupler point of
+   the bundled crank-rocker four-bar is drawn away from its place (2.6, 4.1);
+   the targets are nine points of the true curve (closed form). ``topo optimize`` (differential evolution) places
    the point again; pylinkage's optimizer runs the same task with the same
    evaluation budget when pylinkage is installed (its particle swarm over the
    same two coordinates, scored by the same distance), and pyslvs likewise.
@@ -37,7 +37,6 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-DATA = HERE.parent / "tests" / "data" / "optimize"
 SPECS = HERE / "optimize"
 
 
@@ -57,11 +56,11 @@ def closed_form_point(theta_deg: float, p=(2.6, 4.1)) -> np.ndarray:
 
 
 def path_synthesis(budget: int) -> None:
-    from topo.optimize import load_spec_text, optimize
+    from topo.optimize import load_spec, optimize
 
-    targets = [closed_form_point(t).tolist() for t in range(-180, 180, 40)]
-    text = (DATA / "coupler-path.yaml").read_text().replace("[[2.6, 4.1]]", json.dumps(targets))
-    spec = load_spec_text(text, "coupler-path.yaml", DATA)
+    spec = load_spec(SPECS / "coupler-path.yaml")
+    targets = spec.options["targets"]
+    assert np.allclose(targets, [closed_form_point(t) for t in range(-180, 180, 40)], rtol=0, atol=1e-12)
     print(f"1. path synthesis: coupler point of a four-bar through {len(targets)} targets, budget {budget}")
     print(f"   {'tool':<28} {'final error (cm)':>17} {'point error (cm)':>17} {'wall (s)':>9}")
     start = time.perf_counter()
@@ -74,16 +73,23 @@ def path_synthesis(budget: int) -> None:
     except ImportError:
         print("   pylinkage: not installed (pip install pylinkage)")
     else:
-        _pylinkage_row(targets, budget)
+        _pylinkage_rows(targets, budget)
     try:
         import pyslvs  # noqa: F401
     except ImportError:
         print("   pyslvs: not installed (pip install pyslvs; see benchmarks/README.md)")
 
 
-def _pylinkage_row(targets, budget: int) -> None:
-    """pylinkage's particle swarm on the same two coordinates, scored by the same path distance."""
+def _pylinkage_rows(targets, budget: int, runs: int = 3) -> None:
+    """pylinkage's optimizers on the same two coordinates, scored by the same path distance.
+
+    Its particle swarm draws from an unseeded generator, so it runs ``runs``
+    times (median, best and worst); its differential evolution (scipy's)
+    takes a seed and runs once, without the final local polish (which would
+    spend evaluations beyond the budget). The evaluations each made are printed.
+    """
     import pylinkage as pl
+    from pylinkage.optimization import differential_evolution_optimization
 
     from topo.optimize.objectives import _distance_to_polyline
 
@@ -100,24 +106,47 @@ def _pylinkage_row(targets, budget: int) -> None:
                              angle=math.atan2(py - b[1], px - b[0]) - math.atan2(c[1] - b[1], c[0] - b[0]), name="P")
         return pl.Linkage([ground_a, ground_d, crank, rocker, point], name="four-bar")
 
+    calls = [0]
+
     def score(linkage, params, init_pos) -> float:
+        calls[0] += 1
         try:
             xy = np.array([step[-1] for step in build(*params[:2]).step(iterations=360)], dtype=float)
         except pl.UnbuildableError:
             return 1e6
         return float(np.mean(_distance_to_polyline(goal, xy, np.ones(len(xy) - 1, dtype=bool))))
 
+    def summary(ensemble) -> tuple[float, float]:
+        best = ensemble.top(1)
+        value, params = float(np.ravel(next(iter(best.scores.values())))[0]), np.asarray(best.dimensions)[0]
+        return value, math.dist(tuple(params[:2]), (2.6, 4.1))
+
     particles = 16
+    found, walls = [], []
+    for _ in range(runs):
+        calls[0] = 0
+        start = time.perf_counter()
+        found.append(summary(pl.particle_swarm_optimization(
+            eval_func=score, linkage=build(2.0, 3.4), center=[2.0, 3.4], dimensions=2, n_particles=particles,
+            iterations=max(1, budget // particles - 1), bounds=([1.0, 2.5], [4.0, 5.0]), order_relation=min,
+            verbose=False)))
+        walls.append(time.perf_counter() - start)
+    errors = sorted(v for v, _ in found)
+    median = found[[v for v, _ in found].index(errors[len(errors) // 2])]
+    print(f"   {'pylinkage ' + pl.__version__ + ' (PSO), median':<28} {median[0]:>17.3g} {median[1]:>17.3g} "
+          f"{float(np.median(walls)):>9.2f}   ({runs} runs: final error {errors[0]:.2g} to {errors[-1]:.2g}; "
+          f"{calls[0]} evaluations a run)")
+    calls[0] = 0
     start = time.perf_counter()
-    ensemble = pl.particle_swarm_optimization(
-        eval_func=score, linkage=build(2.0, 3.4), center=[2.0, 3.4], dimensions=2, n_particles=particles,
-        iterations=max(1, budget // particles - 1), bounds=([1.0, 2.5], [4.0, 5.0]), order_relation=min,
-        verbose=False)
+    # its wrapper searches every constraint of the linkage (five numbers): the three that the score
+    # ignores get a negligible range, and 3 x 5 candidates a generation
+    value, miss = summary(differential_evolution_optimization(
+        eval_func=score, linkage=build(2.0, 3.4), bounds=([1.0, 2.5, 0, 0, 0], [4.0, 5.0, 1e-9, 1e-9, 1e-9]),
+        order_relation=min, maxiter=max(0, budget // 15 - 1), popsize=3, tol=0.0, atol=0.0, seed=0, polish=False,
+        verbose=False))
     wall = time.perf_counter() - start
-    best = ensemble.top(1)
-    value, params = float(np.ravel(next(iter(best.scores.values())))[0]), np.asarray(best.dimensions)[0]
-    miss = math.dist(tuple(params[:2]), (2.6, 4.1))
-    print(f"   {'pylinkage ' + pl.__version__ + ' (PSO)':<28} {value:>17.3g} {miss:>17.3g} {wall:>9.2f}")
+    print(f"   {'pylinkage ' + pl.__version__ + ' (DE, scipy)':<28} {value:>17.3g} {miss:>17.3g} {wall:>9.2f}   "
+          f"({calls[0]} evaluations)")
 
 
 def _walk_check(path: Path) -> dict:

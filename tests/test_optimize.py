@@ -389,44 +389,28 @@ def test_cli_plot_draws_the_search_and_refuses_a_bad_name_first(spec_file, tmp_p
 # -- branch changes along the motion ----------------------------------------------------------------
 def test_a_dyad_whose_ends_meet_changes_branch_there_and_the_bundled_motions_do_not():
     from topo.analysis import assembly_plan
-    from topo.optimize.branches import branch_changes
+    from topo.optimize.branches import branch_changes, dyad_orientations
     from topo.optimize.constraints import violation
 
     kite = load_file(DATA / "kite-four-bar.yaml")
     plan = assembly_plan(kite)
     turn = np.linspace(-179.5, 180.5, 360, endpoint=False)
-    solution = plan.solve({"A": turn}, path=True)
-    changed = np.flatnonzero(branch_changes(plan, solution))
     # B = 2 (cos t, sin t) meets D = (2, 0) at t = 0 only (closed form), between -0.5 and 0.5 degrees
-    assert changed.tolist() == [int(np.searchsorted(turn, 0.0)) - 1]
+    step = int(np.searchsorted(turn, 0.0)) - 1
+    followed = plan.solve({"A": turn}, path=True)          # on along the nearest branch
+    assert np.flatnonzero(branch_changes(plan, followed)).tolist() == [step]
+    # three methods agree: the solver's report, the dyad's orientation, and the step a pose at a time
+    assert [c.sample - 1 for c in followed.mode_changes] == [step]
+    sign = dyad_orientations(plan, followed)["C"]
+    assert np.flatnonzero(sign[:-1] != sign[1:]).tolist() == [step]
+    assert np.max(np.linalg.norm(np.diff(followed.joints["C"], axis=0), axis=1)) < 0.2   # no jump
+    each = plan.solve({"A": turn})                          # each pose alone: the reference mode, a jump
+    assert not each.mode_changes and len(set(dyad_orientations(plan, each)["C"])) == 1
+    assert np.linalg.norm(each.joints["C"][step + 1] - each.joints["C"][step]) > 3.0
+    assert np.flatnonzero(branch_changes(plan, each)).tolist() == [step]
     assert violation(kite, {"no_branch_change": {"samples": 361}}) == pytest.approx(1 / 361)
     for name in ("four-bar", "lizard", "strandbeest", "klann-walker"):
         assert violation(load(name), {"no_branch_change": True}) == 0.0, name
-
-
-def test_a_dyad_followed_into_its_other_mode_is_a_branch_change_without_a_jump():
-    """The kite followed continuously through t = 0: C taken from the other mode beyond (closed form)."""
-    import dataclasses
-
-    from topo.analysis import assembly_plan
-    from topo.optimize.branches import branch_changes, dyad_orientations
-
-    kite = load_file(DATA / "kite-four-bar.yaml")
-    plan = assembly_plan(kite)
-    turn = np.linspace(-30.5, 30.5, 62)
-    solution = plan.solve({"A": turn}, path=True)
-    b, d = solution.joints["B"], solution.joints["D"]
-    c = solution.joints["C"].copy()  # reflected across the line B-D where t > 0
-    u = (d - b) / np.linalg.norm(d - b, axis=1, keepdims=True)
-    rel = c - b
-    mirrored = b + 2 * np.sum(rel * u, axis=1, keepdims=True) * u - rel
-    followed = np.where((turn > 0)[:, None], mirrored, c)
-    assert np.max(np.linalg.norm(np.diff(followed, axis=0), axis=1)) < 0.2  # continuous: no jump
-    assert np.max(np.linalg.norm(np.diff(c, axis=0), axis=1)) > 3.0         # the reference mode jumps
-    path = dataclasses.replace(solution, joints={**solution.joints, "C": followed})
-    signs = dyad_orientations(plan, path)["C"]
-    assert len(set(signs[turn < 0])) == 1 and len(set(signs[turn > 0])) == 1 and signs[0] != signs[-1]
-    assert np.flatnonzero(branch_changes(plan, path)).tolist() == [int(np.searchsorted(turn, 0.0)) - 1]
 
 
 def test_no_branch_change_constraint_errors_are_located(tmp_path):

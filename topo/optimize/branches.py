@@ -2,8 +2,9 @@
 
 A path solved pose after pose (``plan.solve(values, path=True)``) changes
 branch at a step where a loop passes a pose at which its two assembly modes
-meet and comes out in the other one. Seen from the positions alone, whatever
-the solver does there, a step changes branch when
+meet and comes out in the other one. The solver reports the changes it makes
+(``Solution.mode_changes``, spec section 5); the positions say it as well,
+whatever the solver (a plug-in's too) does there: a step changes branch when
 
 - an RRR dyad (two links closed through their common joint, the *apex*)
   turns its orientation: the sign of ``(E2 - E1) x (apex - E1)``, ``E1``
@@ -14,7 +15,8 @@ the solver does there, a step changes branch when
   mechanism's size (the solver kept the reference mode, which is the mirror
   image beyond such a pose).
 
-Steps to or from a pose that does not assemble are not judged (that is the
+or when the solver reports a mode change at it. Steps to or from a pose that
+does not assemble are not judged from the positions (that is the
 ``assembles`` and ``gaits`` constraints' business).
 
 Examples
@@ -66,8 +68,12 @@ def dyad_orientations(plan: AssemblyPlan, solution: Solution) -> dict[str, np.nd
 def branch_changes(plan: AssemblyPlan, solution: Solution) -> np.ndarray:
     """For each step ``i -> i + 1`` of a path ``solution``, whether it changes branch (module docstring)."""
     ok = solution.reachable[:-1] & solution.reachable[1:]
+    reported = np.zeros(ok.shape, dtype=bool)
+    for change in solution.mode_changes:
+        if 0 < change.sample <= reported.size:
+            reported[change.sample - 1] = True
     if not ok.any():
-        return np.zeros(ok.shape, dtype=bool)
+        return reported
     sites = list(solution.joints.values()) + list(solution.points.values())
     xy = np.stack(sites, axis=1)                                  # (S, K, 2)
     step = np.max(np.linalg.norm(np.diff(xy, axis=0), axis=2), axis=1)
@@ -77,7 +83,7 @@ def branch_changes(plan: AssemblyPlan, solution: Solution) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         neighbour = np.fmax(before, after)   # NaN only where neither neighbour is judged
         jumps = ok & (step > 1e-3 * plan.scale) & (step > JUMP * neighbour)
-    changes = np.asarray(jumps, dtype=bool)
+    changes = np.asarray(jumps, dtype=bool) | reported
     for sign in dyad_orientations(plan, solution).values():
         changes |= ok & (sign[:-1] * sign[1:] < 0)
     return changes
