@@ -85,8 +85,8 @@ def loop_equations(key: tuple[Any, ...]) -> tuple[Callable[..., Any], tuple[str,
     >>> names, m, n
     (('c0.x', 'c0.y'), 2, 2)
     >>> residual, jacobian = f(0.0, 0.0, -1.0, -1.0)
-    >>> [float(v) for v in residual], [float(v) for v in jacobian]
-    ([0.0, 0.0], [-0.0, -1.0, 1.0, -0.0])
+    >>> [float(v) + 0.0 for v in residual], [float(v) + 0.0 for v in jacobian]   # + 0.0: no signed zeros
+    ([0.0, 0.0], [0.0, -1.0, 1.0, 0.0])
     """
     angles, slides, cycles, relations = key
     n_angles = len(angles)
