@@ -31,11 +31,12 @@ from typing import Any
 
 import numpy as np
 
-from topo.analysis import assembly_plan
+from topo.analysis import Analysis, assembly_plan
 from topo.errors import UnreachableError, UsageError
 from topo.kinematics.gaits import check_assembles, interpolate
 from topo.model import Gait, JointKind, Mechanism
 from topo.physics.simulation import Simulation
+from topo.structure.driving import check_driving_pairs
 
 __all__ = ["PoseCheck", "CheckReport", "GaitRun", "spread_poses", "check", "play_gait", "deviations",
            "gait_named", "gait_solution", "SETTLE_STEPS"]
@@ -221,6 +222,22 @@ def _route(sim: Simulation, target: Mapping[str, float]) -> list[dict[str, float
     return [dict(sim.reference_inputs), dict(target)]
 
 
+def _require_determined(mechanism: Mechanism, plan: Any) -> None:
+    """Refuse a mechanism its actuators leave movable: no pose to compare the physics with.
+
+    With links still free once the actuators are fixed (F* > 0 here and at
+    the nearby generic poses), the kinematic solution holds them wherever
+    its solver left them and the simulation wherever their momentum-free
+    solver does: a difference between the two says nothing about either.
+    A singular reference alone (F* = 0 nearby) is checked.
+    """
+    found = Analysis.of(mechanism).mobility
+    driving = check_driving_pairs(mechanism, plan.actuators, found, yang=False)
+    if driving.f_star and (driving.f_star_nearby is None or driving.f_star_nearby > 0):
+        raise UsageError(f"cannot check {mechanism.name} in physics: its actuators do not determine "
+                         f"its pose ({driving.reason})")
+
+
 def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driver: str = "kinematic",
           plan: Any = None, answer: Callable[[Mapping[str, np.ndarray]], Any] | None = None,
           dt: float = 1.0 / 240.0, progress: Callable[[int], None] | None = None) -> CheckReport:
@@ -248,6 +265,7 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
         raise UsageError(f"must be a positive number, not {tolerance}", option="tolerance")
     if plan is None:
         plan = assembly_plan(mechanism)
+    _require_determined(mechanism, plan)
     answer = plan.solve if answer is None else answer
     sim = Simulation(mechanism, plan, driver=driver, dt=dt)
     results: list[PoseCheck] = []

@@ -10,13 +10,17 @@ Model
 -----
 - One body per link. A link's body frame coincides with the world frame in
   the reference pose (the convention of :mod:`topo.model`), so the body
-  coordinates of a joint or point are its reference position. Mass and
-  moment come from the link's shape at density 1: a bar (a capsule of
-  width ``0.02 * scale``) for links whose joints and points are collinear, the
-  convex polygon of them for ternary and larger links. The ground is the
-  space's static body.
+  coordinates of a joint or point are its reference position. With
+  momentum (servos, a floating robot) mass and moment come from the link's
+  shape at density 1: a bar (a capsule of width ``0.02 * scale``) for links
+  whose joints and points are collinear, the convex polygon of them for
+  ternary and larger links. Quasi-static (the kinematic driver) every link
+  has unit mass at the centroid of its features and their spread as radius
+  of gyration, which the iterative solver converges on best. The ground is
+  the space's static body.
 - An R pair is a :class:`pymunk.PivotJoint`; a P pair is a
-  :class:`pymunk.GrooveJoint` along its axis on the slot (``links[0]``) plus a
+  :class:`pymunk.GrooveJoint` along its axis on the slot (``links[0]``),
+  through the slot's centre of gravity (see :func:`_groove`), plus a
   :class:`pymunk.GearJoint` that keeps the two links from turning relative to
   each other. With the kinematic driver all of them have ``error_bias = 0``:
   pymunk removes the whole positional error of a constraint within one step
@@ -93,6 +97,12 @@ DRIVERS = ("kinematic", "servo")
 
 #: Default servo speed when the file gives no hardware slew rate (deg/s).
 DEFAULT_SLEW_DEG_PER_S = 300.0
+
+#: Closure (a fraction of the size) each sample of :meth:`Simulation.move_to` is held for.
+FOLLOW_TOLERANCE = 1e-4
+
+#: Closure (a fraction of the size) a settled pose must reach (:meth:`Simulation.settle`).
+SETTLE_CLOSURE = 1e-9
 
 #: Fraction of their error the passive constraints correct per step in servo mode.
 _SERVO_PASSIVE_CORRECTION = 0.2
@@ -311,6 +321,8 @@ class Simulation:
         if not 0.0 <= damping <= 1.0:
             raise UsageError(f"damping must be in [0, 1], not {damping!r}")
         space.damping = float(damping)
+        # Without momentum the masses only weigh the solver's corrections: even ones converge best.
+        quasi_static = damping == 0.0 and not floating
         self.space = space
         group = pymunk.ShapeFilter(group=1)
 
@@ -348,6 +360,8 @@ class Simulation:
                     if act.kind is JointKind.R:  # spin about the pivot, not the origin
                         body.center_of_gravity = tuple(pins[act.pin])
                 space.add(body, *shapes)
+                if quasi_static and body.body_type == pymunk.Body.DYNAMIC:
+                    _even_inertia(body, features, 0.05 * self.scale)
                 body.position = (0.0, 0.0)
                 body.angle = 0.0
             self.bodies[name] = body
@@ -375,9 +389,7 @@ class Simulation:
             if pair.kind is JointKind.R:
                 add(pymunk.PivotJoint(a, b, at, at))
             else:
-                ax = pair.axis
-                add(pymunk.GrooveJoint(a, b, (at[0] - reach * ax[0], at[1] - reach * ax[1]),
-                                       (at[0] + reach * ax[0], at[1] + reach * ax[1]), at))
+                add(_groove(pymunk, a, b, pair.axis or (1.0, 0.0), reach))
                 add(pymunk.GearJoint(a, b, 0.0, 1.0))
 
         self._drivers: list[tuple[str, Any]] = []
@@ -428,6 +440,13 @@ class Simulation:
         self._body_list = [self.bodies[k] for k in order]
         self.names = tuple(dict.fromkeys(p.name for p in probes))
         self._first_probe = np.array([[p.name for p in probes].index(n) for n in self.names], int)
+        # every pair as the simulation holds it: its two bodies, the pin, and a P pair's axis angle
+        self._pair_bodies = np.array([[order.index(k) for k in j.links] for j in mechanism.joints],
+                                     int).reshape(-1, 2)
+        self._pair_at = np.array([pins[j.pin] for j in mechanism.joints], float).reshape(-1, 2)
+        self._pair_slide = np.array([j.kind is JointKind.P for j in mechanism.joints], bool)
+        self._pair_axis = np.array([math.atan2(j.axis[1], j.axis[0]) if j.axis is not None else 0.0
+                                    for j in mechanism.joints])
 
     def _slew(self, actuator: str) -> float:
         servo = self.mechanism.hardware_for(actuator)
@@ -447,6 +466,31 @@ class Simulation:
         c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
         x, y = self._probe_local[:, 0], self._probe_local[:, 1]
         return np.column_stack((pose[:, 0] + c * x - s * y, pose[:, 1] + s * x + c * y))
+
+    def constraint_error(self) -> float:
+        """How far the bodies are from closing every pair, in lengths (0 when all hold).
+
+        For an R pair the gap between the pin on its two links; for a P pair
+        the slider's distance from the slot's line and their relative
+        rotation times the size. A model jammed with a pivot pulled apart can
+        stand still; this says it is not a pose of the mechanism.
+        """
+        if not len(self._pair_at):
+            return 0.0
+        poses = np.array([(b.position.x, b.position.y, b.angle) for b in self._body_list], float)
+        a, b = poses[self._pair_bodies[:, 0]], poses[self._pair_bodies[:, 1]]
+        x, y = self._pair_at[:, 0], self._pair_at[:, 1]
+
+        def world(pose):
+            c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+            return np.column_stack((pose[:, 0] + c * x - s * y, pose[:, 1] + s * x + c * y))
+
+        gap = world(b) - world(a)
+        axis = a[:, 2] + self._pair_axis
+        off = np.abs(gap[:, 0] * np.sin(axis) - gap[:, 1] * np.cos(axis))
+        turn = np.abs(np.angle(np.exp(1j * (b[:, 2] - a[:, 2])))) * self.scale
+        error = np.where(self._pair_slide, np.maximum(off, turn), np.hypot(gap[:, 0], gap[:, 1]))
+        return float(error.max())
 
     def positions(self, probes: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Position of every joint (pin) and point, read on its first link.
@@ -484,19 +528,30 @@ class Simulation:
         self.steps += 1
         self.time += self.dt
 
-    def drive(self, path: Mapping[str, np.ndarray], record: bool = True) -> np.ndarray | None:
+    def drive(self, path: Mapping[str, np.ndarray], record: bool = True, *,
+              close: float | None = None, max_extra: int = 50) -> np.ndarray | None:
         """Take one step toward each sample of ``path`` (arrays of length S).
 
         Returns the probe positions after each step, shape ``(S, probes, 2)``,
         when ``record``. Reachability is the caller's business (see
-        :meth:`move_to`).
+        :meth:`move_to`). With ``close`` (a fraction of the size), every
+        sample is held for up to ``max_extra`` more steps until the pairs
+        close to it again (:meth:`constraint_error`): the passive links then
+        follow the path from pose to pose, instead of trailing it where the
+        solver needs more than a step (a stiff loop near a singularity) and
+        being carried onto another branch.
         """
         names = [a for a in path if a in self._targets]
         columns = np.column_stack([np.asarray(path[a], float) for a in names]) if names else None
         count = 0 if columns is None else len(columns)
         out = np.empty((count, len(self.probes), 2)) if record else None
+        limit = None if close is None else close * self.scale
         for i in range(count):
             self.step(dict(zip(names, columns[i].tolist(), strict=True)))
+            extra = 0
+            while limit is not None and extra < max_extra and self.constraint_error() > limit:
+                self.step()
+                extra += 1
             if record:
                 out[i] = self.read()
         return out
@@ -552,9 +607,9 @@ class Simulation:
             goal = ", ".join(f"{a}={v:g}" for a, v in target.items())
             raise UnreachableError(f"cannot drive to {goal} along a straight path in actuator space: "
                                    f"{error}", loop=error.loop, gap=error.gap)
-        return path, sol, self.drive(path)
+        return path, sol, self.drive(path, close=FOLLOW_TOLERANCE)
 
-    def settle(self, max_steps: int = 2000, tolerance: float = 1e-13) -> int:
+    def settle(self, max_steps: int = 2000, tolerance: float = 1e-13, closure: float = SETTLE_CLOSURE) -> int:
         """Step at the current targets until the mechanism is at rest; return the steps taken.
 
         The passive links close their remaining error geometrically (fast
@@ -563,9 +618,13 @@ class Simulation:
         ``m1 * r / (1 - r)`` with ``r = m1 / m0``. The mechanism is at rest
         when that estimate, or the motion itself where it is round-off
         (``1e-15 * scale``), stays below ``tolerance * scale`` for three
-        steps in a row.
+        steps in a row *and* every pair holds to ``closure * scale``
+        (:meth:`constraint_error`): a model jammed with a pivot pulled
+        apart stands still without being at rest in a pose of the
+        mechanism, and is not settled (``max_steps`` is returned).
         """
         limit, floor = tolerance * self.scale, 1e-15 * self.scale
+        gap = closure * self.scale
         before = self.read()
         previous = math.inf
         quiet = 0
@@ -575,11 +634,52 @@ class Simulation:
             motion = float(np.max(np.abs(now - before), initial=0.0))
             ratio = motion / previous if previous > 0 else 0.0
             left = motion * ratio / (1.0 - ratio) if ratio < 1.0 else math.inf
-            quiet = quiet + 1 if (motion <= floor or left <= limit) else 0
+            still = motion <= floor or left <= limit
+            quiet = quiet + 1 if still and self.constraint_error() <= gap else 0
             before, previous = now, motion
             if quiet >= 3:
                 return count
         return max_steps
+
+
+def _groove(pymunk, a, b, axis: tuple[float, float], reach: float):
+    """The sliding half of a P pair on slot ``a``: a groove through ``a``'s centre of gravity.
+
+    The GearJoint beside it keeps the two links at one relative angle, so
+    the pair only asks that *some* point of ``b`` stay on *some* line of
+    ``a`` along the axis, and every choice is the same constraint. pymunk
+    solves a groove as a point constraint projected onto the groove's normal,
+    exact only when its mass tensor has the normal as an eigenvector: with
+    the line through ``a``'s centre of gravity and the anchor the point of
+    that line nearest ``b``'s, both lever arms lie along the axes of the
+    groove and the projection is exact. Drawn through the pin, the lever arms
+    were oblique and a slot between two moving links overshot its correction
+    each step, a blow-up with full error correction.
+    """
+    u = np.array(axis, float) / math.hypot(*axis)
+    ca = np.asarray(tuple(a.local_to_world(a.center_of_gravity)), float)  # the reference pose: world = body
+    cb = np.asarray(tuple(b.local_to_world(b.center_of_gravity)), float)
+    anchor = ca + float((cb - ca) @ u) * u
+    ends = [tuple(float(v) for v in ca + s * reach * u) for s in (-1.0, 1.0)]
+    return pymunk.GrooveJoint(a, b, ends[0], ends[1], tuple(float(v) for v in anchor))
+
+
+def _even_inertia(body, features: list[np.ndarray], least: float) -> None:
+    """Unit mass at the centroid of the link's features, its moment their mean square spread.
+
+    A quasi-static model keeps no momentum, so masses only weigh how the
+    iterative solver shares each correction among the links; at density 1 a
+    ternary plate outweighs a thin bar a thousandfold and the solver's
+    sweeps converge slowly or not at all on a stiff loop. Equal masses with
+    a radius of gyration of the link's own size keep every link's
+    translation and rotation equally weighted at its pairs.
+    """
+    pts = np.array(features, float).reshape(-1, 2)
+    centre = pts.mean(axis=0)
+    spread = float(np.mean(np.sum((pts - centre) ** 2, axis=1)))
+    body.mass = 1.0
+    body.moment = max(spread, least * least)
+    body.center_of_gravity = (float(centre[0]), float(centre[1]))
 
 
 def _shapes(pymunk, body, features: list[np.ndarray], radius: float) -> list:
