@@ -70,3 +70,47 @@ def test_links_are_bars_or_polygons():
     assert kinds["a"] and kinds["body"]           # bell-crank and frame: filled polygons
     assert not kinds["b"] and not kinds["k"]      # couplers: bars
     assert kinds["e"]                              # a coupler carrying a foot is a triangle
+
+
+def test_a_ground_slot_is_a_rail_and_the_ground_keeps_its_shape():
+    """The slider-crank's slider D moves along the ground's slot: the ground is drawn without it,
+    the same at every pose, and the slot as a rail through every position of D."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from topo.analysis import assembly_plan
+    from topo.plot.animation import _PoseArtists
+
+    m = load("slider-crank")
+    plan = assembly_plan(m)
+    name = plan.actuators[0]
+    ref = float(plan.reference_inputs[name])
+    sol = plan.solve({name: np.array([ref, ref + 60.0])})
+    assert bool(np.all(sol.reachable))
+    poses = [{**{k: np.asarray(v)[i] for k, v in sol.joints.items()},
+              **{k: np.asarray(v)[i] for k, v in sol.points.items()}} for i in range(2)]
+    assert np.linalg.norm(poses[0]["D"] - poses[1]["D"]) > 0.05 * m.size  # the slider does move
+    fig, ax = plt.subplots()
+    try:
+        art = _PoseArtists(ax, m, poses[0], kind="kinematic")
+        ground = next(artist for names, artist, _ in art.items if "A" in names and "D" not in names
+                      and set(names) <= set(m.link_pins(m.ground)) | set(m.link_points(m.ground)))
+
+        def drawn():
+            xy = ground.get_xy() if hasattr(ground, "get_xy") else np.column_stack(ground.get_data())
+            return np.asarray(xy, float).copy()
+
+        before = drawn()
+        art.update(poses[1])
+        assert np.array_equal(before, drawn())
+        rails = [line for line in ax.lines if line.get_gid() == "rail:D"]
+        assert len(rails) == 1
+        (a, b) = np.column_stack(rails[0].get_data())
+        for pose in poses:  # D lies on the rail, between its ends
+            t = np.dot(pose["D"] - a, b - a) / np.dot(b - a, b - a)
+            assert 0.0 < t < 1.0
+            assert np.linalg.norm(a + t * (b - a) - pose["D"]) < 1e-9 * m.size
+    finally:
+        plt.close(fig)

@@ -3,7 +3,8 @@
 A pose is a mapping from every joint (pin) and point name to its position.
 Each link is drawn from the positions of the joints and points on it: a bar
 when they are collinear, a filled polygon (their convex hull) for a ternary
-or larger link; the ground is grey. Joints are small circles, points are
+or larger link; the ground is grey, and a slot in the ground (a P pair
+on the ground) is drawn as its rail, the slider moving along it. Joints are small circles, points are
 dots, and an animation also draws the trace of every point.
 
 :func:`plot_overlay` draws several pairs of poses (kinematic and simulated)
@@ -31,7 +32,7 @@ from topo.errors import UsageError
 from topo.geometry import convex_hull
 from topo.model import Mechanism
 
-__all__ = ["link_shapes", "draw_pose", "plot_overlay", "animate", "output_path"]
+__all__ = ["link_shapes", "ground_rails", "draw_pose", "plot_overlay", "animate", "output_path"]
 
 _GROUND = "#9a9a9a"
 _KIN = "#1f77b4"
@@ -57,10 +58,41 @@ def output_path(path: str | os.PathLike, suffix: str, option: str) -> Path:
     return out
 
 
+def ground_rails(mechanism: Mechanism) -> list[tuple[str, np.ndarray]]:
+    """The rails of the ground: each P pair whose slot is the ground, with its two ends.
+
+    A P joint's position is its slider's, so it moves along the slot; drawn
+    as a corner of the ground it would deform the ground. The rail is the
+    slot's line through the drawn position, half the mechanism's size either
+    way, and stays put.
+
+    >>> from topo.loader import load
+    >>> [(name, ends.round(2).tolist()) for name, ends in ground_rails(load("slider-crank"))]
+    [('D', [[75.98, 10.0], [238.9, 10.0]])]
+    """
+    out = []
+    for joint in mechanism.joints:
+        if joint.axis is not None and joint.links[0] == mechanism.ground:
+            at, axis = np.asarray(joint.at, float), np.asarray(joint.axis, float)
+            half = 0.5 * mechanism.size * axis / np.hypot(*axis)
+            out.append((joint.name, np.array([at - half, at + half])))
+    return out
+
+
 def link_shapes(mechanism: Mechanism) -> list[tuple[str, tuple[str, ...]]]:
-    """Each link with the names of the joints and points that shape it."""
-    return [(link.name, mechanism.link_pins(link.name) + mechanism.link_points(link.name))
-            for link in mechanism.links]
+    """Each link with the names of the joints and points that shape it.
+
+    The ground leaves out the sliders on its rails (:func:`ground_rails`),
+    which move.
+    """
+    rails = {name for name, _ in ground_rails(mechanism)}
+    out = []
+    for link in mechanism.links:
+        names = mechanism.link_pins(link.name) + mechanism.link_points(link.name)
+        if link.name == mechanism.ground:
+            names = tuple(n for n in names if n not in rails)
+        out.append((link.name, names))
+    return out
 
 
 def _outline(pose: Mapping[str, Sequence[float]], names: Sequence[str]) -> tuple[np.ndarray, bool]:
@@ -120,6 +152,12 @@ class _PoseArtists:
             if first and label:
                 (self.items[-1][1]).set_label(label)
                 first = False
+        self.rails = []
+        for name, ends in ground_rails(mechanism):
+            (rail,) = ax.plot(ends[:, 0], ends[:, 1], color=_SIM if sim else _GROUND, linewidth=1.0 if sim else 3.0,
+                              linestyle="--" if sim else "-", alpha=1.0 if sim else 0.6, zorder=1)
+            rail.set_gid(f"rail:{name}")
+            self.rails.append(rail)
         pins = list(mechanism.pins)
         points = [p.name for p in mechanism.points]
         jx = np.array([pose[n] for n in pins], float).reshape(-1, 2)
