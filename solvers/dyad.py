@@ -31,6 +31,11 @@ Norton, R. L. (2004) *Design of Machinery*, 3rd ed., ch. 4 (position analysis
 of linkages by vector loops). Seed-math section 1 (corrections to the
 five-bar formulas of Rajashekhar et al.).
 
+Each solver also has a **scalar** form for one pose (:meth:`DyadRRR.scalar`
+and the others): the same arithmetic on Python floats, its constants taken
+from the problem once, which a single pose needs far faster than numpy's
+per-call overhead allows.
+
 Examples
 --------
 Two unit bars from the origin reaching (1.5, 0), apex above the span:
@@ -43,14 +48,17 @@ Two unit bars from the origin reaching (1.5, 0), apex above the span:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+import operator
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from .base import BlockResult, Lazy, LoopProblem, Status, Vector
+from .branches import follow_nearest, mode_signs
 
 __all__ = ["circle_intersection", "DyadRRR", "DyadRRP", "DyadRPR", "RigidClosure", "SINGULAR_TOLERANCE",
-           "OVERDETERMINED_TOLERANCE"]
+           "OVERDETERMINED_TOLERANCE", "ScalarResult", "ScalarSolve"]
 
 #: A loop that misses closing by less than this (times the mechanism's size)
 #: is closed at the singularity (round-off makes a stretched dyad's Δ -1e-30).
@@ -59,6 +67,15 @@ SINGULAR_TOLERANCE = 1e-12
 #: Over-determined closures (rigid links between placed pins) close when they
 #: miss by less than this times the size: files are compared to 1e-6 of it.
 OVERDETERMINED_TOLERANCE = 1e-6
+
+#: One pose's closure: ``(rotations, slides, status, gap, margin)``, the fields of a
+#: :class:`~solvers.base.BlockResult` as floats (``rotations`` as ``(cos, sin)`` pairs).
+ScalarResult = tuple[tuple[tuple[float, float], ...], tuple[float, ...], int, float, float]
+
+#: A scalar closure: the problem's parameters (floats) to its :data:`ScalarResult`.
+ScalarSolve = Callable[[Mapping], ScalarResult]
+
+_CLOSED, _UNREACHABLE, _INDETERMINATE = int(Status.CLOSED), int(Status.UNREACHABLE), int(Status.INDETERMINATE)
 
 
 def circle_intersection(p, q, r1: float, r2: float, sigma: int, tolerance: float = 1e-12):
@@ -154,7 +171,7 @@ def _mode(value: float, tol: float) -> int:
     return -1 if value < -tol else 1
 
 
-def _finish(problem, rotations, slides, status, gap, margin) -> BlockResult:
+def _finish(problem, rotations, slides, status, gap, margin, modes=None) -> BlockResult:
     closed = status == Status.CLOSED
     return BlockResult(
         rotations=tuple(rotations),
@@ -162,7 +179,57 @@ def _finish(problem, rotations, slides, status, gap, margin) -> BlockResult:
         status=status.astype(np.int8),
         gap=np.where(closed, 0.0, np.maximum(gap, 0.0)),
         margin=np.where(closed, np.maximum(margin, 0.0), 0.0),
+        modes=modes,
     )
+
+
+def _scalar_offset(problem: LoopProblem) -> Callable[[Mapping], tuple[float, float]]:
+    """The known offset of the only cycle, from float parameters."""
+    key = problem.cycles[0].offset
+    if key is None:
+        return lambda params: (0.0, 0.0)
+    return operator.itemgetter(key)
+
+
+def _scalar_rotation(v: Vector, wx: float, wy: float, scale2: float) -> tuple[float, float]:
+    """:func:`_rotation_onto` of one closed pose."""
+    return (v[0] * wx + v[1] * wy) / scale2, (v[0] * wy - v[1] * wx) / scale2
+
+
+def _scalar_finish(status: int, gap: float, margin: float) -> tuple[int, float, float]:
+    """The gap and margin of :func:`_finish` for one pose."""
+    if status == _CLOSED:
+        return status, 0.0, max(margin, 0.0)
+    return status, max(gap, 0.0), 0.0
+
+
+def _between(x, y, source):
+    """Unit directions halfway between the vectors ``(x, y)`` at ``source[:, 0]`` and ``source[:, 1]``.
+
+    Where there is no second sample (-1), or the two are opposite, the first one's direction.
+    """
+    first, second = source[:, 0], source[:, 1]
+    ax, ay = x[first], y[first]
+    na = np.hypot(ax, ay)
+    ax, ay = ax / np.where(na > 0, na, 1.0), ay / np.where(na > 0, na, 1.0)
+    has = second >= 0
+    bx, by = np.where(has, x[second], 0.0), np.where(has, y[second], 0.0)
+    nb = np.hypot(bx, by)
+    mx = ax + np.where(nb > 0, bx / np.where(nb > 0, nb, 1.0), 0.0)
+    my = ay + np.where(nb > 0, by / np.where(nb > 0, nb, 1.0), 0.0)
+    nm = np.hypot(mx, my)
+    use = nm > 1e-9
+    return np.where(use, mx / np.where(use, nm, 1.0), ax), np.where(use, my / np.where(use, nm, 1.0), ay)
+
+
+def _along_path(path: bool, *arrays) -> tuple | None:
+    """The arrays as one-dimensional samples when they are a path of two or more, else None."""
+    if not path:
+        return None
+    flat = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays))
+    if flat[0].ndim != 1 or flat[0].size < 2:
+        return None
+    return tuple(np.array(a) for a in flat)
 
 
 class _Analytic:
@@ -198,21 +265,86 @@ class DyadRRR(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once (``guess`` and ``path`` are not needed)."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch.
+
+        ``guess`` is not needed. Along a path the ends of the dyad may pass
+        through each other (equal links: both branches meet there); the
+        links then keep their direction and the path goes on in the mode
+        nearest its previous pose (``modes`` of the result).
+        """
         v1, v2 = _segments(problem, 0), _segments(problem, 1)
         l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
         cx, cy = _offset(problem, params)
-        if not detail and (np.ndim(cx) or np.ndim(cy)):
+        if not detail and not path and (np.ndim(cx) or np.ndim(cy)):
             return self._lean(v1, v2, l1, l2, cx, cy, self.mode(problem, scale), SINGULAR_TOLERANCE * scale)
         dx, dy = -cx, -cy
-        (w1x, w1y), status, margin = _two_segments(dx, dy, l1, l2, self.mode(problem, scale),
-                                                   SINGULAR_TOLERANCE * scale)
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        modes = None
+        spans = _along_path(path, dx, dy)
+        if spans is not None:
+            dx, dy = spans
+        (w1x, w1y), status, margin = _two_segments(dx, dy, l1, l2, sigma, tol)
+        w2x, w2y = dx - w1x, dy - w1y
+        if spans is not None:
+            # the other intersection is the mirror image of w1 across the span
+            along = (w1x * dx + w1y * dy) / np.where(status == Status.CLOSED, dx * dx + dy * dy, 1.0)
+            fx, fy = 2.0 * along * dx - w1x, 2.0 * along * dy - w1y
+            free = status == Status.INDETERMINATE
+            other, source = follow_nearest((w1x, w1y, w2x, w2y), (fx, fy, dx - fx, dy - fy),
+                                           status == Status.CLOSED, free)
+            w1x, w1y = np.where(other, fx, w1x), np.where(other, fy, w1y)
+            w2x, w2y = dx - w1x, dy - w1y
+            # coincident ends crossed along the path: the links turn the way between their neighbours
+            kept = np.flatnonzero(source[:, 0] >= 0)
+            ux, uy = _between(w1x, w1y, source[kept])
+            w1x[kept], w1y[kept] = l1 * ux, l1 * uy
+            w2x[kept], w2y[kept] = -l2 * ux, -l2 * uy
+            status[kept] = Status.CLOSED
+            modes = mode_signs(sigma, other)
         closed = status == Status.CLOSED
         r1 = _rotation_onto(v1, w1x, w1y, l1 * l1, closed)
-        r2 = _rotation_onto(v2, dx - w1x, dy - w1y, l2 * l2, closed)
+        r2 = _rotation_onto(v2, w2x, w2y, l2 * l2, closed)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
-        return _finish(problem, (r1, r2), (), status, gap, margin)
+        return _finish(problem, (r1, r2), (), status, gap, margin, modes)
 
+    def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
+        """The closure of one pose on floats (the arithmetic of :meth:`solve`).
+
+        >>> from solvers.base import Cycle, LoopProblem, Term
+        >>> p = LoopProblem(("b", "c"), (), (Cycle((Term((0.0, 1.0), angle=0), Term((1.0, 0.0), angle=1)), "c0"),),
+        ...                 reference={"c0": (-1.0, -1.0)})
+        >>> rotations, slides, status, gap, margin = DyadRRR().scalar(p)({"c0": (-1.0, -1.0)})
+        >>> [round(v, 12) for pair in rotations for v in pair], status, gap, round(margin, 12)
+        ([1.0, 0.0, 1.0, 0.0], 0, 0.0, 0.585786437627)
+        """
+        v1, v2 = _segments(problem, 0), _segments(problem, 1)
+        l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        total, diff = l1 + l2, abs(l1 - l2)
+        squares, s1, s2 = l1 * l1 - l2 * l2, l1 * l1, l2 * l2
+        offset = _scalar_offset(problem)
+        sqrt = math.sqrt
+
+        def solve(params: Mapping) -> ScalarResult:
+            cx, cy = offset(params)
+            dx, dy = -cx, -cy
+            d2 = dx * dx + dy * dy
+            d = sqrt(d2)
+            outer, inner = total - d, d - diff
+            margin = min(outer, inner)
+            if d <= tol and diff <= tol:
+                return ((1.0, 0.0), (1.0, 0.0)), (), _INDETERMINATE, 0.0, 0.0
+            if margin < -tol:
+                return ((1.0, 0.0), (1.0, 0.0)), (), _UNREACHABLE, max(-margin, 0.0), 0.0
+            area16 = max(outer, 0.0) * (total + d) * max(inner, 0.0) * (d + diff)
+            safe = d2 if d2 > 0.0 else 1.0
+            along = (d2 + squares) / (2.0 * safe)
+            across = sigma * sqrt(area16) / (2.0 * safe)
+            w1x, w1y = along * dx - across * dy, along * dy + across * dx
+            r1 = _scalar_rotation(v1, w1x, w1y, s1)
+            r2 = _scalar_rotation(v2, dx - w1x, dy - w1y, s2)
+            return (r1, r2), (), _CLOSED, 0.0, max(margin, 0.0)
+        return solve
 
     @staticmethod
     def _lean(v1, v2, l1, l2, cx, cy, sigma, tol) -> BlockResult:
@@ -301,21 +433,55 @@ class DyadRRP(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch."""
         v = _segments(problem, 0)
         length = float(np.hypot(*v))
         cx, cy = _offset(problem, params)
         wx, wy = _direction(problem, params)
+        sigma, modes = self.mode(problem, scale), None
+        spans = _along_path(path, cx, cy, wx, wy)
+        if spans is not None:
+            cx, cy, wx, wy = spans
         along = cx * wx + cy * wy
         off_line = np.abs(cx * wy - cy * wx)  # distance of the line from the crank pin
         margin = length - off_line
         closed = margin >= -SINGULAR_TOLERANCE * scale
         root = np.sqrt(np.maximum(margin, 0.0) * (length + off_line))
-        s = np.where(closed, -along + self.mode(problem, scale) * root, 0.0)
+        s = np.where(closed, -along + sigma * root, 0.0)
+        if spans is not None:
+            flip = np.where(closed, -along - sigma * root, 0.0)
+            other, _ = follow_nearest((-cx - s * wx, -cy - s * wy, s), (-cx - flip * wx, -cy - flip * wy, flip),
+                                      closed)
+            s = np.where(other, flip, s)
+            modes = mode_signs(sigma, other)
         tx, ty = -cx - s * wx, -cy - s * wy
         rot = _rotation_onto(v, tx, ty, length * length, closed)
         status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
-        return _finish(problem, (rot,), (s,), status, -margin, margin)
+        return _finish(problem, (rot,), (s,), status, -margin, margin, modes)
+
+    def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
+        """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
+        v = _segments(problem, 0)
+        length = float(np.hypot(*v))
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        term = _slide_term(problem)
+        key, sign = term.direction, term.sign
+        offset = _scalar_offset(problem)
+
+        def solve(params: Mapping) -> ScalarResult:
+            cx, cy = offset(params)
+            ux, uy = params[key]
+            wx, wy = sign * ux, sign * uy
+            along = cx * wx + cy * wy
+            off_line = abs(cx * wy - cy * wx)
+            margin = length - off_line
+            if margin < -tol:
+                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_UNREACHABLE, -margin, margin)
+            root = math.sqrt(max(margin, 0.0) * (length + off_line))
+            s = -along + sigma * root
+            rot = _scalar_rotation(v, -cx - s * wx, -cy - s * wy, length * length)
+            return (rot,), (s,), *_scalar_finish(_CLOSED, -margin, margin)
+        return solve
 
 
 class DyadRPR(_Analytic):
@@ -343,24 +509,68 @@ class DyadRPR(_Analytic):
 
     def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
               path: bool = False, detail: bool = True) -> BlockResult:
-        """Solve every sample at once."""
+        """Solve every sample at once; along a path (``path``) follow the nearest branch."""
         v, u, along, off_line = self._geometry(problem)
         cx, cy = _offset(problem, params)
+        sigma, modes = self.mode(problem, scale), None
+        spans = _along_path(path, cx, cy)
+        if spans is not None:
+            cx, cy = spans
         d = np.sqrt(cx * cx + cy * cy)
         tol = SINGULAR_TOLERANCE * scale
         margin = d - off_line
         indeterminate = (d <= tol) & (off_line <= tol)
         closed = (margin >= -tol) & ~indeterminate
         root = np.sqrt(np.maximum(margin, 0.0) * (d + off_line))
-        s = np.where(closed, -along + self.mode(problem, scale) * root, 0.0)
-        ex, ey = v[0] + s * u[0], v[1] + s * u[1]
-        # rotate v + s u onto -c: cos = e.(-c)/d^2, sin = e x (-c)/d^2
         safe = np.where(closed, d * d, 1.0)
-        cos = np.where(closed, -(ex * cx + ey * cy) / safe, 1.0)
-        sin = np.where(closed, -(ex * cy - ey * cx) / safe, 0.0)
+
+        def turn(slide):
+            # rotate v + s u onto -c: cos = e.(-c)/d^2, sin = e x (-c)/d^2
+            ex, ey = v[0] + slide * u[0], v[1] + slide * u[1]
+            return (np.where(closed, -(ex * cx + ey * cy) / safe, 1.0),
+                    np.where(closed, -(ex * cy - ey * cx) / safe, 0.0))
+
+        s = np.where(closed, -along + sigma * root, 0.0)
+        cos, sin = turn(s)
         status = np.where(closed, Status.CLOSED, np.where(indeterminate, Status.INDETERMINATE, Status.UNREACHABLE))
+        if spans is not None:
+            flip = np.where(closed, -along - sigma * root, 0.0)
+            fcos, fsin = turn(flip)
+            other, source = follow_nearest((cos * v[0] - sin * v[1], sin * v[0] + cos * v[1], s),
+                                           (fcos * v[0] - fsin * v[1], fsin * v[0] + fcos * v[1], flip),
+                                           closed, indeterminate)
+            s, cos, sin = np.where(other, flip, s), np.where(other, fcos, cos), np.where(other, fsin, sin)
+            # the ends coincide on the slide's line crossed along the path: the link turns the way
+            # between its neighbours
+            kept = np.flatnonzero(source[:, 0] >= 0)
+            cos[kept], sin[kept] = _between(cos, sin, source[kept])
+            s[kept] = -along
+            status[kept] = Status.CLOSED
+            modes = mode_signs(sigma, other)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
-        return _finish(problem, ((cos, sin),), (s,), status, gap, margin)
+        return _finish(problem, ((cos, sin),), (s,), status, gap, margin, modes)
+
+    def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
+        """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
+        v, u, along, off_line = self._geometry(problem)
+        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
+        offset = _scalar_offset(problem)
+
+        def solve(params: Mapping) -> ScalarResult:
+            cx, cy = offset(params)
+            d = math.sqrt(cx * cx + cy * cy)
+            margin = d - off_line
+            if d <= tol and off_line <= tol:
+                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_INDETERMINATE, 0.0, margin)
+            if margin < -tol:
+                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_UNREACHABLE, -margin, margin)
+            root = math.sqrt(max(margin, 0.0) * (d + off_line))
+            s = -along + sigma * root
+            ex, ey = v[0] + s * u[0], v[1] + s * u[1]
+            safe = d * d
+            rot = (-(ex * cx + ey * cy) / safe, -(ex * cy - ey * cx) / safe)
+            return (rot,), (s,), *_scalar_finish(_CLOSED, 0.0, margin)
+        return solve
 
 
 class RigidClosure(_Analytic):
@@ -400,3 +610,33 @@ class RigidClosure(_Analytic):
         s = np.where(closed, -(cx * wx + cy * wy), 0.0)
         status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
         return _finish(problem, (), (s,), status, gap, tol - gap)
+
+    def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
+        """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
+        tol = OVERDETERMINED_TOLERANCE * scale
+        offset = _scalar_offset(problem)
+        if problem.angles:
+            v = _segments(problem, 0)
+            length = float(np.hypot(*v))
+
+            def turn(params: Mapping) -> ScalarResult:
+                cx, cy = offset(params)
+                d = math.sqrt(cx * cx + cy * cy)
+                gap = abs(d - length)
+                if gap <= tol and d > 0:
+                    rot = _scalar_rotation(v, -cx, -cy, length * d)
+                    return (rot,), (), *_scalar_finish(_CLOSED, gap, tol - gap)
+                return ((1.0, 0.0),), (), *_scalar_finish(_UNREACHABLE, gap, tol - gap)
+            return turn
+        term = _slide_term(problem)
+        key, sign = term.direction, term.sign
+
+        def slide(params: Mapping) -> ScalarResult:
+            cx, cy = offset(params)
+            ux, uy = params[key]
+            wx, wy = sign * ux, sign * uy
+            gap = abs(cx * wy - cy * wx)
+            if gap <= tol:
+                return (), (-(cx * wx + cy * wy),), *_scalar_finish(_CLOSED, gap, tol - gap)
+            return (), (0.0,), *_scalar_finish(_UNREACHABLE, gap, tol - gap)
+        return slide
