@@ -160,3 +160,26 @@ joints:
     assert classes["S3"] == "S3"  # not parallel
     assert classes["S4"] == "S4"  # parallel, but the arm turns about H
     assert parallel_classes(m, rigid={"H"})["S4"] == "S1"  # unless H is fixed
+
+
+def test_every_loop_has_the_xi_of_the_branch_that_closes_it():
+    """Corpus seed 201: loops L4 and L5 both join l3 and l2; the two single-pair branches of
+    L4's walk close one loop each, and the second is L5's (it used to show ξ = 0 while Σξ
+    was right)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from corpus import case
+
+    from topo.analysis import Analysis
+    from topo.loader import load_text
+
+    m = load_text(case(201).text, "case-201.yaml")
+    a = Analysis.of(m)
+    poc = a.poc
+    assert sum(poc.loop_xi.values()) == sum(x for x in poc.xi if x is not None)
+    assert all(x >= 1 for x in poc.loop_xi.values()), poc.loop_xi
+    assert poc.dof == a.mobility.dof  # Yang's count still agrees with the Jacobian rank
+    closed = [b.loop for b in poc.branches if b.loop is not None]
+    assert sorted(set(closed)) == sorted(loop.id for loop in a.loops)  # a branch closes each loop

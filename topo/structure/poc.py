@@ -503,15 +503,26 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
             continue
         i0 = next(i for i, move in enumerate(walk) if new[i] and move.start in built_links)
         walk, new = walk[i0:] + walk[:i0], new[i0:] + new[:i0]
-        run: list = []
+        runs: list[list] = [[]]
         for move, fresh in zip(walk, new, strict=True):
-            if run and (not fresh or move.start in built_links):
-                add(run, ready.id)
-                run = []
+            if runs[-1] and (not fresh or move.start in built_links):
+                runs.append([])
             if fresh:
-                run.append(move)
-        if run:
-            add(run, ready.id)
+                runs[-1].append(move)
+        runs = [run for run in runs if run]
+        own = False  # whether a run is labelled with this loop yet
+        for k, run in enumerate(runs):
+            # A run that completes a loop still to come closes that loop, and its ξ is that
+            # loop's (labelled with this one, the other was left with ξ = 0); this loop keeps
+            # its first run that completes nothing else, or its last.
+            done = built_pairs | {move.pair for move in run}
+            other = next((l for l in remaining if {move.pair for move in walks[l.id]} <= done), None)
+            if other is not None and (own or k < len(runs) - 1):
+                remaining.remove(other)
+                add(run, other.id)
+            else:
+                own = True
+                add(run, ready.id)
     while grow_open_chain():
         pass
     return tuple(branches)
