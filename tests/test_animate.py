@@ -7,6 +7,7 @@ import pytest
 from PIL import Image
 
 from topo.geometry import convex_hull as hull
+from topo.loader import load
 from topo.plot.animation import _outline, link_shapes
 
 

@@ -99,7 +99,7 @@ DRIVERS = ("kinematic", "servo")
 DEFAULT_SLEW_DEG_PER_S = 300.0
 
 #: Closure (a fraction of the size) each sample of :meth:`Simulation.move_to` is held for.
-FOLLOW_TOLERANCE = 1e-4
+FOLLOW_TOLERANCE = 1e-2
 
 #: Closure (a fraction of the size) a settled pose must reach (:meth:`Simulation.settle`).
 SETTLE_CLOSURE = 1e-9
