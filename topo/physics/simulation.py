@@ -500,7 +500,7 @@ class Simulation:
         a, b = poses[self._pair_bodies[:, 0]], poses[self._pair_bodies[:, 1]]
         x, y = self._pair_at[:, 0], self._pair_at[:, 1]
 
-        def world(pose):
+        def world(pose: np.ndarray) -> np.ndarray:
             c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
             return np.column_stack((pose[:, 0] + c * x - s * y, pose[:, 1] + s * x + c * y))
 
@@ -675,7 +675,7 @@ class Simulation:
         return max_steps
 
 
-def _groove(pymunk, a, b, axis: tuple[float, float], reach: float):
+def _groove(pymunk: Any, a: Any, b: Any, axis: tuple[float, float], reach: float) -> Any:
     """The sliding half of a P pair on slot ``a``: a groove through ``a``'s centre of gravity.
 
     The GearJoint beside it keeps the two links at one relative angle, so
@@ -697,7 +697,7 @@ def _groove(pymunk, a, b, axis: tuple[float, float], reach: float):
     return pymunk.GrooveJoint(a, b, ends[0], ends[1], tuple(float(v) for v in anchor))
 
 
-def _even_inertia(body, features: list[np.ndarray], least: float) -> None:
+def _even_inertia(body: Any, features: list[np.ndarray], least: float) -> None:
     """Unit mass at the centroid of the link's features, its moment their mean square spread.
 
     A quasi-static model keeps no momentum, so masses only weigh how the
