@@ -268,10 +268,10 @@ def plan_gait(mechanism: Mechanism, gait: str, *, rate: float = DEFAULT_RATE_HZ,
 
     times = _cycle_times(chosen, rate)
     values = interpolate(chosen, actuators, times)
-    solved = _check_assembly(mechanism, plan, values,
-                    lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, float(times[i]))}",
-                    lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, float(times[i]))[0]}"),
-                    f"gait {chosen.name!r}", path=True)
+    solved = _check_assembly(
+        mechanism, plan, values, lambda i: f" at t = {times[i]:.6g} s, {_where(chosen, float(times[i]))}",
+        lambda i: mechanism.location(f"gaits.{chosen.name}.frames.{_frame_of(chosen, float(times[i]))[0]}"),
+        f"gait {chosen.name!r}", path=True)
     pulses = servo_commands(mechanism, calibrations, Motion(
         values, speeds=rates(chosen, actuators, times), loads=dict(loads or {}), moments=dict(moments or {}),
         pose=lambda i: f"t = {times[i]:.6g} s, {_where(chosen, times[i])} of gait {chosen.name!r}",

@@ -5,13 +5,12 @@ from __future__ import annotations
 import itertools
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import networkx as nx
 import numpy as np
 import pytest
+from conftest import run_in_process
 
 from topo.analysis import analyze
 from topo.cli import main
@@ -74,7 +73,8 @@ def test_eight_link_assortments_match_the_published_table():
                    ((2, 6), (3, 1), (5, 1)): 0, ((2, 7), (6, 1)): 0}
 
 
-@pytest.mark.parametrize("links, dof", [(links, dof) for links, dof, _ in PUBLISHED])
+@pytest.mark.parametrize("links, dof", [(n, f) if count < 200 else pytest.param(n, f, marks=pytest.mark.slow)
+                                        for n, f, count in PUBLISHED])
 def test_every_chain_is_a_valid_non_degenerate_chain(links, dof):
     for chain in atlas(links, dof):
         g = graph_of(chain)
@@ -203,7 +203,7 @@ def check_file(path: Path, dof: int) -> None:
     assert len(load(path).actuators) == dof
 
 
-@pytest.mark.parametrize("links, dof", [(4, 1), (6, 1), (8, 1), (5, 2), (7, 2)])
+@pytest.mark.parametrize("links, dof", [(4, 1), (6, 1), pytest.param(8, 1, marks=pytest.mark.slow), (5, 2), (7, 2)])
 def test_every_written_file_analyzes_with_the_dof_by_all_three_methods(capsys, tmp_path, links, dof):
     status, out, err = run_cli(capsys, "atlas", "--links", str(links), "--dof", str(dof),
                                "--out", str(tmp_path), "--json")
@@ -226,10 +226,9 @@ def test_a_sample_of_ten_link_files_analyze_with_one_dof(tmp_path):
 
 
 def test_written_file_passes_topo_analyze_command(tmp_path):
-    subprocess.run([sys.executable, "-m", "topo", "atlas", "--links", "7", "--dof", "2", "--out", str(tmp_path)],
-                   check=True, capture_output=True)
-    done = subprocess.run([sys.executable, "-m", "topo", "analyze", str(tmp_path / "C3.yaml"), "--json"],
-                          check=True, capture_output=True, text=True)
+    assert run_in_process("atlas", "--links", "7", "--dof", "2", "--out", tmp_path).returncode == 0
+    done = run_in_process("analyze", tmp_path / "C3.yaml", "--json")
+    assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["dof"] == {"grubler": 2, "poc": 2, "numeric": 2}
 
 
@@ -243,6 +242,7 @@ def lizard_graph() -> nx.Graph:
     return g
 
 
+@pytest.mark.slow
 def test_the_lizard_query_finds_the_lizard(capsys):
     status, out, err = run_cli(capsys, "atlas", "--links", "13", "--dof", "4", "--loops", "five-bar",
                                "--drivers-on-ground", "--kappa", "0", "--json")

@@ -88,13 +88,13 @@ def test_a_built_candidate_is_the_mechanism_its_written_file_loads():
                [ln for ln in rendered.splitlines() if ln.lstrip().startswith("#")]
 
 
-def test_gait_parameters_shape_the_frames():
+def test_gait_parameters_shape_the_frames(lizard):
     from topo.loader import resolve
 
     design = Design(resolve("lizard").read_text(), "lizard", ["walk.R1.center", "walk.R1.amplitude",
                                                               "walk.R1.phase"])
     start = design.start_values()
-    frames = [f["R1"] for f in load("lizard").gait("walk").frames]
+    frames = [f["R1"] for f in lizard.gait("walk").frames]
     assert start["walk.R1.center"] == pytest.approx(np.mean(frames))
     assert start["walk.R1.amplitude"] == pytest.approx((max(frames) - min(frames)) / 2)
     doubled = design.build({"walk.R1.amplitude": start["walk.R1.amplitude"] / 2})
@@ -152,6 +152,7 @@ def test_path_synthesis_converges_to_the_known_point(spec_file):
     assert math.dist((result.parameters["P.x"], result.parameters["P.y"]), TRUE_P) < 1e-2
 
 
+@pytest.mark.slow
 def test_same_seed_same_result_with_one_and_two_workers_and_an_external_scheduler(spec_file, tmp_path):
     """In this process, on a local cluster of 1 worker, and on a `dask scheduler` process with 2 `dask worker`s."""
     spec = load_spec(spec_file)
@@ -242,6 +243,7 @@ def test_cli_writes_a_design_that_reproduces_the_objective(spec_file, tmp_path, 
     assert "# the search moves this" in out.read_text()
 
 
+@pytest.mark.slow
 def test_walk_distance_of_the_lizard_gait_improves(tmp_path):
     text = ("mechanism: lizard\nparameters:\n  walk.R1.amplitude: [10, 40]\n  walk.R12.amplitude: [10, 40]\n"
             "objective:\n  walk_distance: {gait: walk, cycles: 3}\nsearch: {popsize: 4}\n")
@@ -249,13 +251,12 @@ def test_walk_distance_of_the_lizard_gait_improves(tmp_path):
     assert result.sense == "max" and result.best >= result.initial > 1.0
 
 
-def test_gait_objectives_agree_with_their_own_modules():
+def test_gait_objectives_agree_with_their_own_modules(lizard):
     from topo.kinematics.gaitloads import gait_efforts
     from topo.kinematics.margins import gait_margin
     from topo.optimize.objectives import min_margin, peak_effort, walk_distance
     from topo.physics.sideview import walk_side
 
-    lizard = load("lizard")
     walk = lizard.gait("walk")
     efforts = gait_efforts(lizard, walk, friction=1.23)
     assert peak_effort(lizard, gait="walk", friction=1.23) == max(efforts.peaks().values()) > 0
@@ -371,6 +372,7 @@ def test_the_plotted_curve_is_the_closed_form_curve():
     assert np.abs(curve[:-1] - closed_form).max() < 1e-9
 
 
+@pytest.mark.slow
 def test_cli_plot_draws_the_search_and_refuses_a_bad_name_first(spec_file, tmp_path, capsys):
     import matplotlib.image
 
@@ -389,44 +391,28 @@ def test_cli_plot_draws_the_search_and_refuses_a_bad_name_first(spec_file, tmp_p
 # -- branch changes along the motion ----------------------------------------------------------------
 def test_a_dyad_whose_ends_meet_changes_branch_there_and_the_bundled_motions_do_not():
     from topo.analysis import assembly_plan
-    from topo.optimize.branches import branch_changes
+    from topo.optimize.branches import branch_changes, dyad_orientations
     from topo.optimize.constraints import violation
 
     kite = load_file(DATA / "kite-four-bar.yaml")
     plan = assembly_plan(kite)
     turn = np.linspace(-179.5, 180.5, 360, endpoint=False)
-    solution = plan.solve({"A": turn}, path=True)
-    changed = np.flatnonzero(branch_changes(plan, solution))
     # B = 2 (cos t, sin t) meets D = (2, 0) at t = 0 only (closed form), between -0.5 and 0.5 degrees
-    assert changed.tolist() == [int(np.searchsorted(turn, 0.0)) - 1]
+    step = int(np.searchsorted(turn, 0.0)) - 1
+    followed = plan.solve({"A": turn}, path=True)          # on along the nearest branch
+    assert np.flatnonzero(branch_changes(plan, followed)).tolist() == [step]
+    # three methods agree: the solver's report, the dyad's orientation, and the step a pose at a time
+    assert [c.sample - 1 for c in followed.mode_changes] == [step]
+    sign = dyad_orientations(plan, followed)["C"]
+    assert np.flatnonzero(sign[:-1] != sign[1:]).tolist() == [step]
+    assert np.max(np.linalg.norm(np.diff(followed.joints["C"], axis=0), axis=1)) < 0.2   # no jump
+    each = plan.solve({"A": turn})                          # each pose alone: the reference mode, a jump
+    assert not each.mode_changes and len(set(dyad_orientations(plan, each)["C"])) == 1
+    assert np.linalg.norm(each.joints["C"][step + 1] - each.joints["C"][step]) > 3.0
+    assert np.flatnonzero(branch_changes(plan, each)).tolist() == [step]
     assert violation(kite, {"no_branch_change": {"samples": 361}}) == pytest.approx(1 / 361)
     for name in ("four-bar", "lizard", "strandbeest", "klann-walker"):
         assert violation(load(name), {"no_branch_change": True}) == 0.0, name
-
-
-def test_a_dyad_followed_into_its_other_mode_is_a_branch_change_without_a_jump():
-    """The kite followed continuously through t = 0: C taken from the other mode beyond (closed form)."""
-    import dataclasses
-
-    from topo.analysis import assembly_plan
-    from topo.optimize.branches import branch_changes, dyad_orientations
-
-    kite = load_file(DATA / "kite-four-bar.yaml")
-    plan = assembly_plan(kite)
-    turn = np.linspace(-30.5, 30.5, 62)
-    solution = plan.solve({"A": turn}, path=True)
-    b, d = solution.joints["B"], solution.joints["D"]
-    c = solution.joints["C"].copy()  # reflected across the line B-D where t > 0
-    u = (d - b) / np.linalg.norm(d - b, axis=1, keepdims=True)
-    rel = c - b
-    mirrored = b + 2 * np.sum(rel * u, axis=1, keepdims=True) * u - rel
-    followed = np.where((turn > 0)[:, None], mirrored, c)
-    assert np.max(np.linalg.norm(np.diff(followed, axis=0), axis=1)) < 0.2  # continuous: no jump
-    assert np.max(np.linalg.norm(np.diff(c, axis=0), axis=1)) > 3.0         # the reference mode jumps
-    path = dataclasses.replace(solution, joints={**solution.joints, "C": followed})
-    signs = dyad_orientations(plan, path)["C"]
-    assert len(set(signs[turn < 0])) == 1 and len(set(signs[turn > 0])) == 1 and signs[0] != signs[-1]
-    assert np.flatnonzero(branch_changes(plan, path)).tolist() == [int(np.searchsorted(turn, 0.0)) - 1]
 
 
 def test_no_branch_change_constraint_errors_are_located(tmp_path):
@@ -467,6 +453,7 @@ def _feet_on_their_paths(mechanism, shapes: dict) -> float:
                for foot, shape in shapes.items())
 
 
+@pytest.mark.slow
 def test_foot_path_numbers_are_parameters_whose_frames_put_the_feet_on_the_paths():
     spec = load_spec_text(FEET_SPEC, "feet.yaml")
     design = spec.design

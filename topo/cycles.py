@@ -163,8 +163,7 @@ def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]]) -> list[list[tuple
     result = []
     for cycle in chosen:
         original = []
-        for index, (_, _, path) in enumerate(edges):
-            if cycle >> index & 1:
-                original.extend(path)
+        for index in _bits(cycle):  # its edges in the graph's order
+            original.extend(edges[index][2])
         result.append(original)
     return result
