@@ -75,9 +75,12 @@ def path_synthesis(budget: int) -> None:
     else:
         _pylinkage_rows(targets, budget)
     try:
-        import pyslvs  # noqa: F401
+        import pyslvs
     except ImportError:
         print("   pyslvs: not installed (pip install pyslvs; see benchmarks/README.md)")
+    else:
+        print(f"   pyslvs {getattr(pyslvs, '__version__', '?')}: installed, no row: this benchmark does not drive "
+              "its synthesis yet")
 
 
 def _pylinkage_rows(targets, budget: int, runs: int = 3) -> None:
