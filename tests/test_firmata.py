@@ -231,13 +231,19 @@ class _Garbled(FirmataEmulator):
         self.send(bytes([0xF0, 0x6C, 0x00, 0x01, 0x7F, 0x04]) + b"\xf7")
 
 
-def test_a_malformed_reply_is_a_hardware_error_with_the_reason(run_cli):
-    board = _Garbled().start()
+def _drive_one_pose(run_cli, board):
+    """``topo drive lizard --set R1=120`` against ``board`` (started here, closed after)."""
+    board.start()
     try:
-        status, out, err = run_cli("drive", "lizard", "--backend", "firmata", "--port", board.port,
-                                   "--set", "R1=120", "--timeout", "0.3", "--connect-timeout", "3")
+        return run_cli("drive", "lizard", "--backend", "firmata", "--port", board.port,
+                       "--set", "R1=120", "--timeout", "0.3", "--connect-timeout", "3")
     finally:
         board.close()
+
+
+def test_a_malformed_reply_is_a_hardware_error_with_the_reason(run_cli):
+    board = _Garbled()
+    status, out, err = _drive_one_pose(run_cli, board)
     assert (status, out) == (4, "")
     assert err == f"topo: error: {board.port}: malformed reply from the board: truncated CAPABILITY_RESPONSE\n"
     assert board.writes == []
@@ -247,12 +253,7 @@ def test_device_text_is_escaped_before_it_is_printed(run_cli):
     class Hostile(FirmataEmulator):
         _report_firmware = _Garbled._report_firmware
 
-    board = Hostile().start()
-    try:
-        status, out, err = run_cli("drive", "lizard", "--backend", "firmata", "--port", board.port,
-                                   "--set", "R1=120", "--timeout", "0.3", "--connect-timeout", "3")
-    finally:
-        board.close()
+    status, out, err = _drive_one_pose(run_cli, Hostile())
     assert status == 0, err
     assert "\x1b" not in out and "\u202e" not in out
     assert "Std\\u001b[2J\\u202e.ino" in out.splitlines()[0]
