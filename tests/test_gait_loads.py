@@ -13,7 +13,7 @@ from topo.kinematics.statics import statics
 
 
 def test_constant_loads_along_the_walk_match_statics_at_each_pose(lizard):
-    run = gait_efforts(lizard, lizard.gait("walk"), loads={"foot_fl": (0.2, -0.1)}, moments={"h": 0.01})
+    run = gait_efforts(assembly_plan(lizard), lizard.gait("walk"), loads={"foot_fl": (0.2, -0.1)}, moments={"h": 0.01})
     plan = assembly_plan(lizard)
     for i in (0, 17, 50, 99):
         sol = plan.solve({a: v[i] for a, v in run.values.items()})
@@ -25,8 +25,8 @@ def test_constant_loads_along_the_walk_match_statics_at_each_pose(lizard):
 def test_stance_friction_opposes_each_foot_and_the_worst_direction_bounds_it(lizard):
     walk = lizard.gait("walk")
     force = 0.5 * 0.25 * 9.81
-    opposing = gait_efforts(lizard, walk, friction=force)
-    worst = gait_efforts(lizard, walk, friction=force, direction="worst")
+    opposing = gait_efforts(assembly_plan(lizard), walk, friction=force)
+    worst = gait_efforts(assembly_plan(lizard), walk, friction=force, direction="worst")
     for a in opposing.efforts:
         assert np.all(np.abs(opposing.efforts[a]) <= worst.efforts[a] + 1e-12)
     # at one pose, by hand: each stance foot loaded by F/2 against its velocity relative to the body
@@ -59,8 +59,8 @@ def test_readme_servo_torque_figures(lizard):
                 for m in re.finditer(r"^\| (R\d+) \| ([\d.]+) N\*m \| ([\d.]+) N\*m \|$", text, re.M))
     assert set(rows) == {"R1", "R5", "R11", "R12"}
     force = 0.5 * 0.25 * 9.81
-    opposing = gait_efforts(lizard, lizard.gait("walk"), friction=force).peaks()
-    worst = gait_efforts(lizard, lizard.gait("walk"), friction=force, direction="worst").peaks()
+    opposing = gait_efforts(assembly_plan(lizard), lizard.gait("walk"), friction=force).peaks()
+    worst = gait_efforts(assembly_plan(lizard), lizard.gait("walk"), friction=force, direction="worst").peaks()
     for name, (against, anyway) in rows.items():
         assert against == pytest.approx(opposing[name], abs=5e-5)
         assert anyway == pytest.approx(worst[name], abs=5e-5)

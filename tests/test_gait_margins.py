@@ -14,7 +14,7 @@ from topo.kinematics.margins import gait_margin, loop_margins
 
 def test_gait_margin_is_the_minimum_over_a_fine_sampling(lizard):
     walk = lizard.gait("walk")
-    low = gait_margin(lizard, walk)
+    low = gait_margin(assembly_plan(lizard), walk)
     plan = assembly_plan(lizard)
     t = np.linspace(0, walk.period, 2001)
     margins = loop_margins(plan, plan.solve(interpolate(walk, list(plan.actuators), t), path=True))
@@ -28,7 +28,7 @@ def test_gait_margin_is_the_minimum_over_a_fine_sampling(lizard):
 def test_drive_and_gait_print_the_smallest_margin(lizard, capsys, tmp_path):
     assert main(["drive", "lizard", "--backend", "fake", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    expected = gait_margin(lizard, lizard.gait("walk"))
+    expected = gait_margin(assembly_plan(lizard), lizard.gait("walk"))
     assert out["margin"] == expected
     assert main(["drive", "lizard", "--backend", "fake"]) == 0
     line = f"smallest margin to singularity: {expected['margin']:.3g} (loop {expected['loop']})"

@@ -87,41 +87,16 @@ def _within(module: str, *packages: str) -> bool:
 
 
 def _violations(rule) -> list[str]:
-    """Breaches of ``rule`` not on :data:`KNOWN_BREACHES`."""
+    """Every import in the tree that breaks ``rule``."""
     bad = []
     for name, path in MODULES.items():
         for imported, top_level in _imports(path):
             if rule(name, imported, top_level):
-                breach = f"{name} imports {imported}" + ("" if top_level else " (in a function)")
-                if breach not in KNOWN_BREACHES:
-                    bad.append(breach)
+                bad.append(f"{name} imports {imported}" + ("" if top_level else " (in a function)"))
     return sorted(set(bad))
 
 
-def test_the_known_breaches_still_exist():
-    found = set()
-    for name, path in MODULES.items():
-        for imported, top_level in _imports(path):
-            found.add(f"{name} imports {imported}" + ("" if top_level else " (in a function)"))
-    assert found >= KNOWN_BREACHES, f"fixed, take off KNOWN_BREACHES: {sorted(KNOWN_BREACHES - found)}"
-
-
 CORE = ("topo.structure", "topo.kinematics", "topo.physics", "topo.plot")
-
-#: Breaches merged before these rules were checked (motion: margins <-> gait loads; legged: foot paths, side
-#: view, the loader's include and turning gaits). Each is a debt: a new breach fails, and so does fixing one
-#: without taking it off this list, so the list only shrinks.
-KNOWN_BREACHES = {
-    "topo.kinematics.footpaths imports topo.analysis (in a function)",
-    "topo.kinematics.gaitloads imports topo.analysis (in a function)",
-    "topo.kinematics.margins imports topo.analysis (in a function)",
-    "topo.kinematics.workspace imports topo.kinematics.margins (in a function)",
-    "topo.physics.sideview imports topo.analysis (in a function)",
-    "topo.physics.sideview imports topo.kinematics.gaits (in a function)",
-    "topo.physics.sideview imports topo.physics.locomotion (in a function)",
-    "topo.physics.sideview imports topo.physics.simulation (in a function)",
-}
-
 
 def _core(name: str) -> bool:
     return name in BASE or name in ON_TOP or _within(name, *CORE, *LOADER)

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from topo.analysis import assembly_plan
 from topo.cli import main
 from topo.errors import MechanismFileError
 from topo.loader import load, load_file, load_text
@@ -258,9 +259,9 @@ def test_gait_objectives_agree_with_their_own_modules(lizard):
     from topo.physics.sideview import walk_side
 
     walk = lizard.gait("walk")
-    efforts = gait_efforts(lizard, walk, friction=1.23)
+    efforts = gait_efforts(assembly_plan(lizard), walk, friction=1.23)
     assert peak_effort(lizard, gait="walk", friction=1.23) == max(efforts.peaks().values()) > 0
-    assert 0 < min_margin(lizard, gait="walk") == gait_margin(lizard, walk)["margin"] < 1
+    assert 0 < min_margin(lizard, gait="walk") == gait_margin(assembly_plan(lizard), walk)["margin"] < 1
     beest = load("strandbeest")
     side = walk_side(beest, "walk", cycles=2)
     assert walk_distance(beest, gait="walk", view="side", cycles=2) == side.distance_per_cycle > 0
@@ -304,7 +305,7 @@ def test_servo_torque_limit_agrees_with_the_statics_of_every_pose():
 
     loads = {"R3": [0.0, -1.0]}
     lizard = load("lizard")
-    run = gait_efforts(lizard, lizard.gait("walk"), loads={"R3": (0.0, -1.0)})
+    run = gait_efforts(assembly_plan(lizard), lizard.gait("walk"), loads={"R3": (0.0, -1.0)})
     peak = run.peaks()["R1"]
     for factor, refused in ((0.99, True), (1.01, False)):
         rated = load_text(_lizard_with_servo(f"torque_nm: {peak * factor!r}"), "lizard.yaml")

@@ -47,6 +47,7 @@ def run(args) -> Output:
     from hardware import open_backend
     from hardware.clock import SystemClock
     from hardware.player import DEFAULT_RATE_HZ, plan_gait, plan_pose, play
+    from topo.analysis import assembly_plan
     from topo.commands.progress import Progress
     from topo.commands.signals import Stopped, stop_signals
     from topo.commands.statics import parse_loads, parse_moments
@@ -74,7 +75,8 @@ def run(args) -> Output:
             gait = mechanism.gaits[0].name
         schedule = plan_gait(mechanism, gait, rate=DEFAULT_RATE_HZ if args.rate is None else args.rate,
                              cycles=1 if args.cycles is None else args.cycles, loads=loads, moments=moments)
-        low = gait_margin(mechanism, mechanism.gait(gait), DEFAULT_RATE_HZ if args.rate is None else args.rate)
+        low = gait_margin(assembly_plan(mechanism), mechanism.gait(gait),
+                          DEFAULT_RATE_HZ if args.rate is None else args.rate)
 
     if args.json and len(schedule) > MAX_JSON_COMMANDS:
         raise UsageError(f"--json lists every command: {len(schedule)} is over its limit of "

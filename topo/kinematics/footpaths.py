@@ -34,9 +34,10 @@ from types import MappingProxyType
 import numpy as np
 
 from topo.errors import UnreachableError, UsageError
+from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.gaits import diagonal_contacts
 from topo.kinematics.ik import inverse
-from topo.model import Gait, Mechanism
+from topo.model import Gait
 
 __all__ = ["shape_points", "csv_points", "parse_foot", "foot_gait"]
 
@@ -119,8 +120,8 @@ def parse_foot(text: str) -> tuple[str, str]:
     return name.strip(), shape.strip()
 
 
-def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, period: float = 2.0,
-              frames: int | None = None, contacts: str = "none", plan=None) -> Gait:
+def foot_gait(plan: AssemblyPlan, name: str, feet: Mapping[str, str], *, period: float = 2.0,
+              frames: int | None = None, contacts: str = "none") -> Gait:
     """A gait whose key frames put each foot on its path (see the module docstring).
 
     Raises
@@ -131,8 +132,7 @@ def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, perio
         When a key frame's targets cannot be reached (the frame and the
         residual are named).
     """
-    from topo.analysis import assembly_plan
-
+    mechanism = plan.mechanism
     if not (period > 0 and math.isfinite(period)):
         raise UsageError(f"the period must be a positive number of seconds, found {period}")
     if not mechanism.actuators:
@@ -148,7 +148,6 @@ def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, perio
         raise UsageError("every foot path needs the same number of key frames, found "
                          + ", ".join(f"{k} {len(p)}" for k, p in paths.items()))
     (count,) = counts
-    plan = assembly_plan(mechanism) if plan is None else plan
     # frame by frame along the path, each from the one before: the feet move continuously
     start: dict[str, float] = {}
     solved = []

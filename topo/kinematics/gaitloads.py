@@ -15,9 +15,10 @@ hold the loads follow from virtual work (:mod:`topo.kinematics.statics`):
 
 Examples
 --------
+>>> from topo.analysis import assembly_plan
 >>> from topo.loader import load
 >>> lizard = load("lizard")
->>> run = gait_efforts(lizard, lizard.gait("walk"), friction=1.23)
+>>> run = gait_efforts(assembly_plan(lizard), lizard.gait("walk"), friction=1.23)
 >>> peak = run.peak()
 >>> peak[1] in ("R1", "R5", "R11", "R12") and 0 < peak[2] < 0.1
 True
@@ -33,11 +34,12 @@ from typing import Any
 import numpy as np
 
 from topo.errors import UnreachableError, UsageError
+from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.gaits import frame_label, frame_times, interpolate, sample
 from topo.kinematics.margins import loop_margins
 from topo.kinematics.motion import differential
 from topo.kinematics.statics import load_site
-from topo.model import UNIT_SCALE, Gait, JointKind, Mechanism
+from topo.model import UNIT_SCALE, Gait, JointKind
 
 __all__ = ["GaitEfforts", "gait_efforts", "frame_label"]  # frame_label: topo.kinematics.gaits
 
@@ -77,9 +79,9 @@ class GaitEfforts:
         return {k: float(np.max(np.abs(v))) for k, v in self.efforts.items()}
 
 
-def gait_efforts(mechanism: Mechanism, gait: Gait, *, rate: float = 50.0,
+def gait_efforts(plan: AssemblyPlan, gait: Gait, *, rate: float = 50.0,
                  loads: Mapping[str, Any] | None = None, moments: Mapping[str, Any] | None = None,
-                 friction: float = 0.0, direction: str = "opposing", plan=None) -> GaitEfforts:
+                 friction: float = 0.0, direction: str = "opposing") -> GaitEfforts:
     """Efforts of every actuator at every pose of one cycle of ``gait``.
 
     Parameters
@@ -97,11 +99,9 @@ def gait_efforts(mechanism: Mechanism, gait: Gait, *, rate: float = 50.0,
     UnreachableError
         A pose that does not assemble, or a singular one (unbounded efforts).
     """
-    from topo.analysis import assembly_plan
-
     if direction not in ("opposing", "worst"):
         raise UsageError(f"direction must be 'opposing' or 'worst', not {direction!r}")
-    plan = assembly_plan(mechanism) if plan is None else plan
+    mechanism = plan.mechanism
     names = list(plan.actuators)
     t_steps, _ = sample(gait, names, rate)
     t = np.union1d(t_steps[:-1], frame_times(gait))

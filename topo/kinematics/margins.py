@@ -36,12 +36,14 @@ Examples
 from __future__ import annotations
 
 import itertools
+from typing import Any
 
 import numpy as np
 
+from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.gaits import frame_label, frame_times, interpolate, sample
 from topo.kinematics.motion import Constraints, constraints
-from topo.model import JointKind
+from topo.model import Gait, JointKind
 
 __all__ = ["loop_margins", "closures", "smallest_margin", "transmission_sine"]
 
@@ -217,22 +219,20 @@ def smallest_margin(margins: dict[str, np.ndarray]) -> tuple[float, str, int]:
     return best
 
 
-def gait_margin(mechanism, gait, rate: float = 50.0, plan=None) -> dict:
+def gait_margin(plan: AssemblyPlan, gait: Gait, rate: float = 50.0) -> dict[str, Any]:
     """The smallest margin over one cycle of ``gait`` (key frames and steps at ``rate``).
 
     Returns ``{"margin", "loop", "t", "where"}`` (``where`` names the key
     frame or the frames the pose lies between), the poses solved as a path.
     Poses that do not assemble are left to the callers' own checks (margin 0).
 
+    >>> from topo.analysis import assembly_plan
     >>> from topo.loader import load
     >>> lizard = load("lizard")
-    >>> low = gait_margin(lizard, lizard.gait("walk"))
+    >>> low = gait_margin(assembly_plan(lizard), lizard.gait("walk"))
     >>> low["loop"], 0 < low["margin"] < 1
     ('L1', True)
     """
-    from topo.analysis import assembly_plan
-
-    plan = assembly_plan(mechanism) if plan is None else plan
     names = list(plan.actuators)
     t_steps, _ = sample(gait, names, rate)
     t = np.union1d(t_steps[:-1], frame_times(gait))

@@ -36,6 +36,7 @@ import numpy as np
 
 from topo.errors import UsageError
 from topo.kinematics.assembly import RESIDUAL_TOLERANCE, AssemblyPlan
+from topo.kinematics.margins import loop_margins
 from topo.kinematics.sweepkernel import compile_sweep, plan_sites
 from topo.model import JointKind
 
@@ -140,8 +141,6 @@ def singularity_margins(plan: AssemblyPlan, grid: int, limit: int = MARGIN_SAMPL
     >>> m["samples"], round(m["min"], 3), m["near_singular"]
     (636, 0.084, 0.0)
     """
-    from topo.kinematics.margins import loop_margins
-
     values = grid_values(plan, grid)
     k = len(values)
     per_axis = max(1, int(math.floor(limit ** (1.0 / k) + 1e-9))) if k else 1

@@ -54,6 +54,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.model import Mechanism
 
 __all__ = ["CONSTRAINTS", "check_constraint", "violation", "servo_excess"]
@@ -151,7 +152,6 @@ def _check_servos(value: Any, mechanism: Mechanism) -> str | None:
 
 
 def _unassembled_share(mechanism: Mechanism, samples: int) -> float:
-    from topo.analysis import assembly_plan
     from topo.optimize.objectives import _sweep_values
 
     plan = assembly_plan(mechanism)
@@ -166,7 +166,6 @@ def _unassembled_share(mechanism: Mechanism, samples: int) -> float:
 
 
 def _branch_share(mechanism: Mechanism, samples: int | None, gaits: list[str]) -> float:
-    from topo.analysis import assembly_plan
     from topo.kinematics.gaits import sample
     from topo.optimize.branches import branch_changes
     from topo.optimize.objectives import _sweep_values
@@ -187,7 +186,6 @@ def _branch_share(mechanism: Mechanism, samples: int | None, gaits: list[str]) -
 
 
 def _gait_share(mechanism: Mechanism, names: list[str]) -> float:
-    from topo.analysis import assembly_plan
     from topo.kinematics.gaits import sample
 
     plan = assembly_plan(mechanism)
@@ -241,7 +239,7 @@ def servo_excess(mechanism: Mechanism, gaits: list[str] | None = None, *, fricti
                     excess[f"{name} {calib.actuator} slew"] = speed / calib.slew_deg_per_s - 1.0
         rated = {c.actuator: c.torque_nm for c in mechanism.hardware if c.torque_nm is not None}
         if rated:
-            peaks = gait_efforts(mechanism, gait, loads={k: tuple(v) for k, v in (loads or {}).items()},
+            peaks = gait_efforts(assembly_plan(mechanism), gait, loads={k: tuple(v) for k, v in (loads or {}).items()},
                                  moments=dict(moments or {}), friction=float(friction)).peaks()
             for actuator, torque in rated.items():
                 if peaks.get(actuator, 0.0) > torque:

@@ -51,6 +51,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import MechanismFileError, Problem
 from topo.loader import load_node
 from topo.model import Mechanism
@@ -375,7 +376,8 @@ class Design:
         edits = []
         for gait, shapes in self.shapes(values).items():
             written = geometry.gait(gait)
-            solved = foot_gait(geometry, gait, shapes, period=written.period, frames=len(written.frames))
+            solved = foot_gait(assembly_plan(geometry), gait, shapes, period=written.period,
+                               frames=len(written.frames))
             for (name, actuator), track in self._tracks.items():
                 if name == gait:
                     edits += [(site, float(frame[actuator])) for site, frame in zip(track.sites, solved.frames,

@@ -61,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import TopoError, UnreachableError
 from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.solution import Solution
@@ -211,7 +212,6 @@ def path_error(mechanism: Mechanism, *, point: str, targets: Sequence[Sequence[f
                actuator: str | None = None, samples: int = 360,
                timing: Sequence[float] | None = None) -> float:
     """Mean distance from ``targets`` to the curve of ``point`` over ``actuator``'s range."""
-    from topo.analysis import assembly_plan
 
     point = _site(mechanism, "point", point)
     goal = _xy_list("targets", targets)
@@ -274,7 +274,6 @@ def walk_distance(mechanism: Mechanism, *, gait: str, view: str = "top", cycles:
 @register_objective("workspace_area", sense="max")
 def workspace_area(mechanism: Mechanism, *, point: str, grid: int = 24) -> float:
     """Area (square units) of the cells of 1/100 of the size that ``point`` reaches over the ranges."""
-    from topo.analysis import assembly_plan
     from topo.kinematics.workspace import grid_values
 
     point = _site(mechanism, "point", point)
@@ -304,7 +303,7 @@ def min_margin(mechanism: Mechanism, *, gait: str) -> float:
     """The smallest loop margin to singularity over one cycle of ``gait``."""
     from topo.kinematics.margins import gait_margin
 
-    return float(gait_margin(mechanism, _gait_of(mechanism, gait))["margin"])
+    return float(gait_margin(assembly_plan(mechanism), _gait_of(mechanism, gait))["margin"])
 
 
 @register_objective("peak_effort", sense="min")
@@ -315,4 +314,4 @@ def peak_effort(mechanism: Mechanism, *, gait: str, friction: float = 0.0) -> fl
     chosen = _gait_of(mechanism, gait)
     if not isinstance(friction, (int, float)) or isinstance(friction, bool) or not friction >= 0:
         raise OptionError("friction", "friction: expected a force in newtons, at least 0")
-    return float(gait_efforts(mechanism, chosen, friction=float(friction)).peak()[2])
+    return float(gait_efforts(assembly_plan(mechanism), chosen, friction=float(friction)).peak()[2])

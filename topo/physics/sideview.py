@@ -62,10 +62,12 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import CheckFailedError, UsageError
-from topo.kinematics.gaits import check_assembles, interpolate
+from topo.kinematics.gaits import check_assembles, interpolate, stance_at
 from topo.model import UNIT_SCALE, Gait, JointKind, Mechanism
-from topo.physics.locomotion import CycleMeasures, Floor
+from topo.physics.locomotion import CycleMeasures, Floor, _gait
+from topo.physics.simulation import Simulation
 
 __all__ = ["SideFrame", "SideWalk", "side_frame", "feet_of", "kinematic_stroke", "walk_side",
            "side_failures", "format_side_walk", "DEFAULT_MAX_PITCH"]
@@ -146,9 +148,6 @@ def kinematic_stroke(mechanism: Mechanism, gait: Gait, plan: Any = None, forward
     >>> round(kinematic_stroke(m, m.gait("walk")), 1)
     66.0
     """
-    from topo.analysis import assembly_plan
-    from topo.kinematics.gaits import stance_at
-
     plan = assembly_plan(mechanism) if plan is None else plan
     feet = feet_of(mechanism, gait)
     t = np.arange(samples + 1) * (gait.period / samples)
@@ -322,10 +321,6 @@ def walk_side(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 4, dt: fl
         The simulation diverged.
     """
     import pymunk
-
-    from topo.analysis import assembly_plan
-    from topo.physics.locomotion import _gait
-    from topo.physics.simulation import Simulation
 
     gait = _gait(mechanism, gait)
     floor = Floor() if floor is None else floor
