@@ -68,7 +68,9 @@ def build_parser() -> argparse.ArgumentParser:
         child.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                            help="show tracebacks of errors")
         command.configure(child)
-        flags = {a.dest: a.option_strings[-1] for a in child._actions if a.option_strings}
+        # a library error names the parameter by its destination or by the flag's own name ("loads", "load")
+        flags = {key: a.option_strings[-1] for a in child._actions if a.option_strings
+                 for key in (a.dest, a.option_strings[-1].lstrip("-").replace("-", "_"))}
         child.set_defaults(_run=command.run, _flags=flags)
     return parser
 

@@ -102,7 +102,7 @@ def shape_points(shape: str, frames: int | None) -> np.ndarray:
     if kind == "csv" or path.lower().endswith(".csv"):
         points = csv_points(path)
         if frames is not None and frames != len(points):
-            raise UsageError(f"{path} has {len(points)} points but --frames is {frames}")
+            raise UsageError(f"is {frames} but {path} has {len(points)} points", option="frames")
         return points
     raise UsageError(f"foot path {shape!r}: expected ellipse:cx,cy,rx,ry[,phase], line:x0,y0,x1,y1 "
                      "or a CSV file of x,y rows")
@@ -116,7 +116,7 @@ def parse_foot(text: str) -> tuple[str, str]:
     """
     name, sep, shape = text.partition("=")
     if not sep or not name.strip() or not shape.strip():
-        raise UsageError(f"--foot {text!r}: expected NAME=SHAPE, e.g. --foot foot=ellipse:0,-2,1,0.3")
+        raise UsageError(f"{text!r}: expected NAME=SHAPE, e.g. foot=ellipse:0,-2,1,0.3", option="foot")
     return name.strip(), shape.strip()
 
 
@@ -141,7 +141,7 @@ def foot_gait(plan: AssemblyPlan, name: str, feet: Mapping[str, str], *, period:
     paths = {}
     for foot, shape in feet.items():
         if foot not in known:
-            raise UsageError(f"--foot {foot}: not a joint or point of {mechanism.name}")
+            raise UsageError(f"{foot}: not a joint or point of {mechanism.name}", option="foot")
         paths[foot] = shape_points(shape, frames)
     counts = {len(p) for p in paths.values()}
     if len(counts) != 1:
@@ -166,8 +166,8 @@ def foot_gait(plan: AssemblyPlan, name: str, feet: Mapping[str, str], *, period:
     if contacts == "diagonal":
         schedule = diagonal_contacts(mechanism, count)
         if schedule is None:
-            raise UsageError(f"{mechanism.name} has no feet named *_fl, *_fr, *_rl, *_rr for a diagonal "
-                             "contact schedule; use --contacts none")
+            raise UsageError(f"diagonal: {mechanism.name} has no feet named *_fl, *_fr, *_rl, *_rr for a "
+                             "diagonal contact schedule; choose none", option="contacts")
     elif contacts != "none":
         raise UsageError(f"contacts must be 'diagonal' or 'none', found {contacts!r}")
     return Gait(name, float(period), key_frames, schedule)

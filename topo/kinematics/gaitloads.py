@@ -132,7 +132,7 @@ def gait_efforts(plan: AssemblyPlan, gait: Gait, *, rate: float = 50.0,
         efforts -= np.einsum("i,sik->sk", f, lever[name])
     for link, moment in (moments or {}).items():
         if link not in turn:
-            raise UsageError(f"--moment {link}: not a link of {mechanism.name}")
+            raise UsageError(f"{link}: not a link of {mechanism.name}", option="moment")
         efforts -= float(moment) * np.radians(turn[link]) * per[None, :]
     if friction and gait.contacts is not None:
         n = len(gait.frames)

@@ -92,7 +92,7 @@ def inverse(plan, targets: Mapping[str, Any], start: Mapping[str, Any] | None = 
     known = set(mechanism.pins) | {p.name for p in mechanism.points}
     for name in names:
         if name not in known:
-            raise UsageError(f"--target {name}: not a joint or point of {mechanism.name}")
+            raise UsageError(f"{name}: not a joint or point of {mechanism.name}", option="target")
     goal = [np.atleast_2d(np.asarray(targets[n], float)) for n in names]
     if any(g.shape[-1] != 2 or g.ndim != 2 for g in goal) or not all(np.all(np.isfinite(g)) for g in goal):
         raise UsageError("targets must be finite (x, y) pairs")

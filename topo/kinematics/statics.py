@@ -68,7 +68,7 @@ def load_site(mechanism: Mechanism, name: str) -> tuple[str, tuple[float, float]
         names = list(mechanism.pins) + [p.name for p in mechanism.points]
         close = difflib.get_close_matches(name, names, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise UsageError(f"--load {name}: not a joint or point of {mechanism.name}{hint}")
+        raise UsageError(f"{name}: not a joint or point of {mechanism.name}{hint}", option="load")
     pair = pairs[0]
     if pair.kind is JointKind.P:
         return pair.links[1], pair.at
@@ -82,13 +82,14 @@ def _numbers(text: str, option: str, count: int) -> tuple[str, tuple[float, ...]
     parts = value.split(",")
     if not sep or not name or len(parts) != count:
         shape = "NAME=FX,FY" if count == 2 else "LINK=M"
-        raise UsageError(f"{option} {text!r}: expected {shape}")
+        raise UsageError(f"{text!r}: expected {shape}", option=option)
     try:
         numbers = tuple(float(p) for p in parts)
     except ValueError:
-        raise UsageError(f"{option} {text!r}: {value!r} is not {'two numbers' if count == 2 else 'a number'}") from None
+        raise UsageError(f"{text!r}: {value!r} is not {'two numbers' if count == 2 else 'a number'}",
+                         option=option) from None
     if not all(math.isfinite(x) for x in numbers):
-        raise UsageError(f"{option} {text!r}: values must be finite")
+        raise UsageError(f"{text!r}: values must be finite", option=option)
     return name, numbers
 
 
@@ -98,7 +99,7 @@ def parse_load(text: str) -> tuple[str, tuple[float, float]]:
     >>> parse_load("foot=0,-2.5")
     ('foot', (0.0, -2.5))
     """
-    name, (fx, fy) = _numbers(text, "--load", 2)
+    name, (fx, fy) = _numbers(text, "load", 2)
     return name, (fx, fy)
 
 
@@ -108,7 +109,7 @@ def parse_moment(text: str) -> tuple[str, float]:
     >>> parse_moment("crank=0.3")
     ('crank', 0.3)
     """
-    name, (m,) = _numbers(text, "--moment", 1)
+    name, (m,) = _numbers(text, "moment", 1)
     return name, m
 
 
@@ -161,7 +162,7 @@ def _generalized_loads(cons, mechanism: Mechanism, loads, moments) -> np.ndarray
         q[:, c + 2] += rho[:, 0] * f[:, 1] - rho[:, 1] * f[:, 0]
     for link, moment in moments.items():
         if link not in {l.name for l in mechanism.links}:
-            raise UsageError(f"--moment {link}: not a link of {mechanism.name}")
+            raise UsageError(f"{link}: not a link of {mechanism.name}", option="moment")
         if link != mechanism.ground:
             q[:, cons.column[link] + 2] += np.broadcast_to(np.asarray(moment, float), (cons.samples,))
     return q
@@ -214,7 +215,7 @@ def statics(plan, solution, loads: Mapping[str, Any] | None = None, moments: Map
             work += np.einsum("si,si->s", f, dr)
         for link, moment in moments.items():
             if link not in turn:
-                raise UsageError(f"--moment {link}: not a link of {mechanism.name}")
+                raise UsageError(f"{link}: not a link of {mechanism.name}", option="moment")
             work += np.asarray(moment, float) * np.radians(turn[link][:, k]) * per
         efforts[drive.name] = -work
         units[drive.name] = "N*m" if rotary else "N"

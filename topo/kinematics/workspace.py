@@ -224,10 +224,10 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
     sizes = [len(v) for v in values]
     samples = int(math.prod(sizes))
     if kernel not in ("numpy", "numba", "auto"):
-        raise UsageError(f"--kernel: unknown kernel {kernel!r} (choose from auto, numpy, numba)")
+        raise UsageError(f"{kernel!r}: unknown kernel (choose from auto, numpy, numba)", option="kernel")
     if keep and kernel == "numba":
-        raise UsageError("--kernel numba gives counts and bounds only, not the positions a plot needs; "
-                         "use --kernel numpy or auto")
+        raise UsageError("numba gives counts and bounds only, not the positions a plot needs; "
+                         "choose numpy or auto", option="kernel")
     if not keep and (kernel == "numba" or (kernel == "auto" and samples >= AUTO_SAMPLES)):
 
         compiled = compile_sweep(plan, kernel, sizes)

@@ -113,8 +113,8 @@ def side_frame(mechanism: Mechanism, forward: int = 1, length: float | None = No
     if length is None:
         length = extent
     if not (math.isfinite(length) and length > 0):
-        raise UsageError(f"{mechanism.name}: the body length must be positive; the pins on {ground} span "
-                         f"{extent:g} {mechanism.units} along x, give it with --body-length")
+        raise UsageError(f"must be positive; the pins on {ground} of {mechanism.name} span {extent:g} "
+                         f"{mechanism.units} along x, so give one", option="body_length")
     return SideFrame(ground, origin, float(length), tuple(pivots), int(forward))
 
 
@@ -434,7 +434,7 @@ def format_side_walk(run: SideWalk, min_distance: float | None = None, max_drift
     """The side-view walking report for people."""
     u, f, frame = run.units, run.floor, run.frame
     need = 0.25 * frame.length if min_distance is None else float(min_distance)
-    why = "a quarter of the body length" if min_distance is None else "--min-distance"
+    why = "a quarter of the body length" if min_distance is None else "the distance asked for"
     origin = ", ".join(f"{v:g}" for v in frame.origin)
     lines = [
         f"{run.mechanism}: gait {run.gait} walked for {run.cycles} cycles of {run.period:g} s in pymunk "
