@@ -159,6 +159,7 @@ def test_random_mechanism(seed, tally):
 
 
 @pytest.mark.corpus
+@pytest.mark.slow  # so that the fast core (-m "not slow", which replaces the default -m) leaves them out too
 @pytest.mark.parametrize("seed", range(FAST, FAST + SLOW))
 def test_random_mechanism_slow(seed, tally):
     _check(seed, tally, physics=seed % 20 == 0)
