@@ -90,8 +90,10 @@ class DaskEvaluator:
             if scheduler:
                 self.client = dask.Client(scheduler, timeout=timeout, set_as_default=False)
             else:
+                # the scheduler's HTTP server starts even without a dashboard, on 8787 unless given a
+                # port: a free one, so that a second search on the machine neither warns nor collides
                 self._cluster = dask.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                  host="127.0.0.1", dashboard_address=None,
+                                                  host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                                   silence_logs=logging.ERROR)
                 self.client = dask.Client(self._cluster, set_as_default=False)
             self.client.wait_for_workers(1, timeout=timeout)
