@@ -8,7 +8,7 @@ they are not (near singularities, where branches meet). This script prints,
 for a 3-RRR platform (Newton) and the lizard and a five-bar leg (closed-form
 dyads), the poses per second (CPU time) of ``S`` poses in batch, along the
 path, and, for Newton loops, along the path sample by sample everywhere (the
-solver's reference implementation, ``NewtonSolver._follow_each``: the path
+tests' oracle ``tests/oracles/newton_path.py``, ``follow_each``: the path
 mode before the batch was reused), how far the path results are from the
 sample-by-sample ones, the share of poses reached and the mode changes.
 
@@ -19,9 +19,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+#: The tests' directory, which holds the sample-by-sample oracle.
+TESTS = Path(__file__).resolve().parents[1] / "tests"
 
 
 def _route(plan, samples: int) -> dict[str, np.ndarray]:
@@ -50,7 +55,10 @@ def main(argv=None) -> None:
     parser.add_argument("--runs", type=int, default=3)
     args = parser.parse_args(argv)
 
-    from solvers.newton import NewtonSolver
+    sys.path.insert(0, str(TESTS))
+    from oracles.newton_path import follow_each
+
+    from solvers.newton import path as newton_path
     from topo.analysis import assembly_plan
     from topo.loader import load
 
@@ -64,12 +72,12 @@ def main(argv=None) -> None:
         batch, _ = _cpu(plan, inputs, False, args.runs)
         along, fast = _cpu(plan, inputs, True, args.runs)
         if "newton" in plan.solvers.values():
-            original = NewtonSolver._follow
-            NewtonSolver._follow = NewtonSolver._follow_each      # the sample-by-sample reference
+            original = newton_path.follow
+            newton_path.follow = follow_each      # the sample-by-sample reference
             try:
                 each, slow = _cpu(plan, inputs, True, 1)
             finally:
-                NewtonSolver._follow = original
+                newton_path.follow = original
         else:   # closed forms have no sample-by-sample variant: the path is the batch plus the branch choice
             each, slow = float("nan"), fast
         both = fast.reachable & slow.reachable

@@ -7,7 +7,8 @@ topo adds, must cost no more than importing numpy, networkx and PyYAML.
 Then ``topo solve 3-rrr`` (two coupled loops closed by the Newton solver),
 as a process, with the residual and Jacobian written out
 (``solvers.newton.loop_equations``, now) and derived with sympy at start-up
-(``compiled_equations``, as before): CPU time of the process (user + system,
+(``compiled_equations``, as before; the tests keep it as their oracle,
+``tests/oracles/sympy_equations.py``): CPU time of the process (user + system,
 so the figure holds on a busy machine), median of the runs. Goal: at most 1.5 s.
 
 Usage: ``python benchmarks/bench_startup.py [--runs N]``
@@ -22,6 +23,10 @@ import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
+
+#: The tests' directory, which holds the sympy derivation.
+TESTS = Path(__file__).resolve().parents[1] / "tests"
 
 
 def median_seconds(command: list[str], runs: int) -> float:
@@ -45,7 +50,8 @@ def median_cpu(command: list[str], runs: int) -> float:
 
 
 #: ``topo solve 3-rrr`` with the equations derived by sympy at start-up (the behaviour before).
-SYMPY = ("import sys; import solvers.newton as n; n.loop_equations = n.compiled_equations; "
+SYMPY = (f"import sys; sys.path.insert(0, {str(TESTS)!r}); import solvers.newton.equations as e; "
+         "from oracles.sympy_equations import compiled_equations; e.loop_equations = compiled_equations; "
          "from topo.cli import main; sys.argv = ['topo', 'solve', '3-rrr']; main()")
 
 

@@ -39,11 +39,13 @@ A two-link problem: two unit bars from the origin must reach the point
 from __future__ import annotations
 
 import enum
-from collections.abc import Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 __all__ = [
     "Term",
@@ -54,10 +56,28 @@ __all__ = [
     "BlockResult",
     "Lazy",
     "Vector",
+    "FloatArray",
+    "BoolArray",
+    "StatusArray",
+    "Params",
+    "Rotation",
     "UnknownSolverError",
 ]
 
 Vector = tuple[float, float]
+
+#: Samples of a real quantity (any shape; the parameters of a problem broadcast together).
+FloatArray = NDArray[np.float64]
+#: A mask over samples.
+BoolArray = NDArray[np.bool_]
+#: A :class:`Status` per sample.
+StatusArray = NDArray[np.int8]
+
+#: The known parameters of a problem by name: a vector as an ``(x, y)`` pair (floats or arrays),
+#: a relation value as a float or an array. Which of the two a name holds is told by the problem
+#: (a cycle's ``offset`` or a term's ``direction`` names a vector, a relation's ``value`` a scalar),
+#: not by a type, so the values are typed ``Any``.
+Params = Mapping[str, Any]
 
 
 class UnknownSolverError(KeyError):
@@ -163,8 +183,26 @@ class LoopProblem:
     reference: Mapping[str, Vector | float] = field(default_factory=dict, compare=False, hash=False)
     label: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "reference", MappingProxyType(dict(self.reference)))
+
+    def reference_vector(self, name: str) -> Vector:
+        """The vector parameter ``name`` in the reference pose.
+
+        >>> LoopProblem((), (), (), reference={"c0": (1, 2)}).reference_vector("c0")
+        (1.0, 2.0)
+        """
+        value = self.reference[name]
+        if isinstance(value, (int, float)):
+            raise TypeError(f"parameter {name!r} of {self.label or 'the problem'} is a number, not a vector")
+        return (float(value[0]), float(value[1]))
+
+    def reference_value(self, name: str) -> float:
+        """The scalar parameter ``name`` in the reference pose (0 where not given: a relation's value)."""
+        value = self.reference.get(name, 0.0)
+        if not isinstance(value, (int, float)):
+            raise TypeError(f"parameter {name!r} of {self.label or 'the problem'} is a vector, not a number")
+        return float(value)
 
     @property
     def unknowns(self) -> int:
@@ -176,40 +214,50 @@ class LoopProblem:
         """Number of scalar equations (two per cycle, one per relation)."""
         return 2 * len(self.cycles) + len(self.relations)
 
-    def key(self) -> tuple:
+    def key(self) -> ProblemKey:
         """A hashable description of the equations (for caches)."""
         return (self.angles, self.slides, self.cycles, self.relations)
+
+
+#: What :meth:`LoopProblem.key` returns: angles, slides, cycles and relations.
+ProblemKey = tuple[tuple[str, ...], tuple[str, ...], tuple[Cycle, ...], tuple[Relation, ...]]
 
 
 class Lazy:
     """A (cosine, sine) pair computed when first unpacked or indexed.
 
-    >>> pair = Lazy(lambda: (1.0, 0.0))
+    >>> import numpy as np
+    >>> pair = Lazy(lambda: (np.ones(1), np.zeros(1)))
     >>> c, s = pair
-    >>> (c, s), pair[1]
-    ((1.0, 0.0), 0.0)
+    >>> (c.tolist(), s.tolist()), pair[1].tolist()
+    (([1.0], [0.0]), [0.0])
     """
 
     __slots__ = ("_make", "_value")
 
-    def __init__(self, make):
-        self._make = make
-        self._value = None
+    def __init__(self, make: Callable[[], tuple[FloatArray, FloatArray]]):
+        self._make: Callable[[], tuple[FloatArray, FloatArray]] | None = make
+        self._value: tuple[FloatArray, FloatArray] | None = None
 
-    def _get(self):
+    def _get(self) -> tuple[FloatArray, FloatArray]:
         if self._value is None:
+            assert self._make is not None  # set until the value is made
             self._value = self._make()
             self._make = None
         return self._value
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[FloatArray]:
         return iter(self._get())
 
-    def __getitem__(self, index):
+    def __getitem__(self, index: int) -> FloatArray:
         return self._get()[index]
 
     def __len__(self) -> int:
         return 2
+
+
+#: The cosine and sine of one unknown rotation, as arrays or as a :class:`Lazy` pair.
+Rotation = tuple[FloatArray, FloatArray] | Lazy
 
 
 @dataclass(frozen=True, slots=True)
@@ -245,15 +293,15 @@ class BlockResult:
         a path (every sample is in the drawn mode or reported otherwise).
     """
 
-    rotations: tuple[tuple[np.ndarray, np.ndarray], ...]
-    slides: tuple[np.ndarray, ...]
-    status: np.ndarray
-    gap: np.ndarray
-    margin: np.ndarray
-    closed_mask: np.ndarray | None = None
-    modes: np.ndarray | None = None
+    rotations: tuple[Rotation, ...]
+    slides: tuple[FloatArray, ...]
+    status: StatusArray
+    gap: FloatArray
+    margin: FloatArray
+    closed_mask: BoolArray | None = None
+    modes: StatusArray | None = None
 
     @property
-    def closed(self) -> np.ndarray:
+    def closed(self) -> BoolArray:
         """True where the problem closed in the reference assembly mode."""
         return self.status == Status.CLOSED if self.closed_mask is None else self.closed_mask

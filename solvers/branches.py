@@ -32,12 +32,18 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["follow_nearest", "mode_signs"]
+from .base import BoolArray, FloatArray, StatusArray
+
+__all__ = ["follow_nearest", "mode_signs", "along_path", "between"]
+
+#: Sample indices (``intp``).
+IndexArray = NDArray[np.intp]
 
 
-def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], closed: np.ndarray,
-                   bridge: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def follow_nearest(keep: Sequence[ArrayLike], flip: Sequence[ArrayLike], closed: ArrayLike,
+                   bridge: ArrayLike | None = None) -> tuple[BoolArray, IndexArray]:
     """Which samples of a path are on the other branch, each nearest its predecessor.
 
     Parameters
@@ -65,23 +71,24 @@ def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], close
         between which it lies (-1 where there is none; both -1 for every
         other sample and for a bridge with no closed sample before it).
     """
-    closed = np.asarray(closed, dtype=bool).reshape(-1)
-    count = closed.size
+    closes: BoolArray = np.asarray(closed, dtype=bool).reshape(-1)
+    count = closes.size
     other = np.zeros(count, dtype=bool)
     source = np.full((count, 2), -1, dtype=np.intp)
-    bridge = np.zeros(count, dtype=bool) if bridge is None else np.asarray(bridge, dtype=bool).reshape(-1) & ~closed
+    bridged: BoolArray = (np.zeros(count, dtype=bool) if bridge is None
+                          else np.asarray(bridge, dtype=bool).reshape(-1) & ~closes)
     if count < 2:
         return other, source
-    own = np.flatnonzero(~bridge)          # samples with their own candidates
+    own = np.flatnonzero(~bridged)          # samples with their own candidates
     if own.size == 0:
         return other, source
 
-    def components(values):
+    def components(values: Sequence[ArrayLike]) -> list[FloatArray]:
         flat = [np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (count,)) for v in values]
         return flat if own.size == count else [v[own] for v in flat]
 
     a, b = components(keep), components(flip)
-    ok = closed[own]
+    ok = closes[own]
     # consecutive own samples (only bridged ones lie between them) are linked when both close
     link = ok[1:] & ok[:-1]
     stay_keep = _squared(a, a) <= _squared(a, b)       # from the drawn mode, is it still the nearest?
@@ -97,21 +104,21 @@ def follow_nearest(keep: Sequence[np.ndarray], flip: Sequence[np.ndarray], close
     value = np.concatenate([[False], sets_flip])[last]
     mode = value ^ ((swaps - swaps[last]) % 2 == 1)
     other[own] = mode
-    if bridge.any():
+    if bridged.any():
         # a bridged sample takes the mode of the last own sample before it, if that closed, and is
         # placed between it and the next own sample, if that closed too
-        index = np.flatnonzero(bridge)
+        index = np.flatnonzero(bridged)
         slot = np.searchsorted(own, index, side="left")
         prior, following = own[np.maximum(slot - 1, 0)], own[np.minimum(slot, own.size - 1)]
-        linked = (slot > 0) & closed[prior]
-        ahead = linked & (slot < own.size) & closed[following]
+        linked = (slot > 0) & closes[prior]
+        ahead = linked & (slot < own.size) & closes[following]
         other[index[linked]] = other[prior[linked]]
         source[index[linked], 0] = prior[linked]
         source[index[ahead], 1] = following[ahead]
     return other, source
 
 
-def _squared(before: list[np.ndarray], after: list[np.ndarray]) -> np.ndarray:
+def _squared(before: list[FloatArray], after: list[FloatArray]) -> FloatArray:
     """Squared distances from candidate ``before`` at each sample to candidate ``after`` at the next."""
     total = np.zeros(before[0].size - 1)
     for u, v in zip(before, after, strict=True):
@@ -121,10 +128,48 @@ def _squared(before: list[np.ndarray], after: list[np.ndarray]) -> np.ndarray:
     return total
 
 
-def mode_signs(reference: int, other: np.ndarray) -> np.ndarray:
+def mode_signs(reference: int, other: BoolArray) -> StatusArray:
     """Per-sample mode signs: ``reference`` where not ``other``, ``-reference`` where it is.
 
     >>> mode_signs(-1, np.array([False, True])).tolist()
     [-1, 1]
     """
     return np.where(other, -reference, reference).astype(np.int8)
+
+
+def along_path(path: bool, *arrays: ArrayLike) -> tuple[FloatArray, ...] | None:
+    """The arrays as one-dimensional samples when they are a path of two or more, else None.
+
+    >>> [a.tolist() for a in along_path(True, [1.0, 2.0], 0.0)], along_path(False, [1.0, 2.0])
+    ([[1.0, 2.0], [0.0, 0.0]], None)
+    """
+    if not path:
+        return None
+    flat = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays))
+    if flat[0].ndim != 1 or flat[0].size < 2:
+        return None
+    return tuple(np.array(a) for a in flat)
+
+
+def between(x: FloatArray, y: FloatArray, source: IndexArray) -> tuple[FloatArray, FloatArray]:
+    """Unit directions halfway between the vectors ``(x, y)`` at ``source[:, 0]`` and ``source[:, 1]``.
+
+    Where there is no second sample (-1), or the two are opposite, the first one's direction.
+    A link whose ends coincide as a path crosses them turns this way, between its neighbours.
+
+    >>> ux, uy = between(np.array([2.0, 0.0]), np.array([0.0, 3.0]), np.array([[0, 1], [1, -1]]))
+    >>> np.round(ux, 6).tolist(), np.round(uy, 6).tolist()
+    ([0.707107, 0.0], [0.707107, 1.0])
+    """
+    first, second = source[:, 0], source[:, 1]
+    ax, ay = x[first], y[first]
+    na = np.hypot(ax, ay)
+    ax, ay = ax / np.where(na > 0, na, 1.0), ay / np.where(na > 0, na, 1.0)
+    has = second >= 0
+    bx, by = np.where(has, x[second], 0.0), np.where(has, y[second], 0.0)
+    nb = np.hypot(bx, by)
+    mx = ax + np.where(nb > 0, bx / np.where(nb > 0, nb, 1.0), 0.0)
+    my = ay + np.where(nb > 0, by / np.where(nb > 0, nb, 1.0), 0.0)
+    nm = np.hypot(mx, my)
+    use = nm > 1e-9
+    return np.where(use, mx / np.where(use, nm, 1.0), ax), np.where(use, my / np.where(use, nm, 1.0), ay)

@@ -32,9 +32,11 @@ of linkages by vector loops). Seed-math section 1 (corrections to the
 five-bar formulas of Rajashekhar et al.).
 
 Each solver also has a **scalar** form for one pose (:meth:`DyadRRR.scalar`
-and the others): the same arithmetic on Python floats, its constants taken
-from the problem once, which a single pose needs far faster than numpy's
-per-call overhead allows.
+and the others, written in :mod:`solvers.scalar`): the same arithmetic on
+Python floats, its constants taken from the problem once, which a single
+pose needs far faster than numpy's per-call overhead allows. Along a path
+each solver follows the nearest branch (:mod:`solvers.branches`); what they
+read of their problem's one cycle is in :mod:`solvers.onecycle`.
 
 Examples
 --------
@@ -48,37 +50,33 @@ Two unit bars from the origin reaching (1.5, 0), apex above the span:
 
 from __future__ import annotations
 
-import math
-import operator
-from collections.abc import Callable, Mapping
-
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .base import BlockResult, Lazy, LoopProblem, Status, Vector
-from .branches import follow_nearest, mode_signs
+from . import scalar as scalar_forms
+from .base import BlockResult, BoolArray, FloatArray, Lazy, LoopProblem, Params, Status, StatusArray, Term, Vector
+from .branches import along_path, between, follow_nearest, mode_signs
+from .onecycle import (
+    OVERDETERMINED_TOLERANCE,
+    SINGULAR_TOLERANCE,
+    direction,
+    finish,
+    mode_sign,
+    offset,
+    reference_offset,
+    rotation_onto,
+    segments,
+    slide_term,
+)
+from .scalar import ScalarResult, ScalarSolve
 
 __all__ = ["circle_intersection", "DyadRRR", "DyadRRP", "DyadRPR", "RigidClosure", "SINGULAR_TOLERANCE",
            "OVERDETERMINED_TOLERANCE", "ScalarResult", "ScalarSolve"]
 
-#: A loop that misses closing by less than this (times the mechanism's size)
-#: is closed at the singularity (round-off makes a stretched dyad's Δ -1e-30).
-SINGULAR_TOLERANCE = 1e-12
 
-#: Over-determined closures (rigid links between placed pins) close when they
-#: miss by less than this times the size: files are compared to 1e-6 of it.
-OVERDETERMINED_TOLERANCE = 1e-6
-
-#: One pose's closure: ``(rotations, slides, status, gap, margin)``, the fields of a
-#: :class:`~solvers.base.BlockResult` as floats (``rotations`` as ``(cos, sin)`` pairs).
-ScalarResult = tuple[tuple[tuple[float, float], ...], tuple[float, ...], int, float, float]
-
-#: A scalar closure: the problem's parameters (floats) to its :data:`ScalarResult`.
-ScalarSolve = Callable[[Mapping], ScalarResult]
-
-_CLOSED, _UNREACHABLE, _INDETERMINATE = int(Status.CLOSED), int(Status.UNREACHABLE), int(Status.INDETERMINATE)
-
-
-def circle_intersection(p, q, r1: float, r2: float, sigma: int, tolerance: float = 1e-12):
+def circle_intersection(p: tuple[ArrayLike, ArrayLike], q: tuple[ArrayLike, ArrayLike], r1: float, r2: float,
+                        sigma: int, tolerance: float = 1e-12,
+                        ) -> tuple[tuple[FloatArray, FloatArray], BoolArray, FloatArray]:
     """Intersect the circle of radius ``r1`` about ``p`` with that of ``r2`` about ``q``.
 
     Parameters
@@ -103,7 +101,7 @@ def circle_intersection(p, q, r1: float, r2: float, sigma: int, tolerance: float
         ``min(r1 + r2 - d, d - |r1 - r2|)``: positive inside the reachable
         interval, minus the gap outside it.
     """
-    px, py = (np.asarray(c, dtype=float) for c in p)
+    px, py = np.asarray(p[0], dtype=float), np.asarray(p[1], dtype=float)
     dx = np.asarray(q[0], dtype=float) - px
     dy = np.asarray(q[1], dtype=float) - py
     (wx, wy), status, margin = _two_segments(dx, dy, float(r1), float(r2), sigma, tolerance)
@@ -111,7 +109,8 @@ def circle_intersection(p, q, r1: float, r2: float, sigma: int, tolerance: float
     return (px + wx, py + wy), reach, margin
 
 
-def _two_segments(dx, dy, l1: float, l2: float, sigma: int, tol: float):
+def _two_segments(dx: FloatArray, dy: FloatArray, l1: float, l2: float, sigma: int, tol: float,
+                  ) -> tuple[tuple[FloatArray, FloatArray], StatusArray, FloatArray]:
     """``w1`` with ``|w1| = l1`` and ``|D - w1| = l2``, the triangle turning as ``sigma``."""
     d2 = dx * dx + dy * dy
     d = np.sqrt(d2)
@@ -132,104 +131,19 @@ def _two_segments(dx, dy, l1: float, l2: float, sigma: int, tol: float):
     return (wx, wy), status.astype(np.int8), margin
 
 
-def _rotation_onto(v: Vector, wx, wy, scale2: float, closed):
-    """Cosine and sine of the rotation taking ``v`` onto ``w`` (``scale2 = |v| |w|``)."""
-    cos = (v[0] * wx + v[1] * wy) / scale2
-    sin = (v[0] * wy - v[1] * wx) / scale2
-    return np.where(closed, cos, 1.0), np.where(closed, sin, 0.0)
+def _status(closed: BoolArray, indeterminate: BoolArray | None = None) -> StatusArray:
+    """CLOSED where closed, else INDETERMINATE where indeterminate, else UNREACHABLE."""
+    other = Status.UNREACHABLE if indeterminate is None else np.where(indeterminate, Status.INDETERMINATE,
+                                                                      Status.UNREACHABLE)
+    return np.where(closed, Status.CLOSED, other).astype(np.int8)
 
 
-def _offset(problem: LoopProblem, params: Mapping):
-    key = problem.cycles[0].offset
-    if key is None:
-        return np.zeros(()), np.zeros(())
-    x, y = params[key]
-    return np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-
-
-def _reference_offset(problem: LoopProblem) -> Vector:
-    key = problem.cycles[0].offset
-    return (0.0, 0.0) if key is None else tuple(problem.reference[key])
-
-
-def _segments(problem: LoopProblem, angle: int) -> Vector:
-    """Sum of the fixed segments turned by rotation ``angle`` in the only cycle."""
-    x = sum(t.sign * t.vector[0] for t in problem.cycles[0].terms if t.angle == angle and t.slide is None)
-    y = sum(t.sign * t.vector[1] for t in problem.cycles[0].terms if t.angle == angle and t.slide is None)
-    return (float(x), float(y))
-
-
-def _direction(problem: LoopProblem, params: Mapping):
-    """The known slide direction of the only slide term, with its sign."""
-    term = _slide_term(problem)
-    wx, wy = (term.sign * np.asarray(a, dtype=float) for a in params[term.direction])
-    return wx, wy
-
-
-def _mode(value: float, tol: float) -> int:
-    # a reference drawn exactly at the singularity has no side: take +1
-    return -1 if value < -tol else 1
-
-
-def _finish(problem, rotations, slides, status, gap, margin, modes=None) -> BlockResult:
-    closed = status == Status.CLOSED
-    return BlockResult(
-        rotations=tuple(rotations),
-        slides=tuple(slides),
-        status=status.astype(np.int8),
-        gap=np.where(closed, 0.0, np.maximum(gap, 0.0)),
-        margin=np.where(closed, np.maximum(margin, 0.0), 0.0),
-        modes=modes,
-    )
-
-
-def _scalar_offset(problem: LoopProblem) -> Callable[[Mapping], tuple[float, float]]:
-    """The known offset of the only cycle, from float parameters."""
-    key = problem.cycles[0].offset
-    if key is None:
-        return lambda params: (0.0, 0.0)
-    return operator.itemgetter(key)
-
-
-def _scalar_rotation(v: Vector, wx: float, wy: float, scale2: float) -> tuple[float, float]:
-    """:func:`_rotation_onto` of one closed pose."""
-    return (v[0] * wx + v[1] * wy) / scale2, (v[0] * wy - v[1] * wx) / scale2
-
-
-def _scalar_finish(status: int, gap: float, margin: float) -> tuple[int, float, float]:
-    """The gap and margin of :func:`_finish` for one pose."""
-    if status == _CLOSED:
-        return status, 0.0, max(margin, 0.0)
-    return status, max(gap, 0.0), 0.0
-
-
-def _between(x, y, source):
-    """Unit directions halfway between the vectors ``(x, y)`` at ``source[:, 0]`` and ``source[:, 1]``.
-
-    Where there is no second sample (-1), or the two are opposite, the first one's direction.
-    """
-    first, second = source[:, 0], source[:, 1]
-    ax, ay = x[first], y[first]
-    na = np.hypot(ax, ay)
-    ax, ay = ax / np.where(na > 0, na, 1.0), ay / np.where(na > 0, na, 1.0)
-    has = second >= 0
-    bx, by = np.where(has, x[second], 0.0), np.where(has, y[second], 0.0)
-    nb = np.hypot(bx, by)
-    mx = ax + np.where(nb > 0, bx / np.where(nb > 0, nb, 1.0), 0.0)
-    my = ay + np.where(nb > 0, by / np.where(nb > 0, nb, 1.0), 0.0)
-    nm = np.hypot(mx, my)
-    use = nm > 1e-9
-    return np.where(use, mx / np.where(use, nm, 1.0), ax), np.where(use, my / np.where(use, nm, 1.0), ay)
-
-
-def _along_path(path: bool, *arrays) -> tuple | None:
-    """The arrays as one-dimensional samples when they are a path of two or more, else None."""
-    if not path:
-        return None
-    flat = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays))
-    if flat[0].ndim != 1 or flat[0].size < 2:
-        return None
-    return tuple(np.array(a) for a in flat)
+def _slide(problem: LoopProblem) -> Term:
+    """The only slide term (the solvers that have one checked that in ``supports``)."""
+    term = slide_term(problem)
+    if term is None:
+        raise ValueError(f"{problem.label or 'the problem'} has no single slide term")
+    return term
 
 
 class _Analytic:
@@ -250,20 +164,20 @@ class DyadRRR(_Analytic):
     def supports(self, problem: LoopProblem) -> bool:
         if len(problem.cycles) != 1 or problem.slides or problem.relations or len(problem.angles) != 2:
             return False
-        return all(np.hypot(*_segments(problem, k)) > 0 for k in (0, 1))
+        return all(np.hypot(*segments(problem, k)) > 0 for k in (0, 1))
 
     def _reference_cross(self, problem: LoopProblem) -> float:
-        cx, cy = _reference_offset(problem)
-        v1 = _segments(problem, 0)
+        cx, cy = reference_offset(problem)
+        v1 = segments(problem, 0)
         return (-cx) * v1[1] - (-cy) * v1[0]
 
     def mode(self, problem: LoopProblem, scale: float = 1.0) -> int:
-        return _mode(self._reference_cross(problem), SINGULAR_TOLERANCE * scale * scale)
+        return mode_sign(self._reference_cross(problem), SINGULAR_TOLERANCE * scale * scale)
 
     def singular_reference(self, problem: LoopProblem, scale: float) -> bool:
         return abs(self._reference_cross(problem)) <= SINGULAR_TOLERANCE * scale * scale
 
-    def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
+    def solve(self, problem: LoopProblem, params: Params, *, scale: float = 1.0, guess: ArrayLike | None = None,
               path: bool = False, detail: bool = True) -> BlockResult:
         """Solve every sample at once; along a path (``path``) follow the nearest branch.
 
@@ -272,15 +186,15 @@ class DyadRRR(_Analytic):
         links then keep their direction and the path goes on in the mode
         nearest its previous pose (``modes`` of the result).
         """
-        v1, v2 = _segments(problem, 0), _segments(problem, 1)
+        v1, v2 = segments(problem, 0), segments(problem, 1)
         l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
-        cx, cy = _offset(problem, params)
+        cx, cy = offset(problem, params)
         if not detail and not path and (np.ndim(cx) or np.ndim(cy)):
             return self._lean(v1, v2, l1, l2, cx, cy, self.mode(problem, scale), SINGULAR_TOLERANCE * scale)
         dx, dy = -cx, -cy
         sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
         modes = None
-        spans = _along_path(path, dx, dy)
+        spans = along_path(path, dx, dy)
         if spans is not None:
             dx, dy = spans
         (w1x, w1y), status, margin = _two_segments(dx, dy, l1, l2, sigma, tol)
@@ -296,16 +210,16 @@ class DyadRRR(_Analytic):
             w2x, w2y = dx - w1x, dy - w1y
             # coincident ends crossed along the path: the links turn the way between their neighbours
             kept = np.flatnonzero(source[:, 0] >= 0)
-            ux, uy = _between(w1x, w1y, source[kept])
+            ux, uy = between(w1x, w1y, source[kept])
             w1x[kept], w1y[kept] = l1 * ux, l1 * uy
             w2x[kept], w2y[kept] = -l2 * ux, -l2 * uy
             status[kept] = Status.CLOSED
             modes = mode_signs(sigma, other)
         closed = status == Status.CLOSED
-        r1 = _rotation_onto(v1, w1x, w1y, l1 * l1, closed)
-        r2 = _rotation_onto(v2, w2x, w2y, l2 * l2, closed)
+        r1 = rotation_onto(v1, w1x, w1y, l1 * l1, closed)
+        r2 = rotation_onto(v2, w2x, w2y, l2 * l2, closed)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
-        return _finish(problem, (r1, r2), (), status, gap, margin, modes)
+        return finish((r1, r2), (), status, gap, margin, modes)
 
     def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
         """The closure of one pose on floats (the arithmetic of :meth:`solve`).
@@ -317,37 +231,12 @@ class DyadRRR(_Analytic):
         >>> [round(v, 12) for pair in rotations for v in pair], status, gap, round(margin, 12)
         ([1.0, 0.0, 1.0, 0.0], 0, 0.0, 0.585786437627)
         """
-        v1, v2 = _segments(problem, 0), _segments(problem, 1)
-        l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
-        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
-        total, diff = l1 + l2, abs(l1 - l2)
-        squares, s1, s2 = l1 * l1 - l2 * l2, l1 * l1, l2 * l2
-        offset = _scalar_offset(problem)
-        sqrt = math.sqrt
-
-        def solve(params: Mapping) -> ScalarResult:
-            cx, cy = offset(params)
-            dx, dy = -cx, -cy
-            d2 = dx * dx + dy * dy
-            d = sqrt(d2)
-            outer, inner = total - d, d - diff
-            margin = min(outer, inner)
-            if d <= tol and diff <= tol:
-                return ((1.0, 0.0), (1.0, 0.0)), (), _INDETERMINATE, 0.0, 0.0
-            if margin < -tol:
-                return ((1.0, 0.0), (1.0, 0.0)), (), _UNREACHABLE, max(-margin, 0.0), 0.0
-            area16 = max(outer, 0.0) * (total + d) * max(inner, 0.0) * (d + diff)
-            safe = d2 if d2 > 0.0 else 1.0
-            along = (d2 + squares) / (2.0 * safe)
-            across = sigma * sqrt(area16) / (2.0 * safe)
-            w1x, w1y = along * dx - across * dy, along * dy + across * dx
-            r1 = _scalar_rotation(v1, w1x, w1y, s1)
-            r2 = _scalar_rotation(v2, dx - w1x, dy - w1y, s2)
-            return (r1, r2), (), _CLOSED, 0.0, max(margin, 0.0)
-        return solve
+        return scalar_forms.rrr(segments(problem, 0), segments(problem, 1), self.mode(problem, scale),
+                          SINGULAR_TOLERANCE * scale, problem.cycles[0].offset)
 
     @staticmethod
-    def _lean(v1, v2, l1, l2, cx, cy, sigma, tol) -> BlockResult:
+    def _lean(v1: Vector, v2: Vector, l1: float, l2: float, cx: FloatArray, cy: FloatArray, sigma: int,
+              tol: float) -> BlockResult:
         """The same closed form with the fewest array operations (for sweeps).
 
         The reachable test compares squared spans (no square root), Δ comes
@@ -389,11 +278,11 @@ class DyadRRR(_Analytic):
             w1y = along * cy
             w1y += across * cx
 
-        def first():
+        def first() -> tuple[FloatArray, FloatArray]:
             a, b = v1[0] / (l1 * l1), v1[1] / (l1 * l1)
             return a * w1x + b * w1y, a * w1y - b * w1x
 
-        def second():
+        def second() -> tuple[FloatArray, FloatArray]:
             a, b = v2[0] / (l2 * l2), v2[1] / (l2 * l2)
             w2x, w2y = -cx - w1x, -cy - w1y
             return a * w2x + b * w2y, a * w2y - b * w2x
@@ -401,11 +290,6 @@ class DyadRRR(_Analytic):
         zero = np.zeros(())
         return BlockResult((Lazy(first), Lazy(second)), (), (~closed).astype(np.int8), zero, zero,
                            closed_mask=closed)
-
-
-def _slide_term(problem: LoopProblem):
-    terms = [t for t in problem.cycles[0].terms if t.slide is not None]
-    return terms[0] if len(terms) == 1 else None
 
 
 class DyadRRP(_Analytic):
@@ -416,30 +300,30 @@ class DyadRRP(_Analytic):
     def supports(self, problem: LoopProblem) -> bool:
         if len(problem.cycles) != 1 or problem.relations or len(problem.angles) != 1 or len(problem.slides) != 1:
             return False
-        term = _slide_term(problem)
-        return term is not None and term.angle is None and np.hypot(*_segments(problem, 0)) > 0
+        term = slide_term(problem)
+        return term is not None and term.angle is None and bool(np.hypot(*segments(problem, 0)) > 0)
 
     def _reference_along(self, problem: LoopProblem) -> float:
-        cx, cy = _reference_offset(problem)
-        wx, wy = _direction(problem, problem.reference)
+        cx, cy = reference_offset(problem)
+        wx, wy = direction(problem, problem.reference)
         return float(cx * wx + cy * wy)
 
     def mode(self, problem: LoopProblem, scale: float = 1.0) -> int:
         # s = -c.w + σ root vanishes in the reference pose, so σ = sign(c.w) there
-        return _mode(self._reference_along(problem), SINGULAR_TOLERANCE * scale)
+        return mode_sign(self._reference_along(problem), SINGULAR_TOLERANCE * scale)
 
     def singular_reference(self, problem: LoopProblem, scale: float) -> bool:
         return abs(self._reference_along(problem)) <= SINGULAR_TOLERANCE * scale
 
-    def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
+    def solve(self, problem: LoopProblem, params: Params, *, scale: float = 1.0, guess: ArrayLike | None = None,
               path: bool = False, detail: bool = True) -> BlockResult:
         """Solve every sample at once; along a path (``path``) follow the nearest branch."""
-        v = _segments(problem, 0)
+        v = segments(problem, 0)
         length = float(np.hypot(*v))
-        cx, cy = _offset(problem, params)
-        wx, wy = _direction(problem, params)
+        cx, cy = offset(problem, params)
+        wx, wy = direction(problem, params)
         sigma, modes = self.mode(problem, scale), None
-        spans = _along_path(path, cx, cy, wx, wy)
+        spans = along_path(path, cx, cy, wx, wy)
         if spans is not None:
             cx, cy, wx, wy = spans
         along = cx * wx + cy * wy
@@ -455,33 +339,16 @@ class DyadRRP(_Analytic):
             s = np.where(other, flip, s)
             modes = mode_signs(sigma, other)
         tx, ty = -cx - s * wx, -cy - s * wy
-        rot = _rotation_onto(v, tx, ty, length * length, closed)
-        status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
-        return _finish(problem, (rot,), (s,), status, -margin, margin, modes)
+        rot = rotation_onto(v, tx, ty, length * length, closed)
+        return finish((rot,), (s,), _status(closed), -margin, margin, modes)
 
     def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
         """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
-        v = _segments(problem, 0)
-        length = float(np.hypot(*v))
-        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
-        term = _slide_term(problem)
-        key, sign = term.direction, term.sign
-        offset = _scalar_offset(problem)
-
-        def solve(params: Mapping) -> ScalarResult:
-            cx, cy = offset(params)
-            ux, uy = params[key]
-            wx, wy = sign * ux, sign * uy
-            along = cx * wx + cy * wy
-            off_line = abs(cx * wy - cy * wx)
-            margin = length - off_line
-            if margin < -tol:
-                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_UNREACHABLE, -margin, margin)
-            root = math.sqrt(max(margin, 0.0) * (length + off_line))
-            s = -along + sigma * root
-            rot = _scalar_rotation(v, -cx - s * wx, -cy - s * wy, length * length)
-            return (rot,), (s,), *_scalar_finish(_CLOSED, -margin, margin)
-        return solve
+        term = _slide(problem)
+        if term.direction is None:
+            raise ValueError(f"{problem.label or 'the problem'} slides along no known direction")
+        return scalar_forms.rrp(segments(problem, 0), self.mode(problem, scale), SINGULAR_TOLERANCE * scale,
+                          problem.cycles[0].offset, term.direction, term.sign)
 
 
 class DyadRPR(_Analytic):
@@ -492,28 +359,31 @@ class DyadRPR(_Analytic):
     def supports(self, problem: LoopProblem) -> bool:
         if len(problem.cycles) != 1 or problem.relations or len(problem.angles) != 1 or len(problem.slides) != 1:
             return False
-        term = _slide_term(problem)
+        term = slide_term(problem)
         return term is not None and term.angle == 0
 
-    def _geometry(self, problem):
-        v = _segments(problem, 0)
-        term = _slide_term(problem)
+    def _geometry(self, problem: LoopProblem) -> tuple[Vector, Vector, float, float]:
+        """The segment ``v``, the slide axis ``u``, ``v.u`` and ``|v x u|``."""
+        v = segments(problem, 0)
+        term = _slide(problem)
+        if term.vector is None:
+            raise ValueError(f"{problem.label or 'the problem'}: the slide turning with the link has no axis")
         u = (term.sign * term.vector[0], term.sign * term.vector[1])
         return v, u, v[0] * u[0] + v[1] * u[1], abs(v[0] * u[1] - v[1] * u[0])
 
     def mode(self, problem: LoopProblem, scale: float = 1.0) -> int:
-        return _mode(self._geometry(problem)[2], SINGULAR_TOLERANCE * scale)
+        return mode_sign(self._geometry(problem)[2], SINGULAR_TOLERANCE * scale)
 
     def singular_reference(self, problem: LoopProblem, scale: float) -> bool:
         return abs(self._geometry(problem)[2]) <= SINGULAR_TOLERANCE * scale
 
-    def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
+    def solve(self, problem: LoopProblem, params: Params, *, scale: float = 1.0, guess: ArrayLike | None = None,
               path: bool = False, detail: bool = True) -> BlockResult:
         """Solve every sample at once; along a path (``path``) follow the nearest branch."""
         v, u, along, off_line = self._geometry(problem)
-        cx, cy = _offset(problem, params)
+        cx, cy = offset(problem, params)
         sigma, modes = self.mode(problem, scale), None
-        spans = _along_path(path, cx, cy)
+        spans = along_path(path, cx, cy)
         if spans is not None:
             cx, cy = spans
         d = np.sqrt(cx * cx + cy * cy)
@@ -524,7 +394,7 @@ class DyadRPR(_Analytic):
         root = np.sqrt(np.maximum(margin, 0.0) * (d + off_line))
         safe = np.where(closed, d * d, 1.0)
 
-        def turn(slide):
+        def turn(slide: FloatArray) -> tuple[FloatArray, FloatArray]:
             # rotate v + s u onto -c: cos = e.(-c)/d^2, sin = e x (-c)/d^2
             ex, ey = v[0] + slide * u[0], v[1] + slide * u[1]
             return (np.where(closed, -(ex * cx + ey * cy) / safe, 1.0),
@@ -532,7 +402,7 @@ class DyadRPR(_Analytic):
 
         s = np.where(closed, -along + sigma * root, 0.0)
         cos, sin = turn(s)
-        status = np.where(closed, Status.CLOSED, np.where(indeterminate, Status.INDETERMINATE, Status.UNREACHABLE))
+        status = _status(closed, indeterminate)
         if spans is not None:
             flip = np.where(closed, -along - sigma * root, 0.0)
             fcos, fsin = turn(flip)
@@ -543,34 +413,18 @@ class DyadRPR(_Analytic):
             # the ends coincide on the slide's line crossed along the path: the link turns the way
             # between its neighbours
             kept = np.flatnonzero(source[:, 0] >= 0)
-            cos[kept], sin[kept] = _between(cos, sin, source[kept])
+            cos[kept], sin[kept] = between(cos, sin, source[kept])
             s[kept] = -along
             status[kept] = Status.CLOSED
             modes = mode_signs(sigma, other)
         gap = np.where(status == Status.UNREACHABLE, -margin, 0.0)
-        return _finish(problem, ((cos, sin),), (s,), status, gap, margin, modes)
+        return finish(((cos, sin),), (s,), status, gap, margin, modes)
 
     def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
         """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
         v, u, along, off_line = self._geometry(problem)
-        sigma, tol = self.mode(problem, scale), SINGULAR_TOLERANCE * scale
-        offset = _scalar_offset(problem)
-
-        def solve(params: Mapping) -> ScalarResult:
-            cx, cy = offset(params)
-            d = math.sqrt(cx * cx + cy * cy)
-            margin = d - off_line
-            if d <= tol and off_line <= tol:
-                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_INDETERMINATE, 0.0, margin)
-            if margin < -tol:
-                return ((1.0, 0.0),), (0.0,), *_scalar_finish(_UNREACHABLE, -margin, margin)
-            root = math.sqrt(max(margin, 0.0) * (d + off_line))
-            s = -along + sigma * root
-            ex, ey = v[0] + s * u[0], v[1] + s * u[1]
-            safe = d * d
-            rot = (-(ex * cx + ey * cy) / safe, -(ex * cy - ey * cx) / safe)
-            return (rot,), (s,), *_scalar_finish(_CLOSED, 0.0, margin)
-        return solve
+        return scalar_forms.rpr(v, u, along, off_line, self.mode(problem, scale), SINGULAR_TOLERANCE * scale,
+                          problem.cycles[0].offset)
 
 
 class RigidClosure(_Analytic):
@@ -582,61 +436,39 @@ class RigidClosure(_Analytic):
         if len(problem.cycles) != 1 or problem.relations or problem.unknowns != 1:
             return False
         if problem.angles:
-            return np.hypot(*_segments(problem, 0)) > 0 and _slide_term(problem) is None
-        term = _slide_term(problem)
+            return bool(np.hypot(*segments(problem, 0)) > 0) and slide_term(problem) is None
+        term = slide_term(problem)
         return term is not None and term.angle is None
 
     def mode(self, problem: LoopProblem, scale: float = 1.0) -> int:
         return 1
 
-    def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
+    def solve(self, problem: LoopProblem, params: Params, *, scale: float = 1.0, guess: ArrayLike | None = None,
               path: bool = False, detail: bool = True) -> BlockResult:
         """Solve every sample at once, in the least-squares sense."""
-        cx, cy = _offset(problem, params)
+        cx, cy = offset(problem, params)
         tol = OVERDETERMINED_TOLERANCE * scale
         if problem.angles:
-            v = _segments(problem, 0)
+            v = segments(problem, 0)
             length = float(np.hypot(*v))
             d = np.sqrt(cx * cx + cy * cy)
             gap = np.abs(d - length)
             closed = (gap <= tol) & (d > 0)
             safe = np.where(closed, length * d, 1.0)
-            rot = _rotation_onto(v, -cx, -cy, safe, closed)
-            status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
-            return _finish(problem, (rot,), (), status, gap, tol - gap)
-        wx, wy = _direction(problem, params)
+            rot = rotation_onto(v, -cx, -cy, safe, closed)
+            return finish((rot,), (), _status(closed), gap, tol - gap)
+        wx, wy = direction(problem, params)
         gap = np.abs(cx * wy - cy * wx)
         closed = gap <= tol
         s = np.where(closed, -(cx * wx + cy * wy), 0.0)
-        status = np.where(closed, Status.CLOSED, Status.UNREACHABLE)
-        return _finish(problem, (), (s,), status, gap, tol - gap)
+        return finish((), (s,), _status(closed), gap, tol - gap)
 
     def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
         """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
         tol = OVERDETERMINED_TOLERANCE * scale
-        offset = _scalar_offset(problem)
         if problem.angles:
-            v = _segments(problem, 0)
-            length = float(np.hypot(*v))
-
-            def turn(params: Mapping) -> ScalarResult:
-                cx, cy = offset(params)
-                d = math.sqrt(cx * cx + cy * cy)
-                gap = abs(d - length)
-                if gap <= tol and d > 0:
-                    rot = _scalar_rotation(v, -cx, -cy, length * d)
-                    return (rot,), (), *_scalar_finish(_CLOSED, gap, tol - gap)
-                return ((1.0, 0.0),), (), *_scalar_finish(_UNREACHABLE, gap, tol - gap)
-            return turn
-        term = _slide_term(problem)
-        key, sign = term.direction, term.sign
-
-        def slide(params: Mapping) -> ScalarResult:
-            cx, cy = offset(params)
-            ux, uy = params[key]
-            wx, wy = sign * ux, sign * uy
-            gap = abs(cx * wy - cy * wx)
-            if gap <= tol:
-                return (), (-(cx * wx + cy * wy),), *_scalar_finish(_CLOSED, gap, tol - gap)
-            return (), (0.0,), *_scalar_finish(_UNREACHABLE, gap, tol - gap)
-        return slide
+            return scalar_forms.rigid_turn(segments(problem, 0), tol, problem.cycles[0].offset)
+        term = _slide(problem)
+        if term.direction is None:
+            raise ValueError(f"{problem.label or 'the problem'} slides along no known direction")
+        return scalar_forms.rigid_slide(tol, problem.cycles[0].offset, term.direction, term.sign)

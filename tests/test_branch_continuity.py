@@ -16,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from oracles.newton_path import follow_each
 
 import mechanisms
 from solvers.base import Status
-from solvers.newton import NewtonSolver
+from solvers.newton import path as newton_path
 from topo.analysis import assembly_plan
 from topo.kinematics.gaits import interpolate
 from topo.loader import load, load_text
@@ -184,7 +185,7 @@ def test_fast_path_equals_sample_by_sample_continuation(case, monkeypatch):
         plan = assembly_plan(load_text(CROSSING, "leg.yaml"), "newton")
         inputs = _route(161)
     fast = plan.solve(inputs, path=True)
-    monkeypatch.setattr(NewtonSolver, "_follow", NewtonSolver._follow_each)
+    monkeypatch.setattr(newton_path, "follow", follow_each)
     each = plan.solve(inputs, path=True)
     assert fast.reachable.mean() > 0.5 and np.array_equal(fast.reachable, each.reachable)
     for loop in fast.status:

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import BUNDLED, loaded
+from oracles.sympy_equations import compiled_equations
 
-from solvers import newton
 from solvers.base import Status
-from solvers.newton import NewtonSolver, compiled_equations, loop_equations
+from solvers.newton import NewtonSolver, equations, loop_equations
 from topo.analysis import assembly_plan
 from topo.kinematics.plan import Close
 from topo.loader import load, load_text
@@ -221,7 +221,7 @@ def test_solutions_with_the_direct_equations_equal_those_with_sympy(monkeypatch)
     plan = assembly_plan(m)
     inputs = {"B1": np.linspace(-40.0, -20.0, 7)}
     direct = plan.solve(inputs)
-    monkeypatch.setattr(newton, "loop_equations", compiled_equations)  # the solver looks it up per solve
+    monkeypatch.setattr(equations, "loop_equations", compiled_equations)  # the solver looks it up per solve
     symbolic = plan.solve(inputs)
     assert direct.reachable.tolist() == symbolic.reachable.tolist() and direct.reachable.any()
     for pin in m.pins:
