@@ -34,11 +34,12 @@ Examples
 from __future__ import annotations
 
 import warnings
-from collections.abc import Mapping
 from importlib import metadata
 from typing import Protocol, runtime_checkable
 
-from .base import BlockResult, Cycle, LoopProblem, Relation, Status, Term, UnknownSolverError
+from numpy.typing import ArrayLike
+
+from .base import BlockResult, Cycle, LoopProblem, Params, Relation, Status, Term, UnknownSolverError
 from .dyad import DyadRPR, DyadRRP, DyadRRR, RigidClosure, circle_intersection
 from .newton import NewtonSolver
 
@@ -85,7 +86,7 @@ class PositionSolver(Protocol):
     def singular_reference(self, problem: LoopProblem, scale: float) -> bool:
         """Whether ``problem``'s reference pose is singular (its assembly mode is ambiguous)."""
 
-    def solve(self, problem: LoopProblem, params: Mapping, *, scale: float = 1.0, guess=None,
+    def solve(self, problem: LoopProblem, params: Params, *, scale: float = 1.0, guess: ArrayLike | None = None,
               path: bool = False, detail: bool = True) -> BlockResult:
         """Close ``problem`` for every sample of ``params`` (arrays that broadcast).
 
@@ -104,9 +105,9 @@ _registry: dict[str, PositionSolver] = dict(BUILTIN)
 _plugins_loaded = False
 
 
-def _check(solver, origin: str) -> PositionSolver:
-    if isinstance(solver, type):
-        solver = solver()
+def _check(candidate: object, origin: str) -> PositionSolver:
+    """``candidate`` (an instance of it, if a class) as a solver; TypeError if it is not one."""
+    solver: object = candidate() if isinstance(candidate, type) else candidate
     if not isinstance(solver, PositionSolver) or not isinstance(getattr(solver, "name", None), str):
         raise TypeError(f"{origin} is not a position solver: it needs name, analytic, supports, "
                         "singular_reference and solve (see solvers.PositionSolver)")
@@ -134,7 +135,7 @@ def available() -> dict[str, PositionSolver]:
     return dict(_registry)
 
 
-def register(solver, *, replace: bool = False) -> PositionSolver:
+def register(solver: object, *, replace: bool = False) -> PositionSolver:
     """Register a solver object (or class) under its ``name``; return it.
 
     Raises
@@ -145,11 +146,11 @@ def register(solver, *, replace: bool = False) -> PositionSolver:
         If it lacks the attributes of :class:`PositionSolver`.
     """
     _load_plugins()
-    solver = _check(solver, repr(solver))
-    if solver.name in _registry and not replace:
-        raise ValueError(f"a solver named {solver.name!r} is already registered")
-    _registry[solver.name] = solver
-    return solver
+    checked = _check(solver, repr(solver))
+    if checked.name in _registry and not replace:
+        raise ValueError(f"a solver named {checked.name!r} is already registered")
+    _registry[checked.name] = checked
+    return checked
 
 
 def unregister(name: str) -> None:

@@ -61,6 +61,7 @@ from .onecycle import (
     SINGULAR_TOLERANCE,
     direction,
     finish,
+    known_slide,
     mode_sign,
     offset,
     reference_offset,
@@ -344,9 +345,7 @@ class DyadRRP(_Analytic):
 
     def scalar(self, problem: LoopProblem, scale: float = 1.0) -> ScalarSolve:
         """The closure of one pose on floats (the arithmetic of :meth:`solve`)."""
-        term = _slide(problem)
-        if term.direction is None:
-            raise ValueError(f"{problem.label or 'the problem'} slides along no known direction")
+        term = known_slide(problem)
         return scalar_forms.rrp(segments(problem, 0), self.mode(problem, scale), SINGULAR_TOLERANCE * scale,
                           problem.cycles[0].offset, term.direction, term.sign)
 
@@ -468,7 +467,5 @@ class RigidClosure(_Analytic):
         tol = OVERDETERMINED_TOLERANCE * scale
         if problem.angles:
             return scalar_forms.rigid_turn(segments(problem, 0), tol, problem.cycles[0].offset)
-        term = _slide(problem)
-        if term.direction is None:
-            raise ValueError(f"{problem.label or 'the problem'} slides along no known direction")
+        term = known_slide(problem)
         return scalar_forms.rigid_slide(tol, problem.cycles[0].offset, term.direction, term.sign)

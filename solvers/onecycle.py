@@ -22,11 +22,14 @@ The cycle of two unit bars from the origin reaching the point (1, 1):
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .base import BlockResult, BoolArray, FloatArray, LoopProblem, Params, Status, StatusArray, Term, Vector
 
-__all__ = ["SINGULAR_TOLERANCE", "OVERDETERMINED_TOLERANCE", "segments", "slide_term", "offset",
+__all__ = ["SINGULAR_TOLERANCE", "OVERDETERMINED_TOLERANCE", "segments", "slide_term", "KnownSlide",
+           "known_slide", "offset",
            "reference_offset", "direction", "mode_sign", "rotation_onto", "finish"]
 
 #: A loop that misses closing by less than this (times the mechanism's size)
@@ -53,6 +56,22 @@ def slide_term(problem: LoopProblem) -> Term | None:
     return terms[0] if len(terms) == 1 else None
 
 
+@dataclass(frozen=True, slots=True)
+class KnownSlide:
+    """A slide along a known direction: the parameter ``direction`` holds the unit axis, times ``sign``."""
+
+    direction: str
+    sign: int
+
+
+def known_slide(problem: LoopProblem) -> KnownSlide:
+    """The only slide term of the only cycle, along a known direction (ValueError if there is none)."""
+    term = slide_term(problem)
+    if term is None or term.direction is None:
+        raise ValueError(f"{problem.label or 'the problem'} has no slide along a known direction")
+    return KnownSlide(term.direction, term.sign)
+
+
 def offset(problem: LoopProblem, params: Params) -> tuple[FloatArray, FloatArray]:
     """The known offset ``c`` of the only cycle, as arrays (0 when the cycle has none)."""
     key = problem.cycles[0].offset
@@ -70,9 +89,7 @@ def reference_offset(problem: LoopProblem) -> Vector:
 
 def direction(problem: LoopProblem, params: Params) -> tuple[FloatArray, FloatArray]:
     """The known slide direction of the only slide term, with its sign."""
-    term = slide_term(problem)
-    if term is None or term.direction is None:
-        raise ValueError(f"{problem.label or 'the problem'} has no slide along a known direction")
+    term = known_slide(problem)
     x, y = params[term.direction]
     return term.sign * np.asarray(x, dtype=float), term.sign * np.asarray(y, dtype=float)
 

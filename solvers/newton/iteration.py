@@ -76,7 +76,7 @@ def levenberg_marquardt(system: System, x: FloatArray, p: FlatParams, tol: float
                         iterations: int = 60) -> FloatArray:
     """Refine ``x`` (S, n) in place; return the squared residual norms (S,)."""
     f, jac = system(x, p)
-    f2 = np.einsum("sm,sm->s", f, f)
+    f2: FloatArray = np.einsum("sm,sm->s", f, f)
     damping = np.full(x.shape[0], 1e-4)
     active = f2 > tol * tol
     floor = (1e-12 * scale) ** 2
@@ -109,7 +109,8 @@ def distance(system: System, x: FloatArray, y: FloatArray) -> FloatArray:
     """Largest difference of unknowns (S,), rotations compared modulo a full turn."""
     d = x - y
     d[:, :system.angles] = (d[:, :system.angles] + np.pi) % (2 * np.pi) - np.pi
-    return np.max(np.abs(d), axis=1) if d.shape[1] else np.zeros(d.shape[0])
+    largest: FloatArray = np.max(np.abs(d), axis=1) if d.shape[1] else np.zeros(d.shape[0])
+    return largest
 
 
 def sign(system: System, x: FloatArray, p: FlatParams) -> NDArray[np.int_]:
@@ -117,7 +118,8 @@ def sign(system: System, x: FloatArray, p: FlatParams) -> NDArray[np.int_]:
     if not system.square or x.shape[0] == 0:
         return np.zeros(x.shape[0], dtype=int)
     _, jac = system(x, p)
-    return np.sign(np.linalg.det(jac)).astype(int)
+    det: FloatArray = np.linalg.det(jac)
+    return np.sign(det).astype(int)
 
 
 def classify(system: System, x: FloatArray, p: FlatParams, f2: FloatArray, tol: float, mode: int) -> StatusArray:

@@ -62,7 +62,7 @@ def continuous(system: System, x: FloatArray, status: StatusArray, p: FlatParams
     between them (Newton contracts toward that root: following the path
     from ``i - 1`` finds it).
     """
-    ok = (status[1:] == Status.CLOSED) & (status[:-1] == Status.CLOSED)
+    ok: BoolArray = (status[1:] == Status.CLOSED) & (status[:-1] == Status.CLOSED)
     index = np.flatnonzero(ok) + 1
     if index.size == 0:
         return ok

@@ -123,7 +123,7 @@ def _result(system: System, x: FloatArray, p: FlatParams, f2: FloatArray, status
     return BlockResult(
         rotations=tuple((shaped(np.cos(angles[:, k])), shaped(np.sin(angles[:, k]))) for k in range(na)),
         slides=tuple(shaped(slides[:, k]) for k in range(slides.shape[1])),
-        status=shaped(status.astype(np.int8)),
+        status=status.astype(np.int8).reshape(shape),
         gap=shaped(gap),
         margin=shaped(margin),
     )

@@ -40,8 +40,8 @@ import numpy as np
 
 import solvers as solver_registry
 from solvers.onecycle import SINGULAR_TOLERANCE
+from solvers.onecycle import known_slide as _slide_term
 from solvers.onecycle import segments as _segments
-from solvers.onecycle import slide_term as _slide_term
 from topo import cache
 from topo.errors import UsageError
 from topo.kinematics.assembly import AssemblyPlan
