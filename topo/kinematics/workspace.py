@@ -36,6 +36,7 @@ import numpy as np
 
 from topo.errors import UsageError
 from topo.kinematics.assembly import RESIDUAL_TOLERANCE, AssemblyPlan
+from topo.kinematics.margins import loop_margins
 from topo.kinematics.sweepkernel import compile_sweep, plan_sites
 from topo.model import JointKind
 
@@ -140,8 +141,6 @@ def singularity_margins(plan: AssemblyPlan, grid: int, limit: int = MARGIN_SAMPL
     >>> m["samples"], round(m["min"], 3), m["near_singular"]
     (636, 0.084, 0.0)
     """
-    from topo.kinematics.margins import loop_margins
-
     values = grid_values(plan, grid)
     k = len(values)
     per_axis = max(1, int(math.floor(limit ** (1.0 / k) + 1e-9))) if k else 1
@@ -225,10 +224,10 @@ def sweep(plan: AssemblyPlan, grid: int, *, chunk: int = CHUNK, keep: int = 0,
     sizes = [len(v) for v in values]
     samples = int(math.prod(sizes))
     if kernel not in ("numpy", "numba", "auto"):
-        raise UsageError(f"--kernel: unknown kernel {kernel!r} (choose from auto, numpy, numba)")
+        raise UsageError(f"{kernel!r}: unknown kernel (choose from auto, numpy, numba)", option="kernel")
     if keep and kernel == "numba":
-        raise UsageError("--kernel numba gives counts and bounds only, not the positions a plot needs; "
-                         "use --kernel numpy or auto")
+        raise UsageError("numba gives counts and bounds only, not the positions a plot needs; "
+                         "choose numpy or auto", option="kernel")
     if not keep and (kernel == "numba" or (kernel == "auto" and samples >= AUTO_SAMPLES)):
 
         compiled = compile_sweep(plan, kernel, sizes)
