@@ -198,7 +198,16 @@ class LoopProblem:
         return (float(value[0]), float(value[1]))
 
     def reference_value(self, name: str) -> float:
-        """The scalar parameter ``name`` in the reference pose (0 where not given: a relation's value)."""
+        """The scalar parameter ``name`` in the reference pose (0 where not given: a relation's value).
+
+        >>> p = LoopProblem((), (), (), reference={"c0": (1.0, 2.0), "r1": 0.5})
+        >>> p.reference_value("r1"), p.reference_value("r2")
+        (0.5, 0.0)
+        >>> p.reference_value("c0")
+        Traceback (most recent call last):
+        ...
+        TypeError: parameter 'c0' of the problem is a vector, not a number
+        """
         value = self.reference.get(name, 0.0)
         if not isinstance(value, (int, float)):
             raise TypeError(f"parameter {name!r} of {self.label or 'the problem'} is a vector, not a number")

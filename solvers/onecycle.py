@@ -65,7 +65,18 @@ class KnownSlide:
 
 
 def known_slide(problem: LoopProblem) -> KnownSlide:
-    """The only slide term of the only cycle, along a known direction (ValueError if there is none)."""
+    """The only slide term of the only cycle, along a known direction (ValueError if there is none).
+
+    >>> from solvers.base import Cycle, LoopProblem, Term
+    >>> slider = LoopProblem(("crank",), ("s",), (Cycle((Term((1.0, 0.0), angle=0),
+    ...                      Term(None, slide=0, direction="u", sign=-1)), "c0"),), label="L1")
+    >>> known_slide(slider)
+    KnownSlide(direction='u', sign=-1)
+    >>> known_slide(LoopProblem(("b",), (), (Cycle((Term((1.0, 0.0), angle=0),), "c0"),), label="L2"))
+    Traceback (most recent call last):
+    ...
+    ValueError: L2 has no slide along a known direction
+    """
     term = slide_term(problem)
     if term is None or term.direction is None:
         raise ValueError(f"{problem.label or 'the problem'} has no slide along a known direction")
