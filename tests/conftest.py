@@ -119,8 +119,28 @@ def board(request):
         made.close()
 
 
+def pytest_sessionfinish(session):
+    """On an xdist worker, hand the corpus counts to the controller (see :func:`pytest_testnodedown`)."""
+    import sys
+
+    corpus = sys.modules.get("corpus")
+    if hasattr(session.config, "workeroutput") and corpus is not None:
+        session.config.workeroutput["corpus_tally"] = dict(corpus.TALLY)
+
+
+@pytest.hookimpl(optionalhook=True)  # an xdist hook: without xdist there is no worker to hear from
+def pytest_testnodedown(node, error):
+    """Add an xdist worker's corpus counts to the controller's."""
+    counts = getattr(node, "workeroutput", {}).get("corpus_tally")
+    if counts:
+        import corpus
+
+        for key, value in counts.items():
+            corpus.TALLY[key] += value
+
+
 def pytest_terminal_summary(terminalreporter):
-    """Print the counts of the generated-mechanism corpus when its tests ran."""
+    """Print the counts of the generated-mechanism corpus when its tests ran (every worker's, under xdist)."""
     import sys
 
     corpus = sys.modules.get("corpus")

@@ -45,9 +45,10 @@ def test_other_origins_are_refused_even_with_the_token(origin):
     assert reason == f"origin {origin!r} is not this server"
 
 
-@pytest.mark.parametrize("query", ["", "token=", "token=" + TOKEN[:-1], "token=" + TOKEN + "x",
-                                   "token=" + TOKEN.upper(), "tok=" + TOKEN])
+# the queries are made from the random token inside the test, so the test ids are the same in every process
+@pytest.mark.parametrize("query", ["", "token=", "token={short}", "token={token}x", "token={upper}", "tok={token}"])
 def test_missing_or_wrong_tokens_are_refused(query):
+    query = query.format(token=TOKEN, short=TOKEN[:-1], upper=TOKEN.upper())
     assert GUARD.refusal(headers(Host="127.0.0.1:48123"), parse_qs(query)) == "missing or wrong token"
 
 
