@@ -221,9 +221,12 @@ def scaling(rounds: int) -> None:
                                    "--port", "0", "--no-dashboard", "--scheduler-file", str(file)],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
         try:
-            while not file.exists():
-                time.sleep(0.1)
-            address = json.loads(file.read_text())["address"]
+            while True:  # until the scheduler has written the whole file
+                try:
+                    address = json.loads(file.read_text())["address"]
+                    break
+                except (OSError, ValueError, KeyError):
+                    time.sleep(0.1)
             procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
                                            "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))

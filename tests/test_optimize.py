@@ -153,6 +153,17 @@ def test_path_synthesis_converges_to_the_known_point(spec_file):
     assert math.dist((result.parameters["P.x"], result.parameters["P.y"]), TRUE_P) < 1e-2
 
 
+def _scheduler_address(path: Path, deadline: float) -> str:
+    """The address a starting ``dask scheduler`` writes to ``path``, once the whole file is there."""
+    while True:
+        try:
+            return json.loads(path.read_text())["address"]
+        except (OSError, ValueError, KeyError):  # not written yet, or written halfway
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.1)
+
+
 @pytest.mark.slow
 def test_same_seed_same_result_with_one_and_two_workers_and_an_external_scheduler(spec_file, tmp_path):
     """In this process, on a local cluster of 1 worker, and on a `dask scheduler` process with 2 `dask worker`s."""
@@ -164,10 +175,7 @@ def test_same_seed_same_result_with_one_and_two_workers_and_an_external_schedule
                                "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
-        deadline = time.monotonic() + 60
-        while not scheduler_file.exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        address = json.loads(scheduler_file.read_text())["address"]
+        address = _scheduler_address(scheduler_file, time.monotonic() + 60)
         procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
                                        "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
                                       env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
