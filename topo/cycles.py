@@ -105,12 +105,23 @@ def _components(nodes: list[Node], edges: list[tuple[Node, Node, list]]) -> int:
     return len({root(n) for n in nodes})
 
 
-def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]]) -> list[list[tuple[Node, Node]]]:
+#: Branch nodes from which Horton's shortest-path trees are read off one table of
+#: distances (scipy's Dijkstra, all roots at once) instead of a Dijkstra per root in Python.
+TABLE_FROM = 150
+
+#: Roots per distance table (bounds its memory: this many rows of branch nodes).
+TABLE_ROWS = 256
+
+
+def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]], *,
+                        table_from: int = TABLE_FROM) -> list[list[tuple[Node, Node]]]:
     """A minimum cycle basis of an undirected simple graph, each cycle as a list of edges.
 
     ``graph`` maps each node to its neighbours: a ``networkx.Graph`` or a
     plain dict of lists (so that solving, which needs the loops, does not
-    have to import networkx).
+    have to import networkx). From ``table_from`` branch nodes on, the
+    shortest-path trees come from a table of distances (:func:`_table_candidates`):
+    the same trees, hence the same basis, in a fraction of the time.
     """
     branch, edges = _reduce(graph)
     if not edges:
@@ -123,28 +134,12 @@ def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]]) -> list[list[tuple
             adjacency[b].append((a, index))
     weight = [len(path) for _, _, path in edges]
     candidates: dict[int, int] = {}  # edge bits -> length
-    for root in branch:
-        dist, mask, order = {root: 0}, {root: 0}, [(0, 0, root)]
-        tick, done = 0, set()
-        while order:  # Dijkstra with the path to each node as edge bits
-            d, _, node = heapq.heappop(order)
-            if node in done:
-                continue
-            done.add(node)
-            for other, index in adjacency[node]:
-                nd = d + weight[index]
-                if other not in dist or nd < dist[other]:
-                    dist[other], mask[other] = nd, mask[node] | (1 << index)
-                    tick += 1
-                    heapq.heappush(order, (nd, tick, other))
-        for index, (a, b, _) in enumerate(edges):
-            bit = 1 << index
-            if a not in mask or b not in mask:
-                continue  # another component
-            if mask[a] & bit or mask[b] & bit or mask[a] & mask[b]:
-                continue  # a tree edge, or paths that share a start: found from another root
-            cycle = mask[a] ^ mask[b] ^ bit
-            candidates.setdefault(cycle, dist[a] + dist[b] + weight[index])
+    if len(branch) >= table_from:
+        for root in _table_candidates(branch, edges, weight, candidates):
+            _root_candidates(root, adjacency, edges, weight, candidates)
+    else:
+        for root in branch:
+            _root_candidates(root, adjacency, edges, weight, candidates)
     basis: dict[int, int] = {}  # pivot bit -> reduced vector
     chosen: list[int] = []
     # shortest first; among equally short cycles the one whose edges come first in the
@@ -167,3 +162,125 @@ def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]]) -> list[list[tuple
             original.extend(edges[index][2])
         result.append(original)
     return result
+
+
+def _root_candidates(root: Node, adjacency: Mapping[Node, list[tuple[Node, int]]],
+                     edges: list[tuple[Node, Node, list]], weight: list[int],
+                     candidates: dict[int, int]) -> None:
+    """Add Horton's candidates of ``root`` to ``candidates`` (edge bits -> length)."""
+    dist, mask, order = {root: 0}, {root: 0}, [(0, 0, root)]
+    tick, done = 0, set()
+    while order:  # Dijkstra with the path to each node as edge bits
+        d, _, node = heapq.heappop(order)
+        if node in done:
+            continue
+        done.add(node)
+        for other, index in adjacency[node]:
+            nd = d + weight[index]
+            if other not in dist or nd < dist[other]:
+                dist[other], mask[other] = nd, mask[node] | (1 << index)
+                tick += 1
+                heapq.heappush(order, (nd, tick, other))
+    for index, (a, b, _) in enumerate(edges):
+        bit = 1 << index
+        if a not in mask or b not in mask:
+            continue  # another component
+        if mask[a] & bit or mask[b] & bit or mask[a] & mask[b]:
+            continue  # a tree edge, or paths that share a start: found from another root
+        cycle = mask[a] ^ mask[b] ^ bit
+        candidates.setdefault(cycle, dist[a] + dist[b] + weight[index])
+
+
+def _table_candidates(branch: list[Node], edges: list[tuple[Node, Node, list]], weight: list[int],
+                      candidates: dict[int, int]) -> list[Node]:
+    """Horton's candidates of every root whose shortest-path tree is unique; returns the others.
+
+    The distances from every root come from scipy's Dijkstra (a table, in C).
+    An edge ``u -> v`` is *tight* from a root when ``d(u) + w = d(v)``; when
+    every node has exactly one tight edge into it, that edge is the one
+    through which :func:`_root_candidates`' Dijkstra reaches it, whatever
+    the order of the heap, so the tree (and each candidate) is the same.
+    Roots with two tight edges into a node (two shortest paths: there the
+    heap's order decides) are returned, for :func:`_root_candidates`. Two
+    paths from the root share an edge exactly when they share their first
+    edge, so a candidate is read off the first edge of every node's path
+    (found by pointer jumping) and only the candidates kept are walked.
+    """
+    import numpy as np  # only for large graphs: small ones stay in plain Python
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    n = len(branch)
+    where = {node: i for i, node in enumerate(branch)}
+    ends = np.array([(where[a], where[b]) for a, b, _ in edges], dtype=np.int64).reshape(-1, 2)
+    w = np.array(weight, dtype=float)
+    lightest: dict[tuple[int, int], float] = {}
+    for (a, b), length in zip(ends.tolist(), weight, strict=True):
+        if a != b:
+            key = (min(a, b), max(a, b))
+            lightest[key] = min(lightest.get(key, length), length)
+    pairs = np.array(list(lightest), dtype=np.int64).reshape(-1, 2)
+    graph = csr_matrix((np.array(list(lightest.values()), dtype=float), (pairs[:, 0], pairs[:, 1])),
+                       shape=(n, n))
+    proper = np.flatnonzero(ends[:, 0] != ends[:, 1])  # self-loops are on no shortest path
+    src = np.concatenate([ends[proper, 0], ends[proper, 1]])
+    dst = np.concatenate([ends[proper, 1], ends[proper, 0]])
+    eid = np.concatenate([proper, proper])
+    left: list[Node] = []
+    for first in range(0, n, TABLE_ROWS):
+        roots = np.arange(first, min(n, first + TABLE_ROWS))
+        rows = len(roots)
+        dist = dijkstra(graph, directed=False, indices=roots)
+        reach = np.isfinite(dist)
+        tight = (dist[:, src] + w[eid] == dist[:, dst]) & reach[:, dst]
+        hit_row, hit = np.nonzero(tight)
+        flat = hit_row * n + dst[hit]
+        count = np.bincount(flat, minlength=rows * n).reshape(rows, n)
+        unique = count[np.arange(rows), roots] == 0
+        count[np.arange(rows), roots] = 1  # the root is reached by no edge
+        unique &= np.all((count == 1) | ~reach, axis=1)
+        parent = np.tile(np.arange(n), (rows, 1))
+        parent_edge = np.full((rows, n), -1, dtype=np.int64)
+        parent.reshape(-1)[flat] = src[hit]
+        parent_edge.reshape(-1)[flat] = eid[hit]
+        # the first edge of every node's path: jump to the root's child, whose tree edge it is
+        top = parent.copy()
+        at_root = top == roots[:, None]
+        top[at_root] = np.nonzero(at_root)[1]  # a child of the root stays put
+        while True:
+            above = np.take_along_axis(top, top, axis=1)
+            if np.array_equal(above, top):
+                break
+            top = above
+        first_edge = np.take_along_axis(parent_edge, top, axis=1)
+        first_edge[np.arange(rows), roots] = -2  # the root's own paths are empty
+        a, b = ends[:, 0], ends[:, 1]
+        index = np.arange(len(edges))
+        tree = (parent_edge[:, a] == index) | (parent_edge[:, b] == index)
+        share = (first_edge[:, a] == first_edge[:, b]) & (first_edge[:, a] != -2)
+        keep = reach[:, a] & reach[:, b] & ~tree & ~share & unique[:, None]
+        for r in range(rows):
+            if not unique[r]:
+                left.append(branch[int(roots[r])])
+                continue
+            up, up_edge, masks = parent[r].tolist(), parent_edge[r].tolist(), {int(roots[r]): 0}
+            row = dist[r]
+            for e in np.flatnonzero(keep[r]).tolist():
+                x, y = int(a[e]), int(b[e])
+                cycle = _path_bits(x, up, up_edge, masks) ^ _path_bits(y, up, up_edge, masks) ^ (1 << e)
+                candidates.setdefault(cycle, int(row[x] + row[y]) + weight[e])
+    return left
+
+
+def _path_bits(node: int, up: list[int], up_edge: list[int], masks: dict[int, int]) -> int:
+    """Edge bits of the tree path to ``node`` (``up``: parents, ``up_edge``: their edges),
+    remembered in ``masks`` along the way (which starts with the root's, 0)."""
+    path = []
+    while node not in masks:
+        path.append(node)
+        node = up[node]
+    bits = masks[node]
+    for u in reversed(path):
+        bits |= 1 << up_edge[u]
+        masks[u] = bits
+    return bits

@@ -258,10 +258,30 @@ def _independent(rows: np.ndarray, order: Iterable[int], threshold: float,
         if norm < NULL_ATOL:
             continue
         basis = store[:len(taken)]
-        rest = row - basis.T @ (basis @ row)
-        rest -= basis.T @ (basis @ rest)  # twice is enough (Kahan)
+        rest = row - _projection(basis, row)
+        rest -= _projection(basis, rest)  # twice is enough (Kahan)
         size = float(np.linalg.norm(rest))
         if size > threshold * norm and len(taken) < room:
             store[len(taken)] = rest / size
             taken.append(i)
     return taken
+
+
+def _projection(basis: np.ndarray, row: np.ndarray) -> np.ndarray:
+    """``basis.T @ (basis @ row)``, touching only the columns where ``row`` is nonzero
+    and the basis rows it meets.
+
+    The null-space rows of a large mechanism are sparse (a pair moves with
+    the few freedoms of its own loops), so a long chain costs linear time,
+    not the product of its pairs and freedoms.
+
+    >>> basis = np.array([[1.0, 0.0, 0.0], [0.0, 0.6, 0.8]])
+    >>> _projection(basis, np.array([2.0, 0.0, 5.0])).tolist()
+    [2.0, 2.4, 3.2]
+    """
+    support = np.flatnonzero(row)
+    if 4 * len(support) > len(row):  # dense enough: plain products
+        return basis.T @ (basis @ row)
+    coefficients = basis[:, support] @ row[support]
+    meets = np.flatnonzero(coefficients)
+    return basis[meets].T @ coefficients[meets]

@@ -441,17 +441,34 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
     built_links: set[str] = set()
     built_pairs: set[str] = set()
     branches: list[Branch] = []
+    # how many of each loop's pairs are not built yet, so that finding the loops a run
+    # completes looks at the loops through the run's pairs only (linear in a long chain)
+    position = {loop.id: i for i, loop in enumerate(loops)}
+    users: dict[str, list[str]] = defaultdict(list)
+    for lid, walk in walks.items():
+        for pair in dict.fromkeys(move.pair for move in walk):
+            users[pair].append(lid)
+    missing = {lid: len({move.pair for move in walk}) for lid, walk in walks.items()}
+    complete = {lid for lid, count in missing.items() if count == 0}
 
     def add(moves, loop_id):
         branches.append(Branch(tuple(m.pair for m in moves), moves[0].start, moves[-1].end, loop_id))
+        for pair in {m.pair for m in moves} - built_pairs:
+            for lid in users[pair]:
+                missing[lid] -= 1
+                if not missing[lid] and lid in waiting:
+                    complete.add(lid)
         built_pairs.update(m.pair for m in moves)
         built_links.update(m.start for m in moves)
         built_links.update(m.end for m in moves)
 
     remaining = list(loops)
+    waiting = {loop.id: loop for loop in loops}  # ``remaining`` by id
     if remaining:
         first = next((l for l in remaining if mechanism.ground in touches[l.id]), remaining[0])
         remaining.remove(first)
+        complete.discard(first.id)
+        del waiting[first.id]
         walk = walks[first.id]
         base = mechanism.ground if mechanism.ground in touches[first.id] else walk[0].start
         i0 = next(i for i, move in enumerate(walk) if move.start == base)
@@ -497,6 +514,8 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
                 raise RuntimeError("loops not connected to the built part")
             continue
         remaining.remove(ready)
+        complete.discard(ready.id)
+        del waiting[ready.id]
         walk = walks[ready.id]
         new = [move.pair not in built_pairs for move in walk]
         if not any(new):
@@ -515,10 +534,11 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
             # A run that completes a loop still to come closes that loop, and its ξ is that
             # loop's (labelled with this one, the other was left with ξ = 0); this loop keeps
             # its first run that completes nothing else, or its last.
-            done = built_pairs | {move.pair for move in run}
-            other = next((l for l in remaining if {move.pair for move in walks[l.id]} <= done), None)
+            other = _first_completed(run, built_pairs, users, missing, complete, waiting, position)
             if other is not None and (own or k < len(runs) - 1):
                 remaining.remove(other)
+                complete.discard(other.id)
+                del waiting[other.id]
                 add(run, other.id)
             else:
                 own = True
@@ -526,6 +546,24 @@ def decompose(mechanism: Mechanism, loops: Sequence[Loop]) -> tuple[Branch, ...]
     while grow_open_chain():
         pass
     return tuple(branches)
+
+
+def _first_completed(run, built_pairs: set[str], users: dict[str, list[str]], missing: dict[str, int],
+                     complete: set[str], waiting: dict[str, Loop], position: dict[str, int]) -> Loop | None:
+    """The first loop still waiting whose pairs are all built once ``run`` is (None if none).
+
+    ``missing`` counts each loop's pairs not in ``built_pairs``; ``complete``
+    holds the waiting loops with none missing; ``waiting`` maps the ids of
+    the loops still to come to them; ``position`` gives each loop's place in the loop order.
+    """
+    fresh = {move.pair for move in run} - built_pairs
+    hits: dict[str, int] = defaultdict(int)
+    for pair in fresh:
+        for lid in users[pair]:
+            hits[lid] += 1
+    done = [lid for lid in complete | {lid for lid, count in hits.items() if count == missing[lid]}
+            if lid in waiting]
+    return waiting[min(done, key=position.__getitem__)] if done else None
 
 
 def _reduce_block(edges: list[tuple[str, str, PocSet]], x: str, y: str) -> PocSet | None:
