@@ -283,11 +283,12 @@ def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], mobility: Mobi
     chains = []
     known = {body_of[mechanism.ground]}
     order = {j.name: i for i, j in enumerate(mechanism.joints)}
+    link_order = {x.name: i for i, x in enumerate(mechanism.links)}
     for group, edges, exact in found:
         local = {n: (_FRAME if u in known else u, _FRAME if v in known else v) for n, u, v in edges}
         search = _Search(local, sets, twists)
         total, plan = search.best(frozenset())
-        links = tuple(sorted((l for b in group for l in members[b]), key=[x.name for x in mechanism.links].index))
+        links = tuple(sorted((l for b in group for l in members[b]), key=link_order.__getitem__))
         chains.append(Chain(links, tuple(sorted(local, key=order.__getitem__)),
                             tuple(p for p, _ in plan), tuple(d for _, d in plan),
                             _halve(total), exact and search.exact))

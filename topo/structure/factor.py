@@ -132,7 +132,10 @@ def factor(jac: np.ndarray, structure: Structure) -> Factor:
     m = len(st.loops)
     j = jac.shape[1]
     blocks3 = jac.reshape(m, 3, j)
-    scale = max(1.0, float(np.max(np.linalg.norm(blocks3, axis=(1, 2)), initial=0.0)))
+    # the norm of each loop's rows, from the columns of its own pairs (the others are zero):
+    # the dense rows of a large mechanism are never read whole
+    own = [np.concatenate([st.private[i], st.shared[st.local_shared[i]]]) for i in range(m)]
+    scale = max([1.0] + [float(np.linalg.norm(blocks3[i][:, cols])) for i, cols in enumerate(own)])
     tol = RANK_RTOL * scale
     blocks: list = [None] * m
     by_size: dict[int, list[int]] = {}
@@ -146,7 +149,7 @@ def factor(jac: np.ndarray, structure: Structure) -> Factor:
                 blocks[i] = (np.eye(3), np.zeros(0), np.zeros((0, 0)), 0, shared)
             continue
         cols = np.stack([st.private[i] for i in members])
-        sub = np.take_along_axis(blocks3[members_arr], cols[:, None, :], axis=2)
+        sub = blocks3[members_arr[:, None, None], np.arange(3)[None, :, None], cols[:, None, :]]
         u, s, vt = np.linalg.svd(sub, full_matrices=True)  # batched: tiny matrices
         ranks = np.sum(s > tol, axis=1)
         for n, i in enumerate(members):
@@ -165,26 +168,67 @@ def factor(jac: np.ndarray, structure: Structure) -> Factor:
         rrank = int(np.sum(rs > tol))
     else:
         ru, rs, rvt, rrank = np.zeros((0, 0)), np.zeros(0), np.eye(len(st.shared)), 0
-    null_red = rvt[rrank:].T  # (shared, f_red)
+    null_red = np.ascontiguousarray(rvt[rrank:].T)  # (shared, f_red), its rows gathered below
     rank = sum(b[3] for b in blocks) + rrank
-    columns = []
-    if len(st.shared):
-        group = np.zeros((j, null_red.shape[1]))
+    # one array, its column groups filled in place (no copy of a large null space)
+    shared_cols = null_red.shape[1] if len(st.shared) else 0
+    own_cols = [len(st.private[i]) - b[3] for i, b in enumerate(blocks)]
+    null = np.zeros((j, shared_cols + sum(own_cols) + len(st.free)))
+    if shared_cols:
+        group = null[:, :shared_cols]
         group[st.shared] = null_red
-        for i, (_u, s, vt, r, coupling) in enumerate(blocks):
-            if r and null_red.shape[1]:
-                local = null_red[st.local_shared[i]]
-                group[st.private[i]] = -vt[:r].T @ ((coupling[:r] @ local) / s[:r, None])
-        columns.append(group)
+        _private_null(group, null_red, blocks, st)
+    at = shared_cols
     for i, (_u, _s, vt, r, _coupling) in enumerate(blocks):
-        size = len(st.private[i])
-        if size > r:
-            group = np.zeros((j, size - r))
-            group[st.private[i]] = vt[r:].T
-            columns.append(group)
+        if own_cols[i]:
+            null[st.private[i], at:at + own_cols[i]] = vt[r:].T
+            at += own_cols[i]
     if len(st.free):
-        group = np.zeros((j, len(st.free)))
-        group[st.free, np.arange(len(st.free))] = 1.0
-        columns.append(group)
-    null = np.concatenate(columns, axis=1) if columns else np.zeros((j, 0))
+        null[st.free, at + np.arange(len(st.free))] = 1.0
     return Factor(rank, null, st, tuple(blocks), (ru, rs, rvt, rrank), tol)
+
+
+#: Entries of the largest temporary array of :func:`_private_null` (bounds its memory).
+_CHUNK = 1 << 21
+
+
+def _private_null(group: np.ndarray, null_red: np.ndarray, blocks: list, st: Structure) -> None:
+    """Fill the private rows of the shared null-space group, loops of one shape at a time.
+
+    Each loop's pivoting private pairs follow its shared pairs:
+    ``x_private = -V_r (C_r x_shared) / s_r``. Loops with the same numbers of
+    private pairs, pivots and shared pairs are done as one stacked product,
+    so a chain of a thousand loops costs a few array operations, not a
+    thousand rounds of them.
+    """
+    shapes: dict[tuple[int, int, int], list[int]] = {}
+    for i, (_u, _s, _vt, r, _coupling) in enumerate(blocks):
+        if r:
+            shapes.setdefault((len(st.private[i]), r, len(st.local_shared[i])), []).append(i)
+    free = null_red.shape[1]
+    # the freedoms each shared pair moves, padded with its first: a loop's private rows are
+    # nonzero only in those of its shared pairs (in a long chain, a few of the thousands)
+    counts = np.count_nonzero(null_red, axis=1)
+    width = int(counts.max(initial=0))
+    moves = None
+    if width > 0 and 8 * width < free:
+        row, col = np.nonzero(null_red)  # row by row, each row's columns in order
+        start = np.cumsum(counts) - counts
+        moves = np.zeros((len(counts), width), dtype=np.int64)
+        moves[counts > 0] = col[start[counts > 0]][:, None]
+        moves[row, np.arange(len(row)) - start[row]] = col
+    for (size, r, shared), members in shapes.items():
+        step = max(1, _CHUNK // max(1, size * (shared * width if moves is not None else free)))
+        for first in range(0, len(members), step):
+            part = members[first:first + step]
+            turn = np.stack([blocks[i][2][:r].T for i in part])  # (n, size, r)
+            coupling = np.stack([blocks[i][4][:r] for i in part])  # (n, r, shared)
+            scale = np.stack([blocks[i][1][:r] for i in part])[:, :, None]  # (n, r, 1)
+            pick = np.stack([st.local_shared[i] for i in part])  # (n, shared)
+            rows = np.stack([st.private[i] for i in part])  # (n, size)
+            if moves is None:
+                group[rows] = -(turn @ ((coupling @ null_red[pick]) / scale))
+            else:
+                cols = moves[pick].reshape(len(part), -1)  # (n, shared * width)
+                local = null_red[pick[:, :, None], cols[:, None, :]]
+                group[rows[:, :, None], cols[:, None, :]] = -(turn @ ((coupling @ local) / scale))

@@ -332,7 +332,7 @@ class Kinematics:
             twist = np.where(is_r[:, None],
                              np.stack([np.ones(len(p)), centre[:, 1], -centre[:, 0]], axis=1),
                              np.stack([np.zeros(len(p)), axis[:, 0], axis[:, 1]], axis=1))
-            np.add.at(jac, (rows_k, slice(None), p), sign[:, None] * twist)
+            jac[rows_k, :, p] += sign[:, None] * twist  # one pair per loop at each step: no repeats
             # compose with the pair's motion X(sign q): X(q)^-1 = X(-q) for both kinds
             angle = sign * q[p]
             ca, sa = np.cos(angle), np.sin(angle)
@@ -398,8 +398,7 @@ class Kinematics:
         for k in range(width):
             p = self.walk_pair[:, k]
             live = p >= 0
-            np.add.at(jac, (np.nonzero(live)[0], slice(None), p[live]),
-                      self.walk_sign[live, k, None] * twists[p[live]])
+            jac[np.nonzero(live)[0], :, p[live]] += self.walk_sign[live, k, None] * twists[p[live]]
         return jac.reshape(3 * v, len(self.pairs))
 
 
