@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import importlib.util
+import random
+from pathlib import Path
+
 import networkx as nx
 import pytest
 
+import topo.cycles
 from mechanisms import bundled_names
 from topo.cycles import minimum_cycle_basis
 from topo.graph import topology_graph
@@ -74,3 +79,45 @@ def test_hundred_coupled_five_bars_are_found_as_five_bars():
     assert len(loops) == 100 and {loop.kind for loop in loops} == {"five-bar"}
     # every G is listed before the A, B, C joints, so each loop runs G_k -> G_k+1 first
     assert loops[37].joints == ("G37", "G38", "B37", "C37", "A37")
+
+
+def _subdivided(g, seed):
+    """``g`` with each edge replaced by a path of one to four edges (weighted branches)."""
+    rng = random.Random(seed)
+    out = nx.Graph()
+    out.add_nodes_from(g)
+    for a, b in g.edges:
+        prev = a
+        for i in range(rng.randint(0, 3)):
+            out.add_edge(prev, (a, b, i))
+            prev = (a, b, i)
+        out.add_edge(prev, b)
+    return out
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_distance_table_gives_the_same_basis_as_a_dijkstra_per_root(seed):
+    # random graphs have many ties (two shortest paths): there the roots fall back to the
+    # Python Dijkstra, elsewhere the trees are read off scipy's table; the basis must not move
+    n = 6 + seed % 30
+    g = nx.gnm_random_graph(n, n + seed % 20, seed=seed)
+    if seed % 2:
+        g = _subdivided(g, seed)
+    assert minimum_cycle_basis(g, table_from=0) == minimum_cycle_basis(g, table_from=10**9)
+
+
+def test_the_distance_table_gives_the_same_loops_on_a_long_chain(monkeypatch):
+    spec = importlib.util.spec_from_file_location(
+        "bench_driving", Path(__file__).resolve().parents[1] / "benchmarks" / "bench_driving.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    m = load_text(bench.five_bar_chain_yaml(topo.cycles.TABLE_FROM + 10))  # above the threshold
+    table = find_loops(m)
+    monkeypatch.setattr(topo.cycles, "TABLE_FROM", 10**9)
+    assert find_loops(m) == table and len(table) == len(m.joints) - len(m.links) + 1
+    for name in bundled_names():
+        mechanism = load(name)
+        monkeypatch.setattr(topo.cycles, "TABLE_FROM", 0)
+        by_table = find_loops(mechanism)
+        monkeypatch.setattr(topo.cycles, "TABLE_FROM", 10**9)
+        assert find_loops(mechanism) == by_table, name

@@ -217,3 +217,49 @@ def test_analyze_text_shows_the_eight_steps(run_cli):
         assert step in out, step
     status, out, _ = run_cli("analyze", str(DATA / "two-four-bars.yaml"))
     assert "8. driving pairs (auto): A1, A2 -> valid, F* = 0" in out
+
+
+def _renamed(value, k: int):
+    """``value`` (a report entry of the single five-bar) with its names moved to five-bar ``k``."""
+    if isinstance(value, dict):
+        return {key: _renamed(item, k) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_renamed(item, k) for item in value]
+    if isinstance(value, str):
+        for prefix in ("crank", "G"):  # the two cranks, and their ground pivots, are k and k + 1
+            if value in (f"{prefix}0", f"{prefix}1"):
+                return f"{prefix}{int(value[-1]) + k}"
+        if value in ("A0", "B0", "C0", "left0", "right0"):
+            return f"{value[:-1]}{k}"
+    return value
+
+
+def test_a_chain_of_five_bars_is_the_composition_of_its_blocks(tmp_path):
+    """The analysis of N coupled five-bars, predicted from the analysis of one.
+
+    Every five-bar of the chain is the single five-bar renamed: its loop
+    (links, joints, ξ), its driving pairs (both crank pivots) and its chain
+    of κ = 0; the chain's DOF is N times the five-bar's less one per shared
+    bell-crank. The chain's report must be exactly that composition.
+    """
+    from topo.analysis import analyze
+
+    bench, count = _bench(), 50
+    single = analyze(load_text_file(tmp_path / "one.yaml", bench.five_bar_chain_yaml(1)))
+    chain = analyze(load_text_file(tmp_path / "chain.yaml", bench.five_bar_chain_yaml(count)))
+    (loop,) = single["loops"]
+    assert chain["loops"] == [{**_renamed(loop, k), "id": f"L{k + 1}"} for k in range(count)]
+    f = single["dof"]["numeric"]
+    assert chain["dof"] == {key: count * f - (count - 1) for key in ("grubler", "poc", "numeric")}
+    predicted = sorted({name for k in range(count) for name in _renamed(single["driving"]["joints"], k)},
+                       key=lambda name: int(name[1:]))
+    assert chain["driving"] == {**single["driving"], "joints": predicted}
+    (one,) = single["kappa"]["chains"]
+    assert chain["kappa"] == {"drivers": predicted, "value": 0,
+                              "chains": [_renamed(one, k) for k in range(count)]}
+    assert chain["inactive"] == single["inactive"] == [] and chain["warnings"] == single["warnings"] == []
+
+
+def load_text_file(path, text):
+    path.write_text(text)
+    return load(path)

@@ -114,14 +114,15 @@ TABLE_ROWS = 256
 
 
 def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]], *,
-                        table_from: int = TABLE_FROM) -> list[list[tuple[Node, Node]]]:
+                        table_from: int | None = None) -> list[list[tuple[Node, Node]]]:
     """A minimum cycle basis of an undirected simple graph, each cycle as a list of edges.
 
     ``graph`` maps each node to its neighbours: a ``networkx.Graph`` or a
     plain dict of lists (so that solving, which needs the loops, does not
-    have to import networkx). From ``table_from`` branch nodes on, the
-    shortest-path trees come from a table of distances (:func:`_table_candidates`):
-    the same trees, hence the same basis, in a fraction of the time.
+    have to import networkx). From ``table_from`` branch nodes on (default
+    :data:`TABLE_FROM`), the shortest-path trees come from a table of
+    distances (:func:`_table_candidates`): the same trees, hence the same
+    basis, in a fraction of the time.
     """
     branch, edges = _reduce(graph)
     if not edges:
@@ -134,7 +135,7 @@ def minimum_cycle_basis(graph: Mapping[Node, Iterable[Node]], *,
             adjacency[b].append((a, index))
     weight = [len(path) for _, _, path in edges]
     candidates: dict[int, int] = {}  # edge bits -> length
-    if len(branch) >= table_from:
+    if len(branch) >= (TABLE_FROM if table_from is None else table_from):
         for root in _table_candidates(branch, edges, weight, candidates):
             _root_candidates(root, adjacency, edges, weight, candidates)
     else:
