@@ -15,15 +15,10 @@ import pytest
 from mechanisms import bundled_names
 from topo.loader import load, load_text
 from topo.loops import find_loops
+from topo.structure.branches import decompose
 from topo.structure.mobility import rank_and_null
-from topo.structure.poc import (
-    analyze_poc,
-    decompose,
-    parallel_classes,
-    relative_poc,
-    revolute,
-    structural_twists,
-)
+from topo.structure.poc import analyze_poc, relative_poc, structural_twists
+from topo.structure.pocsets import parallel_classes, revolute
 
 DATA = Path(__file__).parent / "data"
 DATA_FILES = sorted(DATA.glob("*.yaml"))

@@ -10,7 +10,7 @@ import itertools
 
 import pytest
 
-from topo.structure.poc import (
+from topo.structure.pocsets import (
     ZERO,
     Generator,
     PocSet,

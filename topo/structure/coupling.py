@@ -43,7 +43,8 @@ import numpy as np
 
 from topo.model import Mechanism
 from topo.structure.mobility import Mobility, rank_and_null
-from topo.structure.poc import ZERO, PocSet, pair_sets, relative_poc, relative_space, serial, structural_twists, union
+from topo.structure.poc import relative_poc, relative_space, structural_twists
+from topo.structure.pocsets import ZERO, PocSet, pair_sets, serial, union
 
 __all__ = ["Chain", "Coupling", "coupling_degree", "MAX_CHAIN_LINKS", "MAX_STATES"]
 
