@@ -1,7 +1,9 @@
 """Kinematics: where everything is.
 
 Actuator values (:mod:`~topo.kinematics.actuation`), the assembly plan
-(:mod:`~topo.kinematics.plan`, its typed steps :mod:`~topo.kinematics.steps`),
+(:mod:`~topo.kinematics.plan`, with its state :mod:`~topo.kinematics.planstate`, cycle
+search :mod:`~topo.kinematics.cyclesearch` and closure steps
+:mod:`~topo.kinematics.closing`; its typed steps :mod:`~topo.kinematics.steps`),
 solving it (:mod:`~topo.kinematics.assembly`) into a
 :class:`~topo.kinematics.solution.Solution`, link length overrides
 (:mod:`~topo.kinematics.lengths`), gaits
