@@ -37,7 +37,7 @@ from topo.kinematics.solution import format_pose
 from topo.loops import Loop
 from topo.model import JointKind, Mechanism
 from topo.structure.dof import grubler
-from topo.structure.mobility import Mobility, Structure, factor, numeric_label, rank_and_null
+from topo.structure.mobility import Mobility, Structure, factor, numeric_label, ranks
 
 if TYPE_CHECKING:
     from topo.analysis import Analysis
@@ -118,9 +118,10 @@ def _numeric_loop_xi(mob: Mobility, order: list[int], new_pairs: list[list[int]]
     prefix = np.zeros((len(mob.poses), len(order)), dtype=int)
     for a, pose in enumerate(mob.poses):
         running = 0
+        spanning = ranks([pose.twists[fresh] for fresh in new_pairs])  # the planar motions they span
         for k in range(len(order)):
             fresh = new_pairs[k]
-            if fresh and rank_and_null(pose.twists[fresh])[0] == 3:
+            if fresh and spanning[k] == 3:
                 running += 3
             else:
                 subset = np.array(order[:k + 1])
@@ -176,8 +177,9 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
     warnings: list[str] = []
 
     # numeric counterparts: branch dimensions, ξ per loop, platform
-    branch_dims = [max(rank_and_null(p.twists[[index[n] for n in b.joints]])[0] for p in mob.poses)
-                   for b in poc.branches]
+    columns = [[index[n] for n in b.joints] for b in poc.branches]
+    found = ranks([p.twists[c] for c in columns for p in mob.poses])  # branch by branch, pose by pose
+    branch_dims = [max(found[k * len(mob.poses):(k + 1) * len(mob.poses)]) for k in range(len(columns))]
     loop_pos = {loop.id: i for i, loop in enumerate(loops)}
     order_ids = list(dict.fromkeys(b.loop for b in poc.branches if b.loop is not None))
     order_ids += [loop.id for loop in loops if loop.id not in order_ids]

@@ -126,35 +126,44 @@ class Factor:
         return x
 
 
-def factor(jac: np.ndarray, structure: Structure) -> Factor:
-    """Factor the closure rows ``jac`` (3 per loop of ``structure``, all pair columns)."""
+def factor(jac: np.ndarray, structure: Structure, *, with_null: bool = True) -> Factor:
+    """Factor the closure rows ``jac`` (3 per loop of ``structure``, all pair columns).
+
+    ``with_null=False`` leaves the null space out (an empty ``(j, 0)`` array): for
+    :meth:`Factor.solve` alone, as a Gauss-Newton step wants.
+    """
     st = structure
     m = len(st.loops)
     j = jac.shape[1]
     blocks3 = jac.reshape(m, 3, j)
-    # the norm of each loop's rows, from the columns of its own pairs (the others are zero):
-    # the dense rows of a large mechanism are never read whole
-    own = [np.concatenate([st.private[i], st.shared[st.local_shared[i]]]) for i in range(m)]
-    scale = max([1.0] + [float(np.linalg.norm(blocks3[i][:, cols])) for i, cols in enumerate(own)])
-    tol = RANK_RTOL * scale
     blocks: list = [None] * m
-    by_size: dict[int, list[int]] = {}
+    by_shape: dict[tuple[int, int], list[int]] = {}
     for i, cols in enumerate(st.private):
-        by_size.setdefault(len(cols), []).append(i)
-    for size, members in by_size.items():
-        members_arr = np.array(members)
-        if size == 0:
-            for i in members:
-                shared = blocks3[i][:, st.shared[st.local_shared[i]]]
-                blocks[i] = (np.eye(3), np.zeros(0), np.zeros((0, 0)), 0, shared)
+        by_shape.setdefault((len(cols), len(st.local_shared[i])), []).append(i)
+    # loops of one shape (private and shared pairs) are factored as one stack of small matrices;
+    # each loop's rows are read on its own pairs only (the dense rows are never read whole)
+    gathered = []
+    for (size, width), members in by_shape.items():
+        index = np.array(members)[:, None, None]
+        rows = np.arange(3)[None, :, None]
+        private = np.stack([st.private[i] for i in members]).reshape(len(members), size)
+        shared_cols = np.stack([st.shared[st.local_shared[i]] for i in members]).reshape(len(members), width)
+        gathered.append((members, blocks3[index, rows, private[:, None, :]],
+                         blocks3[index, rows, shared_cols[:, None, :]]))
+    norms = [np.sqrt(np.sum(sub * sub, axis=(1, 2)) + np.sum(shared * shared, axis=(1, 2)))
+             for _, sub, shared in gathered]
+    scale = max([1.0] + [float(np.max(n)) for n in norms if n.size])
+    tol = RANK_RTOL * scale
+    for members, sub, shared in gathered:
+        if sub.shape[2] == 0:
+            for n, i in enumerate(members):
+                blocks[i] = (np.eye(3), np.zeros(0), np.zeros((0, 0)), 0, shared[n])
             continue
-        cols = np.stack([st.private[i] for i in members])
-        sub = blocks3[members_arr[:, None, None], np.arange(3)[None, :, None], cols[:, None, :]]
         u, s, vt = np.linalg.svd(sub, full_matrices=True)  # batched: tiny matrices
-        ranks = np.sum(s > tol, axis=1)
+        ranks = np.sum(s > tol, axis=1).tolist()
+        coupling = np.swapaxes(u, 1, 2) @ shared
         for n, i in enumerate(members):
-            shared = blocks3[i][:, st.shared[st.local_shared[i]]]
-            blocks[i] = (u[n], s[n], vt[n], int(ranks[n]), u[n].T @ shared)
+            blocks[i] = (u[n], s[n], vt[n], int(ranks[n]), coupling[n])
     # reduced system on the shared pairs
     rows = []
     for i, (_u, _s, _vt, r, coupling) in enumerate(blocks):
@@ -170,6 +179,8 @@ def factor(jac: np.ndarray, structure: Structure) -> Factor:
         ru, rs, rvt, rrank = np.zeros((0, 0)), np.zeros(0), np.eye(len(st.shared)), 0
     null_red = np.ascontiguousarray(rvt[rrank:].T)  # (shared, f_red), its rows gathered below
     rank = sum(b[3] for b in blocks) + rrank
+    if not with_null:
+        return Factor(rank, np.zeros((j, 0)), st, tuple(blocks), (ru, rs, rvt, rrank), tol)
     # one array, its column groups filled in place (no copy of a large null space)
     shared_cols = null_red.shape[1] if len(st.shared) else 0
     own_cols = [len(st.private[i]) - b[3] for i, b in enumerate(blocks)]

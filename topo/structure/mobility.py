@@ -61,6 +61,7 @@ __all__ = [
     "Pose",
     "Mobility",
     "rank_and_null",
+    "ranks",
     "analyze_mobility",
     "numeric_label",
 ]
@@ -212,6 +213,29 @@ def rank_and_null(matrix: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
     _, s, vt = np.linalg.svd(matrix, full_matrices=True)
     rank = int(np.sum(s > RANK_RTOL * max(1.0, float(s[0]))))
     return rank, s, vt[rank:].T.copy()
+
+
+def ranks(matrices: list[np.ndarray]) -> list[int]:
+    """The rank of each matrix, as :func:`rank_and_null` gives it, with one SVD call per shape.
+
+    The same LAPACK routine runs on each matrix of a stack, so every rank is
+    the one a call per matrix finds, in a fraction of the time for many
+    small matrices (the branches and loops of a large mechanism).
+
+    >>> ranks([np.eye(2), np.ones((2, 2)), np.zeros((0, 3)), np.ones((1, 3))])
+    [2, 1, 0, 1]
+    """
+    out = [0] * len(matrices)
+    by_shape: dict[tuple[int, ...], list[int]] = {}
+    for i, matrix in enumerate(matrices):
+        if matrix.size:
+            by_shape.setdefault(matrix.shape, []).append(i)
+    for members in by_shape.values():
+        s = np.linalg.svd(np.stack([matrices[i] for i in members]), full_matrices=True)[1]
+        top = np.maximum(1.0, s[:, 0])
+        for i, rank in zip(members, np.sum(s > RANK_RTOL * top[:, None], axis=1).tolist(), strict=True):
+            out[i] = int(rank)
+    return out
 
 
 def _rotate(c: np.ndarray, s: np.ndarray, vec: np.ndarray) -> np.ndarray:
@@ -388,7 +412,7 @@ class Kinematics:
                 return q
             if not np.all(np.isfinite(residual)) or np.max(np.abs(residual)) > 1.0:
                 return None  # diverging: left the neighbourhood
-            q = q + factor(jac, structure).solve(-residual)
+            q = q + factor(jac, structure, with_null=False).solve(-residual)
         return None
 
     def jacobian(self, twists: np.ndarray) -> np.ndarray:
