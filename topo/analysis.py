@@ -222,7 +222,24 @@ _LAST: dict[str, Analysis] = {}
 
 def analyze(mechanism: Mechanism) -> dict[str, Any]:
     """Analyze ``mechanism`` and return the report dictionary (see :class:`Analysis`)."""
-    return copy.deepcopy(Analysis.of(mechanism).report)
+    return _fresh(Analysis.of(mechanism).report)
+
+
+def _fresh(value: Any) -> Any:
+    """A deep copy of a JSON-ready report (dicts, lists, scalars), fast on large ones.
+
+    >>> report = {"loops": [{"id": "L1", "xi": 3}], "dof": None}
+    >>> copied = _fresh(report)
+    >>> copied == report, copied["loops"][0] is report["loops"][0]
+    (True, False)
+    """
+    if isinstance(value, dict):
+        return {key: _fresh(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_fresh(item) for item in value]
+    if value is None or isinstance(value, (str, int, float)):
+        return value
+    return copy.deepcopy(value)
 
 
 def assembly_plan(mechanism: Mechanism, solver: str = "auto") -> AssemblyPlan:

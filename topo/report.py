@@ -27,6 +27,7 @@ Examples
 from __future__ import annotations
 
 import textwrap
+from collections import Counter
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -209,7 +210,8 @@ def mobility_report(analysis: Analysis) -> dict[str, Any]:
                         f"distinct assembled pose was found near it along those motions{detail}; a fully "
                         "stretched or folded linkage is rigid there although its Jacobian loses rank; "
                         "driving pairs are judged on the instantaneous mobility")
-    ears = {lid: sum(1 for b in poc.branches if b.loop == lid) for lid in order_ids}
+    closing = Counter(b.loop for b in poc.branches)
+    ears = {lid: closing[lid] for lid in order_ids}
     segment: list[str] = []
     for lid in order_ids:
         segment.append(lid)

@@ -327,6 +327,10 @@ class Kinematics:
             origin=origin, scale=scale, ground=ground, index=index,
         )
 
+    def residual(self, q: np.ndarray) -> np.ndarray:
+        """The closure residual of :meth:`closure` alone (no Jacobian is built)."""
+        return self._walk(q, None)
+
     def closure(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Closure residual and its Jacobian at coordinates ``q``.
 
@@ -336,11 +340,15 @@ class Kinematics:
         (angle wrapped to (-π, π]), and the Jacobian is its exact derivative
         at zero residual, built from the pairs' current twists.
         """
+        v, j = self.walk_pair.shape[0], len(self.pairs)
+        jac = np.zeros((v, 3, j))
+        return self._walk(q, jac), jac.reshape(3 * v, j)
+
+    def _walk(self, q: np.ndarray, jac: np.ndarray | None) -> np.ndarray:
+        """Go round every loop at ``q``: the residual, and the Jacobian added into ``jac`` (v, 3, j) if given."""
         v, width = self.walk_pair.shape
-        j = len(self.pairs)
         phi = np.zeros(v)
         t = np.zeros((v, 2))
-        jac = np.zeros((v, 3, j))
         rows = np.arange(v)
         for k in range(width):
             p = self.walk_pair[:, k]
@@ -351,12 +359,13 @@ class Kinematics:
             sign = self.walk_sign[live, k].astype(float)
             c, s = np.cos(phi[live]), np.sin(phi[live])
             is_r = self.is_r[p]
-            centre = _rotate(c, s, self.centre[p]) + t[live]
-            axis = _rotate(c, s, self.axis[p])
-            twist = np.where(is_r[:, None],
-                             np.stack([np.ones(len(p)), centre[:, 1], -centre[:, 0]], axis=1),
-                             np.stack([np.zeros(len(p)), axis[:, 0], axis[:, 1]], axis=1))
-            jac[rows_k, :, p] += sign[:, None] * twist  # one pair per loop at each step: no repeats
+            if jac is not None:
+                centre = _rotate(c, s, self.centre[p]) + t[live]
+                axis = _rotate(c, s, self.axis[p])
+                twist = np.where(is_r[:, None],
+                                 np.stack([np.ones(len(p)), centre[:, 1], -centre[:, 0]], axis=1),
+                                 np.stack([np.zeros(len(p)), axis[:, 0], axis[:, 1]], axis=1))
+                jac[rows_k, :, p] += sign[:, None] * twist  # one pair per loop at each step: no repeats
             # compose with the pair's motion X(sign q): X(q)^-1 = X(-q) for both kinds
             angle = sign * q[p]
             ca, sa = np.cos(angle), np.sin(angle)
@@ -366,8 +375,7 @@ class Kinematics:
             t[live] = t[live] + _rotate(c, s, shift)
             phi[live] = phi[live] + np.where(is_r, angle, 0.0)
         wrapped = np.mod(phi + np.pi, 2 * np.pi) - np.pi
-        residual = np.concatenate([wrapped[:, None], t], axis=1).reshape(-1)
-        return residual, jac.reshape(3 * v, j)
+        return np.concatenate([wrapped[:, None], t], axis=1).reshape(-1)
 
     def link_poses(self, q: np.ndarray) -> np.ndarray:
         """Pose ``(angle, x, y)`` of every link (scaled), shape ``(n, 3)``,
@@ -407,11 +415,12 @@ class Kinematics:
         structure = Structure.of(self) if structure is None else structure
         q = np.array(q, dtype=float)
         for _ in range(iterations):
-            residual, jac = self.closure(q)
+            residual = self.residual(q)  # the Jacobian only when a step is to be taken
             if residual.size == 0 or np.max(np.abs(residual)) < CLOSURE_TOL:
                 return q
             if not np.all(np.isfinite(residual)) or np.max(np.abs(residual)) > 1.0:
                 return None  # diverging: left the neighbourhood
+            jac = self.closure(q)[1]
             q = q + factor(jac, structure, with_null=False).solve(-residual)
         return None
 
@@ -454,7 +463,7 @@ class Pose:
 
 
 def _pose(kin: Kinematics, q: np.ndarray, structure: Structure) -> Pose:
-    residual, _ = kin.closure(q)
+    residual = kin.residual(q)
     twists = kin.twists(q)
     jac = kin.jacobian(twists)
     f = factor(jac, structure)
