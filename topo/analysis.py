@@ -222,7 +222,8 @@ _LAST: dict[str, Analysis] = {}
 
 def analyze(mechanism: Mechanism) -> dict[str, Any]:
     """Analyze ``mechanism`` and return the report dictionary (see :class:`Analysis`)."""
-    return _fresh(Analysis.of(mechanism).report)
+    report: dict[str, Any] = _fresh(Analysis.of(mechanism).report)
+    return report
 
 
 def _fresh(value: Any) -> Any:
