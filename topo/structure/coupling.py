@@ -43,7 +43,7 @@ import numpy as np
 
 from topo.model import Mechanism
 from topo.structure.mobility import Mobility, rank_and_null
-from topo.structure.poc import relative_poc, relative_space, structural_twists
+from topo.structure.poc import relative_poc, relative_space, relative_spaces, structural_twists
 from topo.structure.pocsets import ZERO, PocSet, pair_sets, serial, union
 
 __all__ = ["Chain", "Coupling", "coupling_degree", "MAX_CHAIN_LINKS", "MAX_STATES"]
@@ -239,7 +239,7 @@ def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], mobility: Mobi
     def rigid(group: set[str], edges) -> bool:
         system = [(_FRAME if u in known else u, _FRAME if v in known else v, pose.twists[index[n]])
                   for n, u, v in edges]
-        return all(relative_space(system, _FRAME, b).shape[0] == 0 for b in ordered(group))
+        return all(space.shape[0] == 0 for space in relative_spaces(system, _FRAME, ordered(group)))
 
     def connected_sets(size: int):
         seeds = [b for b in unknown if any((p[1] in known) or (p[2] in known) for p in touching.get(b, ()))]

@@ -60,7 +60,8 @@ __all__ = [
     "Direction", "Generator", "PocSet", "ZERO", "revolute", "prismatic", "union", "intersection",
     "serial", "parallel", "generic_rank", "parallel_classes", "pair_sets", "Branch", "decompose",
     # the analysis
-    "relative_poc", "structural_twists", "relative_space", "generic_xi", "PocAnalysis", "analyze_poc",
+    "relative_poc", "structural_twists", "relative_space", "relative_spaces", "generic_xi", "PocAnalysis",
+    "analyze_poc",
 ]
 
 
@@ -171,8 +172,15 @@ def relative_space(edges: Sequence[tuple], start, end):
     None for a rigid connection: each says ``V_v - V_u = twist · rate``. The
     result has one row per independent relative twist (shape ``(k, 3)``).
     """
+    return relative_spaces(edges, start, [end])[0]
+
+
+def relative_spaces(edges: Sequence[tuple], start, ends: Sequence) -> list[np.ndarray]:
+    """:func:`relative_space` for each of ``ends``, from one factorization of the system."""
     nodes = sorted({n for u, v, _ in edges for n in (u, v)} - {start}, key=str)
     col = {n: 3 * i for i, n in enumerate(nodes)}
+    if not any(end in col for end in ends):
+        return [np.zeros((0, 3)) for _ in ends]
     moving = [i for i, (_, _, tw) in enumerate(edges) if tw is not None]
     rate = {i: 3 * len(nodes) + k for k, i in enumerate(moving)}
     system = np.zeros((3 * len(edges), 3 * len(nodes) + len(moving)))
@@ -184,10 +192,8 @@ def relative_space(edges: Sequence[tuple], start, end):
             system[block, col[u]:col[u] + 3] -= np.eye(3)
         if tw is not None:
             system[block, rate[row]] = -np.asarray(tw)
-    if end not in col:
-        return np.zeros((0, 3))
     null = rank_and_null(system)[2]
-    return null[col[end]:col[end] + 3].T
+    return [null[col[end]:col[end] + 3].T if end in col else np.zeros((0, 3)) for end in ends]
 
 
 def generic_xi(mechanism: Mechanism, built: Sequence[str], branch: Branch,
