@@ -39,6 +39,8 @@ Examples
 
 from __future__ import annotations
 
+import math
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -133,7 +135,7 @@ def _indices(mechanism: Mechanism, joints: Iterable[str]) -> list[int]:
     unknown = [n for n in names if n not in order]
     if unknown:
         raise UsageError(f"no pair named {', '.join(map(repr, unknown))} in {mechanism.name!r}")
-    repeated = sorted({n for n in names if names.count(n) > 1})
+    repeated = sorted(n for n, count in Counter(names).items() if count > 1)
     if repeated:
         raise UsageError(f"driving pair {', '.join(map(repr, repeated))} given twice")
     return sorted(order[n] for n in names)
@@ -254,13 +256,13 @@ def _independent(rows: np.ndarray, order: Iterable[int], threshold: float,
         if limit is not None and len(taken) == limit:
             break
         row = rows[i]
-        norm = float(np.linalg.norm(row))
+        norm = math.sqrt(float(row @ row))  # np.linalg.norm's arithmetic, without its overhead
         if norm < NULL_ATOL:
             continue
         basis = store[:len(taken)]
         rest = row - _projection(basis, row)
         rest -= _projection(basis, rest)  # twice is enough (Kahan)
-        size = float(np.linalg.norm(rest))
+        size = math.sqrt(float(rest @ rest))
         if size > threshold * norm and len(taken) < room:
             store[len(taken)] = rest / size
             taken.append(i)
