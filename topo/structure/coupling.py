@@ -43,7 +43,8 @@ import numpy as np
 
 from topo.model import Mechanism
 from topo.structure.mobility import Mobility, rank_and_null
-from topo.structure.poc import ZERO, PocSet, pair_sets, relative_poc, relative_space, serial, structural_twists, union
+from topo.structure.poc import relative_poc, relative_space, relative_spaces, structural_twists
+from topo.structure.pocsets import ZERO, PocSet, pair_sets, serial, union
 
 __all__ = ["Chain", "Coupling", "coupling_degree", "MAX_CHAIN_LINKS", "MAX_STATES"]
 
@@ -238,7 +239,7 @@ def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], mobility: Mobi
     def rigid(group: set[str], edges) -> bool:
         system = [(_FRAME if u in known else u, _FRAME if v in known else v, pose.twists[index[n]])
                   for n, u, v in edges]
-        return all(relative_space(system, _FRAME, b).shape[0] == 0 for b in ordered(group))
+        return all(space.shape[0] == 0 for space in relative_spaces(system, _FRAME, ordered(group)))
 
     def connected_sets(size: int):
         seeds = [b for b in unknown if any((p[1] in known) or (p[2] in known) for p in touching.get(b, ()))]
@@ -283,11 +284,12 @@ def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], mobility: Mobi
     chains = []
     known = {body_of[mechanism.ground]}
     order = {j.name: i for i, j in enumerate(mechanism.joints)}
+    link_order = {x.name: i for i, x in enumerate(mechanism.links)}
     for group, edges, exact in found:
         local = {n: (_FRAME if u in known else u, _FRAME if v in known else v) for n, u, v in edges}
         search = _Search(local, sets, twists)
         total, plan = search.best(frozenset())
-        links = tuple(sorted((l for b in group for l in members[b]), key=[x.name for x in mechanism.links].index))
+        links = tuple(sorted((l for b in group for l in members[b]), key=link_order.__getitem__))
         chains.append(Chain(links, tuple(sorted(local, key=order.__getitem__)),
                             tuple(p for p, _ in plan), tuple(d for _, d in plan),
                             _halve(total), exact and search.exact))
