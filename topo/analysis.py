@@ -35,6 +35,7 @@ from functools import cached_property
 from typing import Any
 
 from topo.errors import MechanismFileError
+from topo.gcpause import paused
 from topo.kinematics.actuation import default_actuator
 from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.fourbar import four_bars
@@ -220,6 +221,7 @@ _CACHE_SIZE = 32
 _LAST: dict[str, Analysis] = {}
 
 
+@paused()
 def analyze(mechanism: Mechanism) -> dict[str, Any]:
     """Analyze ``mechanism`` and return the report dictionary (see :class:`Analysis`)."""
     report: dict[str, Any] = _fresh(Analysis.of(mechanism).report)

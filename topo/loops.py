@@ -27,6 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from topo.cycles import minimum_cycle_basis
+from topo.gcpause import paused
 from topo.graph import link_node, pin_node
 from topo.model import Mechanism
 
@@ -101,6 +102,7 @@ def pin_pairs(mechanism: Mechanism) -> dict[str, list[str]]:
     return out
 
 
+@paused()
 def find_loops(mechanism: Mechanism) -> tuple[Loop, ...]:
     """Return the independent loops of ``mechanism``, ordered and oriented.
 

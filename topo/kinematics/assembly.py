@@ -38,6 +38,7 @@ import numpy as np
 import solvers as solver_registry
 from solvers.base import Status
 from topo.errors import UnknownNameError, UnreachableError, UsageError
+from topo.gcpause import paused
 from topo.kinematics.actuation import check_values, drives
 from topo.kinematics.onepose import Solver
 from topo.kinematics.plan import Planner, Sites, body_sites
@@ -117,6 +118,7 @@ class AssemblyPlan:
     warnings : tuple of str
     """
 
+    @paused()
     def __init__(self, mechanism: Mechanism, actuators: Iterable[Actuator], loops: Iterable[Loop],
                  solver: str = "auto", *, source: str = "declared", sites: Sites | None = None):
         if solver != "auto" and solver not in solver_registry.available():
@@ -243,7 +245,8 @@ class AssemblyPlan:
     # -- internals -----------------------------------------------------------
     def _one_pose(self) -> Solver:
         if self._one is None:
-            self._one = Solver(self)
+            with paused():  # its first build allocates tables for every step (see topo.gcpause)
+                self._one = Solver(self)
         return self._one
 
     def _scalars(self, inputs: Mapping[str, Any] | None) -> list[float] | None:

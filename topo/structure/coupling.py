@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from topo.gcpause import paused
 from topo.model import Mechanism
 from topo.structure.mobility import Mobility, rank_and_null
 from topo.structure.poc import relative_poc, relative_space, relative_spaces, structural_twists
@@ -186,6 +187,7 @@ class _Search:
         return result
 
 
+@paused()
 def coupling_degree(mechanism: Mechanism, drivers: Iterable[str], mobility: Mobility) -> Coupling:
     """Basic kinematic chains of ``mechanism`` with ``drivers`` fixed, and their κ.
 

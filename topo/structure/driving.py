@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 
 from topo.errors import UsageError
+from topo.gcpause import paused
 from topo.model import Mechanism
 from topo.structure.mobility import NULL_ATOL, RANK_RTOL, Mobility, rank_and_null
 from topo.structure.poc import analyze_poc
@@ -146,6 +147,7 @@ def _listing(names: Sequence[str], limit: int = 8) -> str:
     return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
 
 
+@paused()
 def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], mobility: Mobility, *,
                         yang: bool = True) -> DrivingCheck:
     """Check whether ``joints`` can drive ``mechanism``.
@@ -217,6 +219,7 @@ def check_driving_pairs(mechanism: Mechanism, joints: Iterable[str], mobility: M
                         "; ".join(reasons) if not valid else None)
 
 
+@paused()
 def choose_driving_pairs(mechanism: Mechanism, mobility: Mobility) -> tuple[str, ...]:
     """Choose F driving pairs, ground pairs first, greedily on the null space.
 

@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from topo.gcpause import paused
 from topo.loops import Loop, loop_kind, pin_pairs
 from topo.model import JointKind, Mechanism
 from topo.structure.factor import RANK_RTOL, Factor, Structure, factor
@@ -515,6 +516,7 @@ class Mobility:
         return tuple(name for name, flag in zip(self.kinematics.pairs, still, strict=True) if flag)
 
 
+@paused()
 def analyze_mobility(mechanism: Mechanism, loops: tuple[Loop, ...] | None = None, *,
                      nearby: int = NEARBY_POSES, seed: int = 0) -> Mobility:
     """Jacobian rank at the reference pose and at ``nearby`` assembled poses near it.

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from topo.blocks import blocks_between
+from topo.gcpause import paused
 from topo.loops import Loop
 from topo.model import JointKind, Mechanism
 from topo.structure.branches import Branch, decompose
@@ -250,6 +251,7 @@ class PocAnalysis:
     generic_branches: tuple[int, ...] = ()
 
 
+@paused()
 def analyze_poc(mechanism: Mechanism, loops: Sequence[Loop], *, rigid: Iterable[str] = (),
                 branches: Sequence[Branch] | None = None) -> PocAnalysis:
     """Branches, POC sets, ξ per loop and ``F = Σ f - Σ ξ``.
