@@ -28,7 +28,7 @@ import numpy as np
 if TYPE_CHECKING:
     from topo.structure.mobility import Kinematics
 
-__all__ = ["RANK_RTOL", "Structure", "Factor", "factor"]
+__all__ = ["RANK_RTOL", "Structure", "LoopRows", "Factor", "factor"]
 
 #: Relative tolerance on singular values (of the scaled Jacobian, whose entries
 #: are of order one). Files written with ten significant digits, like the
@@ -72,6 +72,56 @@ class Structure:
                                           if p >= 0 and int(p) in position}), dtype=int))
         free = np.array([p for p in range(len(kin.pairs)) if p not in users], dtype=int)
         return cls(loops, tuple(private), shared, free, tuple(local))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class LoopRows:
+    """Closure rows stored loop by loop: each loop's three rows on its own pairs only.
+
+    A dense Jacobian of a long chain is mostly zeros (three rows per loop, a
+    column per pair of the whole mechanism); this holds the entries a loop's
+    walk gives, ``entries[i, :, k]`` in column ``pairs[i, k]`` (``-1`` pads a
+    short loop, whose entries there are zero), so that its size grows with
+    the loops, not with loops times pairs.
+
+    >>> rows = LoopRows(np.array([[[1.0, 2.0], [0.0, 1.0], [3.0, 0.0]]]), np.array([[2, 0]]), 3)
+    >>> rows.dense()
+    array([[2., 0., 1.],
+           [1., 0., 0.],
+           [0., 0., 3.]])
+    """
+
+    entries: np.ndarray
+    pairs: np.ndarray
+    columns: int
+
+    def subset(self, loops: np.ndarray) -> LoopRows:
+        """The rows of ``loops`` (positions) alone."""
+        return LoopRows(self.entries[loops], self.pairs[loops], self.columns)
+
+    def dense(self) -> np.ndarray:
+        """The rows as a dense ``(3 m, columns)`` array."""
+        entries, pairs = self.entries, self.pairs
+        m = pairs.shape[0]
+        out = np.zeros((m, 3, self.columns))
+        live_row, live_step = np.nonzero(pairs >= 0)
+        np.add.at(out, (live_row, slice(None), pairs[live_row, live_step]), entries[live_row, :, live_step])
+        return out.reshape(3 * m, self.columns)
+
+    def take(self, members: np.ndarray, cols: np.ndarray) -> np.ndarray | None:
+        """Entries of loops ``members`` (n,) on pair columns ``cols`` (n, c), shape (n, 3, c);
+        None when a loop crosses one of them twice (its dense entry is a sum)."""
+        pairs = self.pairs[members]
+        order = np.argsort(pairs, axis=1, kind="stable")
+        ranked = np.take_along_axis(pairs, order, axis=1)
+        if np.any((ranked[:, 1:] == ranked[:, :-1]) & (ranked[:, 1:] >= 0)):
+            return None
+        span = self.columns + 1
+        offset = np.arange(len(members))[:, None] * span
+        flat = (ranked + 1 + offset).reshape(-1)
+        at = np.searchsorted(flat, (cols + 1 + offset).reshape(-1)).reshape(cols.shape)
+        step = np.take_along_axis(order, at - np.arange(len(members))[:, None] * pairs.shape[1], axis=1)
+        return self.entries[members[:, None, None], np.arange(3)[None, :, None], step[:, None, :]]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -126,16 +176,22 @@ class Factor:
         return x
 
 
-def factor(jac: np.ndarray, structure: Structure, *, with_null: bool = True) -> Factor:
-    """Factor the closure rows ``jac`` (3 per loop of ``structure``, all pair columns).
+def factor(jac: np.ndarray | LoopRows, structure: Structure, *, with_null: bool = True) -> Factor:
+    """Factor the closure rows ``jac`` (3 per loop of ``structure``: dense, all pair columns, or
+    :class:`LoopRows`).
 
     ``with_null=False`` leaves the null space out (an empty ``(j, 0)`` array): for
     :meth:`Factor.solve` alone, as a Gauss-Newton step wants.
     """
     st = structure
     m = len(st.loops)
-    j = jac.shape[1]
-    blocks3 = jac.reshape(m, 3, j)
+    if isinstance(jac, LoopRows):
+        rows_of: LoopRows | None = jac
+        j = jac.columns
+        blocks3 = np.zeros((m, 3, j)) if m == 0 else None
+    else:
+        rows_of, j = None, jac.shape[1]
+        blocks3 = jac.reshape(m, 3, j)
     blocks: list = [None] * m
     by_shape: dict[tuple[int, int], list[int]] = {}
     for i, cols in enumerate(st.private):
@@ -148,8 +204,18 @@ def factor(jac: np.ndarray, structure: Structure, *, with_null: bool = True) -> 
         rows = np.arange(3)[None, :, None]
         private = np.stack([st.private[i] for i in members]).reshape(len(members), size)
         shared_cols = np.stack([st.shared[st.local_shared[i]] for i in members]).reshape(len(members), width)
-        gathered.append((members, blocks3[index, rows, private[:, None, :]],
-                         blocks3[index, rows, shared_cols[:, None, :]]))
+        picked = None
+        if rows_of is not None:
+            picked = rows_of.take(np.array(members), np.concatenate([private, shared_cols], axis=1))
+            if picked is None:  # a loop crossing a pair twice: its rows as the dense Jacobian has them
+                blocks3 = rows_of.dense().reshape(m, 3, j)
+                rows_of = None
+        if picked is not None:
+            gathered.append((members, picked[:, :, :size], picked[:, :, size:]))
+        else:
+            assert blocks3 is not None
+            gathered.append((members, blocks3[index, rows, private[:, None, :]],
+                             blocks3[index, rows, shared_cols[:, None, :]]))
     norms = [np.sqrt(np.sum(sub * sub, axis=(1, 2)) + np.sum(shared * shared, axis=(1, 2)))
              for _, sub, shared in gathered]
     scale = max([1.0] + [float(np.max(n)) for n in norms if n.size])

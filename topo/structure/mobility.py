@@ -46,7 +46,7 @@ import numpy as np
 from topo.gcpause import paused
 from topo.loops import Loop, loop_kind, pin_pairs
 from topo.model import JointKind, Mechanism
-from topo.structure.factor import RANK_RTOL, Factor, Structure, factor
+from topo.structure.factor import RANK_RTOL, Factor, LoopRows, Structure, factor
 
 __all__ = [
     "RANK_RTOL",
@@ -58,6 +58,7 @@ __all__ = [
     "Kinematics",
     "Structure",
     "Factor",
+    "LoopRows",
     "factor",
     "Pose",
     "Mobility",
@@ -297,11 +298,12 @@ class Kinematics:
         origin = 0.5 * (lo + hi)
         axis = np.array([j.axis if j.kind is JointKind.P else (0.0, 0.0) for j in mechanism.joints],
                         dtype=float).reshape(-1, 2)
-        width = max((len(loop_walk(mechanism, loop)) for loop in loops), default=0)
+        walks = [loop_walk(mechanism, loop) for loop in loops]
+        width = max((len(walk) for walk in walks), default=0)
         walk_pair = -np.ones((len(loops), width), dtype=int)
         walk_sign = np.zeros((len(loops), width), dtype=int)
-        for i, loop in enumerate(loops):
-            for k, move in enumerate(loop_walk(mechanism, loop)):
+        for i, walk in enumerate(walks):
+            for k, move in enumerate(walk):
                 walk_pair[i, k] = index[move.pair]
                 walk_sign[i, k] = move.sign
         # breadth-first spanning tree of the links, rooted at the ground
@@ -341,12 +343,17 @@ class Kinematics:
         (angle wrapped to (-π, π]), and the Jacobian is its exact derivative
         at zero residual, built from the pairs' current twists.
         """
-        v, j = self.walk_pair.shape[0], len(self.pairs)
-        jac = np.zeros((v, 3, j))
-        return self._walk(q, jac), jac.reshape(3 * v, j)
+        residual, rows = self.closure_rows(q)
+        return residual, rows.dense()
+
+    def closure_rows(self, q: np.ndarray) -> tuple[np.ndarray, LoopRows]:
+        """:meth:`closure` with the Jacobian as each loop's entries on its own pairs (:class:`LoopRows`)."""
+        entries = np.zeros((*self.walk_pair.shape[:1], 3, self.walk_pair.shape[1]))
+        return self._walk(q, entries), LoopRows(entries, self.walk_pair, len(self.pairs))
 
     def _walk(self, q: np.ndarray, jac: np.ndarray | None) -> np.ndarray:
-        """Go round every loop at ``q``: the residual, and the Jacobian added into ``jac`` (v, 3, j) if given."""
+        """Go round every loop at ``q``: the residual, and each step's Jacobian entries added into
+        ``jac`` (v, 3, width: column ``k`` for the pair of step ``k``) if given."""
         v, width = self.walk_pair.shape
         phi = np.zeros(v)
         t = np.zeros((v, 2))
@@ -366,7 +373,7 @@ class Kinematics:
                 twist = np.where(is_r[:, None],
                                  np.stack([np.ones(len(p)), centre[:, 1], -centre[:, 0]], axis=1),
                                  np.stack([np.zeros(len(p)), axis[:, 0], axis[:, 1]], axis=1))
-                jac[rows_k, :, p] += sign[:, None] * twist  # one pair per loop at each step: no repeats
+                jac[rows_k, :, k] += sign[:, None] * twist
             # compose with the pair's motion X(sign q): X(q)^-1 = X(-q) for both kinds
             angle = sign * q[p]
             ca, sa = np.cos(angle), np.sin(angle)
@@ -421,19 +428,23 @@ class Kinematics:
                 return q
             if not np.all(np.isfinite(residual)) or np.max(np.abs(residual)) > 1.0:
                 return None  # diverging: left the neighbourhood
-            jac = self.closure(q)[1]
+            jac = self.closure_rows(q)[1]
             q = q + factor(jac, structure, with_null=False).solve(-residual)
         return None
 
     def jacobian(self, twists: np.ndarray) -> np.ndarray:
         """World-frame loop-closure Jacobian ``(3 v, j)`` from pair twists."""
+        return self.jacobian_rows(twists).dense()
+
+    def jacobian_rows(self, twists: np.ndarray) -> LoopRows:
+        """:meth:`jacobian` as each loop's entries on its own pairs (:class:`LoopRows`)."""
         v, width = self.walk_pair.shape
-        jac = np.zeros((v, 3, len(self.pairs)))
+        entries = np.zeros((v, 3, width))
         for k in range(width):
             p = self.walk_pair[:, k]
             live = p >= 0
-            jac[np.nonzero(live)[0], :, p[live]] += self.walk_sign[live, k, None] * twists[p[live]]
-        return jac.reshape(3 * v, len(self.pairs))
+            entries[np.nonzero(live)[0], :, k] += self.walk_sign[live, k, None] * twists[p[live]]
+        return LoopRows(entries, self.walk_pair, len(self.pairs))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -446,8 +457,9 @@ class Pose:
         Pair coordinates (radians; P displacements in scaled lengths).
     twists : ndarray, shape (j, 3)
         World twists of the pairs.
-    jacobian : ndarray, shape (3 v, j)
-        World-frame loop-closure Jacobian.
+    rows : LoopRows
+        World-frame loop-closure Jacobian, each loop's entries on its own pairs
+        (:attr:`jacobian` is its dense form).
     rank : int
     null : ndarray, shape (j, j - rank)
         Basis of the pair rates that keep every loop closed (see :class:`Factor`).
@@ -457,18 +469,23 @@ class Pose:
 
     q: np.ndarray
     twists: np.ndarray
-    jacobian: np.ndarray
+    rows: LoopRows
     rank: int
     null: np.ndarray
     residual: float
+
+    @property
+    def jacobian(self) -> np.ndarray:
+        """World-frame loop-closure Jacobian, shape ``(3 v, j)`` (built dense on each call from :attr:`rows`)."""
+        return self.rows.dense()
 
 
 def _pose(kin: Kinematics, q: np.ndarray, structure: Structure) -> Pose:
     residual = kin.residual(q)
     twists = kin.twists(q)
-    jac = kin.jacobian(twists)
-    f = factor(jac, structure)
-    return Pose(q, twists, jac, f.rank, f.null, float(np.max(np.abs(residual), initial=0.0)))
+    rows = kin.jacobian_rows(twists)
+    f = factor(rows, structure)
+    return Pose(q, twists, rows, f.rank, f.null, float(np.max(np.abs(residual), initial=0.0)))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
