@@ -46,6 +46,29 @@ def test_numba_and_numpy_give_identical_counts_and_bounds(name):
         assert reference.reachable < reference.samples
 
 
+def _five_bar_variant(crank_a: str, crank_b: str, ground_e: str) -> str:
+    """The bundled five-bar with other actuator ranges and crank E's ground pivot moved."""
+    from mechanisms import bundled_path
+
+    text = bundled_path("five-bar").read_text()
+    for old in ("A: {range: [45, 160]}", "E: {range: [0, 135]}", "at: [4, 0]}"):
+        assert old in text
+    return (text.replace("A: {range: [45, 160]}", f"A: {{range: {crank_a}}}")
+            .replace("E: {range: [0, 135]}", f"E: {{range: {crank_b}}}").replace("at: [4, 0]}", f"at: {ground_e}}}"))
+
+
+@pytest.mark.parametrize(("crank_a", "crank_b", "ground_e", "reachable"), [
+    ("[-170, -100]", "[0, 135]", "[5.5, 0]", 560),     # most rows and columns of the grid never close
+    ("[-170, -120]", "[-60, -10]", "[4, 0]", 1),       # one sample closes
+    ("[-170, -120]", "[-60, -10]", "[5.5, 0]", 0),     # none: every bound is None
+])
+def test_grids_where_parts_are_unreachable_sweep_identically(crank_a, crank_b, ground_e, reachable):
+    plan = assembly_plan(load_text(_five_bar_variant(crank_a, crank_b, ground_e), "variant.yaml"))
+    reference = _same(plan, 200)
+    assert reference.reachable == reachable
+    assert (reference.bounds["C"] is None) == (reachable == 0)
+
+
 def _bundled_with(actuators):
     names = []
     for name in BUNDLED:

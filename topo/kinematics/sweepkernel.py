@@ -5,7 +5,10 @@ this module writes the same arithmetic, operation for operation, as plain
 scalar Python code in nested loops over the actuators' grid values (one loop
 per actuator, each quantity computed in the innermost loop of the actuators
 it depends on: the two crank tips of a five-bar once per value of their own
-crank), and compiles it with numba. It counts the reachable samples (overall
+crank), and compiles it with numba. The innermost loop, over the cells of
+the grid, has no branch where it can do without (counts add the flags, a
+joint's bounds widen running bounds per column, folded after the loops), so
+the compiler turns it into vector instructions. It counts the reachable samples (overall
 and per loop) and the bounds of every joint and point, nothing else: the
 result is the numpy sweep's counts and bounds, bit for bit (the tests compare
 both on every bundled mechanism the kernel covers), in a few bytes of memory.
@@ -433,17 +436,48 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
         return [f"{pad * depth}b{i}_{j} = {pick}(b{i}_{j}, {value})"
                 for j, (value, pick) in enumerate(((xs, "min"), (ys, "min"), (xs, "max"), (ys, "max")))]
 
+    # the innermost loop (over grid cells) has no branch, so that the compiler vectorizes it: counts add
+    # the flags, and a site computed there widens per-column running bounds, folded into its bounds after
+    # the loops (a min or max does not depend on the order, and no operand is a NaN or a -0.0 there)
+    # (the compiler checks at run time that the arrays written there do not overlap, for a few arrays only:
+    # with more than one such site the innermost loop keeps its branch, so that unreachable cells skip them)
+    columns = [index[name] for name, x, y in sites if k > 1 and _level(x, y) == k and not single_axis(x, y)]
+    vector = len(columns) <= 1
+    columns = columns if vector else []
+
     def bounds_update(level: int, depth: int) -> list[str]:
         lines = []
+        flag = f"any{level}"
         for name, x, y in sites:
             if _level(x, y) != level:
                 continue
             axis = single_axis(x, y)
+            if axis and level == k and columns:
+                continue  # a column where a site of the cells widens its bounds is marked by fold_columns
             if axis:  # marked now, widened once per value of its axis after the loops
-                lines.append(f"{pad * depth}hit{axis}[i{axis}] = True")
+                lines.append(f"{pad * depth}hit{axis}[i{axis}] " + ("|= " + flag if level == k and vector else
+                                                                   "= True"))
+            elif index[name] in columns:
+                at = f"[i{k - 1}]"
+                lines += [f"{pad * depth}m{index[name]}_{j}{at} = {pick}(m{index[name]}_{j}{at}, "
+                          f"{_code(value)} if {flag} else {far})"
+                          for j, (value, pick, far) in enumerate(((x, "min", "inf"), (y, "min", "inf"),
+                                                                  (x, "max", "-inf"), (y, "max", "-inf")))]
             else:
                 lines += widen(index[name], _code(x), _code(y), level, depth)
         return list(dict.fromkeys(lines))
+
+    def fold_columns() -> list[str]:
+        if not columns:
+            return []
+        at = f"[i{k - 1}]"
+        first = columns[0]
+        lines = [f"{pad}for i{k - 1} in range(n{k - 1}):",
+                 f"{pad * 2}hit{k - 1}{at} = m{first}_0{at} < inf or m{first}_2{at} > -inf"]
+        for i in columns:
+            lines += widen(i, f"m{i}_0[i{k - 1}]", f"m{i}_1[i{k - 1}]", k, 2)[:2]
+            lines += widen(i, f"m{i}_2[i{k - 1}]", f"m{i}_3[i{k - 1}]", k, 2)[2:]
+        return lines
 
     def table_bounds() -> list[str]:
         lines = []
@@ -459,8 +493,13 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
 
     head = [f"def kernel({', '.join(f'a{a}' for a in range(k))}, counts, bounds):"]
     head += [f"{pad}n{a} = a{a}.shape[1]" for a in range(k)]
-    head += [f"{pad}c{j} = 0" for j in range(len(ok_loops) + 1)]
+    # a loop closing exactly where the first counter's flag is set (the five-bar's only loop) shares its counter
+    flags = [_code(every)] + [_code(ok) for ok in ok_loops]
+    counter = [flags.index(flag) for flag in flags]
+    head += [f"{pad}c{j} = 0" for j in sorted(set(counter))]
     head += [f"{pad}hit{a} = np.zeros(n{a}, np.bool_)" for a in range(1, k)]
+    head += [f"{pad}m{i}_{j} = np.full(n{k - 1}, {far})" for i in columns
+             for j, far in enumerate(("inf", "inf", "-inf", "-inf"))]
     for name in names:
         i = index[name]
         head += [f"{pad}b{i}_{j} = bounds[{i}, {j}]" for j in range(4)]
@@ -478,11 +517,14 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
                 body.append(f"{ind}for i{axis} in range(n{axis}):")
                 for name, code, _ in table:
                     body.extend([f"{ind}{pad}{name} = {code}", f"{ind}{pad}t{name}[i{axis}] = {name}"])
+        innermost = level == k and k > 1
         for j, ok in enumerate(ok_loops):
-            if _level(ok) == level:
-                body.extend([f"{ind}if {_code(ok)}:", f"{ind}{pad}c{j + 1} += {mult(level)}"])
+            if _level(ok) == level and counter[j + 1] == j + 1:
+                body.extend([f"{ind}c{j + 1} += {_code(ok)}"] if innermost else
+                            [f"{ind}if {_code(ok)}:", f"{ind}{pad}c{j + 1} += {mult(level)}"])
         if level == top:
-            body.extend([f"{ind}if {_code(every)}:", f"{ind}{pad}c0 += {mult(level)}"])
+            body.extend([f"{ind}c0 += {_code(every)}"] if innermost else
+                        [f"{ind}if {_code(every)}:", f"{ind}{pad}c0 += {mult(level)}"])
         if level >= top:
             body.append(f"{ind}any{level} = {_code(every)}")
         else:
@@ -491,17 +533,21 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
             body.append(f"{ind}for i{level} in range(n{level}):")
             emit(level + 1, depth + 1)
             if level < top:
-                body.extend([f"{ind}{pad}if any{level + 1}:", f"{ind}{pad * 2}any{level} = True"])
-        body.append(f"{ind}if any{level}:")
-        body.extend(bounds_update(level, depth + 1) or [f"{ind}{pad}pass"])
+                body.extend([f"{ind}{pad}any{level} |= any{level + 1}"] if level + 1 == k and k > 1 else
+                            [f"{ind}{pad}if any{level + 1}:", f"{ind}{pad * 2}any{level} = True"])
+        if innermost and vector:
+            body.extend(bounds_update(level, depth))
+        else:
+            body.append(f"{ind}if any{level}:")
+            body.extend(bounds_update(level, depth + 1) or [f"{ind}{pad}pass"])
 
     emit(0, 1)
-    tail = table_bounds() + [f"{pad}counts[{j}] += c{j}" for j in range(len(ok_loops) + 1)]
+    tail = fold_columns() + table_bounds() + [f"{pad}counts[{j}] += c{c}" for j, c in enumerate(counter)]
     for name in names:
         i = index[name]
         tail += [f"{pad}bounds[{i}, {j}] = b{i}_{j}" for j in range(4)]
     preamble = [f'"""The sweep kernel of {plan.mechanism.name}, generated by topo.kinematics.sweepkernel."""', "",
-                "from math import sqrt", "", "import numpy as np", "", ""]
+                "from math import inf, sqrt", "", "import numpy as np", "", ""]
     return "\n".join(preamble + head + body + tail) + "\n", [v.deps for v in w.values]
 
 
