@@ -62,10 +62,12 @@ from typing import Any
 
 import numpy as np
 
+from topo.analysis import assembly_plan
 from topo.errors import CheckFailedError, UsageError
-from topo.kinematics.gaits import check_assembles, interpolate
+from topo.kinematics.gaits import check_assembles, interpolate, stance_at
 from topo.model import UNIT_SCALE, Gait, JointKind, Mechanism
-from topo.physics.locomotion import CycleMeasures, Floor
+from topo.physics.locomotion import CycleMeasures, Floor, _gait
+from topo.physics.simulation import Simulation
 
 __all__ = ["SideFrame", "SideWalk", "side_frame", "feet_of", "kinematic_stroke", "walk_side",
            "side_failures", "format_side_walk", "DEFAULT_MAX_PITCH"]
@@ -111,8 +113,8 @@ def side_frame(mechanism: Mechanism, forward: int = 1, length: float | None = No
     if length is None:
         length = extent
     if not (math.isfinite(length) and length > 0):
-        raise UsageError(f"{mechanism.name}: the body length must be positive; the pins on {ground} span "
-                         f"{extent:g} {mechanism.units} along x, give it with --body-length")
+        raise UsageError(f"must be positive; the pins on {ground} of {mechanism.name} span {extent:g} "
+                         f"{mechanism.units} along x, so give one", option="body_length")
     return SideFrame(ground, origin, float(length), tuple(pivots), int(forward))
 
 
@@ -146,9 +148,6 @@ def kinematic_stroke(mechanism: Mechanism, gait: Gait, plan: Any = None, forward
     >>> round(kinematic_stroke(m, m.gait("walk")), 1)
     66.0
     """
-    from topo.analysis import assembly_plan
-    from topo.kinematics.gaits import stance_at
-
     plan = assembly_plan(mechanism) if plan is None else plan
     feet = feet_of(mechanism, gait)
     t = np.arange(samples + 1) * (gait.period / samples)
@@ -323,10 +322,6 @@ def walk_side(mechanism: Mechanism, gait: Gait | str, *, cycles: int = 4, dt: fl
     """
     import pymunk
 
-    from topo.analysis import assembly_plan
-    from topo.physics.locomotion import _gait
-    from topo.physics.simulation import Simulation
-
     gait = _gait(mechanism, gait)
     floor = Floor() if floor is None else floor
     if cycles < 2:
@@ -439,7 +434,7 @@ def format_side_walk(run: SideWalk, min_distance: float | None = None, max_drift
     """The side-view walking report for people."""
     u, f, frame = run.units, run.floor, run.frame
     need = 0.25 * frame.length if min_distance is None else float(min_distance)
-    why = "a quarter of the body length" if min_distance is None else "--min-distance"
+    why = "a quarter of the body length" if min_distance is None else "the distance asked for"
     origin = ", ".join(f"{v:g}" for v in frame.origin)
     lines = [
         f"{run.mechanism}: gait {run.gait} walked for {run.cycles} cycles of {run.period:g} s in pymunk "
