@@ -22,8 +22,8 @@ import solvers
 from solvers.base import Status
 from topo.analysis import assembly_plan, solve_pose
 from topo.errors import TopoError, UnreachableError
-from topo.kinematics.compiled import compile_plan
-from topo.kinematics.onepose import OnePose, Solver
+from topo.kinematics.compiled import Stepwise, compile_plan
+from topo.kinematics.onepose import Solver
 from topo.kinematics.solution import Solution
 from topo.loader import load, load_text
 
@@ -128,25 +128,28 @@ def test_generated_mechanisms_with_slides_and_rigid_links():
 
 
 def test_step_by_step_equals_compiled():
-    """The two float engines agree on every bundled mechanism (large plans run step by step)."""
+    """The two float engines give the same numbers, to the last bit, on every bundled mechanism.
+
+    Both run the operations :mod:`topo.kinematics.scalarcode` writes: the
+    generated code computes them, the step-by-step engine as it meets them.
+    """
     for name in BUNDLED:
         plan = assembly_plan(load(name))
-        program, steps = compile_plan(plan), OnePose(plan)
+        program, steps = compile_plan(plan), Stepwise(plan)
         for row in [{}] + _inputs(plan, np.random.default_rng(7), 5):
             values = plan._scalars(row)
             r1, loops1, s1 = program.run(*values)
             r2, loops2, s2 = steps.run(*values)
-            assert r1 == r2 and [e[0] for e in loops1] == [e[0] for e in loops2], name
-            np.testing.assert_allclose([e[1:] for e in loops1], [e[1:] for e in loops2], atol=1e-12)
-            for a, b in zip(program.details(s1), steps.details(s2), strict=True):
-                np.testing.assert_allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), atol=1e-12)
-            np.testing.assert_allclose(program.residuals(s1), steps.residuals(s2), atol=1e-12)
+            assert (r1, loops1) == (r2, loops2), name
+            assert [type(e[0]) for e in loops1] == [int] * len(loops1)
+            assert program.details(s1) == steps.details(s2), name
+            assert program.residuals(s1) == steps.residuals(s2), name
 
 
 def test_a_large_plan_runs_step_by_step_and_agrees():
     m = load_text(five_bar_chain_yaml(40), "chain.yaml")
     plan = assembly_plan(m)
-    assert isinstance(getattr(Solver(plan).run, "__self__", None), OnePose)  # not generated code
+    assert isinstance(getattr(Solver(plan).run, "__self__", None), Stepwise)  # not generated code
     rng = np.random.default_rng(3)
     rows = [{k: float(v + rng.uniform(-8, 8)) for k, v in plan.reference_inputs.items()} for _ in range(3)]
     rows.append({k: v + 90.0 * (i % 2) for i, (k, v) in enumerate(plan.reference_inputs.items())})

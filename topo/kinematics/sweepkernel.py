@@ -35,18 +35,16 @@ import functools
 import math
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-import solvers as solver_registry
-from solvers.dyad import SINGULAR_TOLERANCE, _segments, _slide_term
 from topo import cache
 from topo.errors import UsageError
 from topo.kinematics.assembly import AssemblyPlan
-from topo.kinematics.steps import Close, Place, PlacedPoint, Turn, Via
+from topo.kinematics.closedforms import Unsupported
+from topo.kinematics.scalarcode import Source, Trace, Val, Value, code
 from topo.model import JointKind
 
 __all__ = ["plan_sites", "Unsupported", "numba_available", "kernel_source", "compile_sweep", "CompiledSweep", "KERNELS"]
@@ -71,10 +69,6 @@ def plan_sites(plan: AssemblyPlan) -> list[tuple[str, str, tuple[float, float], 
     return sites
 
 
-class Unsupported(Exception):
-    """The compiled kernel cannot sweep this plan (or numba is missing); the numpy sweep can."""
-
-
 def numba_available() -> bool:
     """True when numba can be imported.
 
@@ -88,297 +82,13 @@ def numba_available() -> bool:
     return True
 
 
-@dataclass(frozen=True)
-class _E:
-    """A value of the generated code: its variable and the actuator axes it depends on."""
-
-    code: str
-    deps: frozenset[int]
-
-    @property
-    def level(self) -> int:
-        """The loop it is computed in: 1 + the last axis it depends on."""
-        return max(self.deps) + 1
-
-
-#: A value while the code is written: a generated variable, a float constant or a flag.
-Val = Any
-
-
-def _lit(value: float) -> str:
-    return f"({float(value)!r})"
-
-
-def _code(a: Val) -> str:
-    if isinstance(a, _E):
-        return a.code
-    if isinstance(a, bool):
-        return "True" if a else "False"
-    return _lit(a)
+def _level(*items: Val) -> int:
+    """The loop a value is computed in (0: before the loops)."""
+    return max([a.level for a in items if isinstance(a, Value)] + [0])
 
 
 def _deps(*items: Val) -> frozenset[int]:
-    return frozenset().union(*(a.deps for a in items if isinstance(a, _E)))
-
-
-def _level(*items: Val) -> int:
-    return max([a.level for a in items if isinstance(a, _E)] + [0])
-
-
-class _Writer:
-    """Statements per loop level; every value bound to a variable so each is computed once."""
-
-    def __init__(self, k: int):
-        self.levels: list[list[str]] = [[] for _ in range(k + 1)]
-        self.count = 0
-        self.known: dict[str, _E] = {}
-        self.values: list[_E] = []
-        # values that depend on one later axis alone (the tip of the second crank): computed once per
-        # value of that axis before the loops, into a table the loops read
-        self.tables: dict[int, list[tuple[str, str, bool]]] = {a: [] for a in range(1, k)}
-
-    def bind(self, code: str, deps: frozenset[int], boolean: bool = False) -> _E:
-        if code in self.known:  # the same operation on the same operands: computed once
-            return self.known[code]
-        value = _E(f"v{self.count}", deps)
-        self.count += 1
-        (axis,) = deps if len(deps) == 1 else (0,)
-        if axis > 0:
-            self.tables[axis].append((value.code, code, boolean))
-            self.levels[value.level].append(f"{value.code} = t{value.code}[i{axis}]")
-        else:
-            self.levels[value.level if deps else 0].append(f"{value.code} = {code}")
-        self.known[code] = value
-        self.values.append(value)
-        return value
-
-    def op(self, a: Val, sign: str, b: Val) -> Val:
-        """``a sign b`` (+, -, *, /) as numpy computes it; two constants are folded (the same IEEE operation)."""
-        if not isinstance(a, _E) and not isinstance(b, _E):
-            a, b = float(a), float(b)
-            if sign == "/":
-                return a / b
-            return a + b if sign == "+" else a - b if sign == "-" else a * b
-        return self.bind(f"{_code(a)} {sign} {_code(b)}", _deps(a, b))
-
-    def neg(self, a: Val) -> Val:
-        return -float(a) if not isinstance(a, _E) else self.bind(f"-{a.code}", a.deps)
-
-    def both(self, a: Val, b: Val) -> Val:
-        """``a & b`` for validity flags (True where an operand is the constant True)."""
-        if a is True:
-            return b
-        if b is True:
-            return a
-        if a is False or b is False:
-            return False
-        return self.bind(f"{_code(a)} & {_code(b)}", _deps(a, b), True)  # no branch, unlike "and"
-
-    def where(self, cond: Val, yes: Val, no: Val) -> Val:
-        if cond is True:
-            return yes
-        return self.bind(f"{_code(yes)} if {_code(cond)} else {_code(no)}", _deps(cond, yes, no))
-
-    def call(self, function: str, *args: Val) -> Val:
-        return self.bind(f"{function}({', '.join(_code(a) for a in args)})", _deps(*args))
-
-
-class _Trace:
-    """The plan run symbolically: :meth:`AssemblyPlan._evaluate` with ``detail=False``, written out."""
-
-    def __init__(self, plan: AssemblyPlan, w: _Writer):
-        self.plan, self.w = plan, w
-        ground = plan.mechanism.ground
-        self.rot: dict[str, Any] = {ground: (1.0, 0.0)}
-        self.anchor: dict[str, Any] = {ground: ((0.0, 0.0), (0.0, 0.0))}
-        self.valid_rot: dict[str, Any] = {ground: True}
-        self.valid_pos: dict[str, Any] = {ground: True}
-        self.turn: list[Any] = []
-        self.slide: dict[str, Any] = {}
-        self.loops: dict[str, Any] = {}
-        self.inputs: list[tuple[str, ...]] = []
-
-    def run(self) -> None:
-        plan, w = self.plan, self.w
-        for axis, d in enumerate(plan.drives):
-            on = frozenset([axis])
-            if d.kind is JointKind.R:  # cos and sin of the turn from the reference, per axis with numpy
-                c = w.bind(f"a{axis}[0, i{axis}]", on)
-                s = w.bind(f"a{axis}[1, i{axis}]", on)
-                self.turn.append((c, s))
-            else:
-                self.turn.append(None)
-                self.slide[d.name] = w.bind(f"a{axis}[0, i{axis}]", on)
-        ground = plan.mechanism.ground
-        for step in plan.steps:
-            if isinstance(step, Turn):
-                c0, s0 = self.rot[step.source]
-                c1, s1 = self.turn[step.drive]
-                s1 = s1 if step.sign > 0 else w.neg(s1)
-                if step.source == ground:
-                    self.rot[step.group] = (c1, s1)
-                else:
-                    self.rot[step.group] = (w.op(w.op(c0, "*", c1), "-", w.op(s0, "*", s1)),
-                                            w.op(w.op(s0, "*", c1), "+", w.op(c0, "*", s1)))
-                self.valid_rot[step.group] = self.valid_rot[step.source]
-            elif isinstance(step, Place):
-                self.place(step.via, True)
-            else:
-                self.close(step)
-
-    def rotation(self, group: str) -> tuple[Val, Val]:
-        value = self.rot[group]
-        pair: tuple[Val, Val] = value() if callable(value) else value  # a closure's rotation: when first used
-        return pair
-
-    def world(self, link: str, xy: tuple[float, float]) -> tuple[Val, Val]:
-        body, (ax, ay) = self.anchor[link]
-        if xy == body:
-            return ax, ay
-        c, s = self.rotation(self.plan._group[link])
-        x, y = xy[0] - body[0], xy[1] - body[1]
-        w = self.w
-        return (w.op(w.op(w.op(c, "*", x), "-", w.op(s, "*", y)), "+", ax),
-                w.op(w.op(w.op(s, "*", x), "+", w.op(c, "*", y)), "+", ay))
-
-    def place(self, via: Via, ok: Val) -> None:
-        plan, w = self.plan, self.w
-        link = via.link
-        x, y = self.world(via.source, plan._local[(via.source, via.site)])
-        if via.slide_sign:
-            c, s = self.rotation(plan._group[link])
-            assert via.axis is not None  # a placement along a P pair has its axis
-            ux, uy = via.axis
-            amount = w.op(float(via.slide_sign), "*", self.slide[via.site])
-            x = w.op(x, "+", w.op(amount, "*", w.op(w.op(c, "*", ux), "-", w.op(s, "*", uy))))
-            y = w.op(y, "+", w.op(amount, "*", w.op(w.op(s, "*", ux), "+", w.op(c, "*", uy))))
-        self.anchor[link] = (plan._local[(link, via.site)], (x, y))
-        valid = w.both(self.valid_pos[via.source], self.valid_rot[plan._group[link]])
-        self.valid_pos[link] = w.both(valid, ok)
-
-    def close(self, step: Close) -> None:
-        w = self.w
-        if step.relations:
-            raise Unsupported(f"{'+'.join(step.loops)}: an actuator relation inside a closure")
-        params: dict[str, Any] = {}
-        for name, parts in step.offsets:
-            x: Any = 0.0
-            y: Any = 0.0
-            for part in parts:
-                if isinstance(part, PlacedPoint):
-                    px, py = self.world(part.link, part.xy)
-                else:
-                    c, s = self.rotation(part.group)
-                    vec = part.vector
-                    px = w.op(w.op(c, "*", vec[0]), "-", w.op(s, "*", vec[1]))
-                    py = w.op(w.op(s, "*", vec[0]), "+", w.op(c, "*", vec[1]))
-                x, y = (w.op(x, "+", px), w.op(y, "+", py)) if part.sign > 0 else (w.op(x, "-", px), w.op(y, "-", py))
-            params[name] = (x, y)
-        for direction in step.directions:
-            c, s = self.rotation(direction.group)
-            ux, uy = direction.axis
-            params[direction.name] = (w.op(w.op(c, "*", ux), "-", w.op(s, "*", uy)),
-                                      w.op(w.op(s, "*", ux), "+", w.op(c, "*", uy)))
-        upstream: Any = True
-        for link in step.depends_links:
-            upstream = w.both(upstream, self.valid_pos[link])
-        for group in step.depends_groups:
-            upstream = w.both(upstream, self.valid_rot[group])
-        if step.solver == "dyad-rrr":
-            closed, rotations, slides = self._rrr(step, params)
-        elif step.solver == "dyad-rrp":
-            closed, rotations, slides = self._rrp(step, params)
-        else:
-            raise Unsupported(f"{'+'.join(step.loops)}: the {step.solver} solver")
-        ok = w.both(closed, upstream)
-        for group, rotation in zip(step.problem.angles, rotations, strict=True):
-            self.rot[group] = rotation
-            self.valid_rot[group] = ok
-        for joint, value in zip(step.slides, slides, strict=True):
-            self.slide[joint] = value
-        for via in step.via:
-            self.place(via, ok)
-        for loop in step.loops:
-            self.loops[loop] = ok
-
-    def _offset(self, problem: Any, params: dict[str, Any]) -> tuple[Val, Val]:
-        key = problem.cycles[0].offset
-        return (0.0, 0.0) if key is None else params[key]
-
-    def _rrr(self, step: Close, params: dict[str, Any]) -> tuple[Val, tuple[Any, ...], tuple[Val, ...]]:
-        """:meth:`solvers.dyad.DyadRRR._lean`, operation for operation."""
-
-        w, problem, plan = self.w, step.problem, self.plan
-        solver: Any = solver_registry.get_solver("dyad-rrr")  # an analytic solver: it has mode()
-        v1, v2 = _segments(problem, 0), _segments(problem, 1)
-        l1, l2 = float(np.hypot(*v1)), float(np.hypot(*v2))
-        cx, cy = self._offset(problem, params)
-        if not isinstance(cx, _E) and not isinstance(cy, _E):
-            raise Unsupported(f"{'+'.join(step.loops)}: a closure that no actuator moves")
-        sigma, tol = solver.mode(problem, plan.scale), SINGULAR_TOLERANCE * plan.scale
-        d2 = w.op(w.op(cx, "*", cx), "+", w.op(cy, "*", cy))
-        total, diff = l1 + l2, abs(l1 - l2)
-        closed = w.bind(f"{_code(d2)} <= {_lit((total + tol) ** 2)}", _deps(d2), True)
-        if diff > tol:
-            closed = w.both(closed, w.bind(f"{_code(d2)} >= {_lit((diff - tol) ** 2)}", _deps(d2), True))
-        else:
-            closed = w.both(closed, w.bind(f"{_code(d2)} > {_lit(tol * tol)}", _deps(d2), True))
-        area = w.op(w.op(total * total, "-", d2), "*", w.op(d2, "-", diff * diff))
-        area = w.call("max", area, 0.0)
-        area = w.call("sqrt", area)
-        inv = w.call("max", d2, tol * tol)
-        inv = w.op(-0.5, "/", inv)
-        across = w.op(area, "*", inv)
-        if sigma < 0:
-            across = w.neg(across)
-        if l1 == l2:
-            w1x = w.op(w.op(cx, "*", -0.5), "-", w.op(across, "*", cy))
-            w1y = w.op(w.op(cy, "*", -0.5), "+", w.op(across, "*", cx))
-        else:
-            along = w.op(w.op(l1 * l1 - l2 * l2, "*", inv), "-", 0.5)
-            w1x = w.op(w.op(along, "*", cx), "-", w.op(across, "*", cy))
-            w1y = w.op(w.op(along, "*", cy), "+", w.op(across, "*", cx))
-
-        # the numpy sweep computes a rotation when it is first used (a Lazy pair): so does the code
-        @functools.cache
-        def first() -> tuple[Val, Val]:
-            a, b = v1[0] / (l1 * l1), v1[1] / (l1 * l1)
-            return (w.op(w.op(a, "*", w1x), "+", w.op(b, "*", w1y)), w.op(w.op(a, "*", w1y), "-", w.op(b, "*", w1x)))
-
-        @functools.cache
-        def second() -> tuple[Val, Val]:
-            a, b = v2[0] / (l2 * l2), v2[1] / (l2 * l2)
-            w2x, w2y = w.op(w.neg(cx), "-", w1x), w.op(w.neg(cy), "-", w1y)
-            return (w.op(w.op(a, "*", w2x), "+", w.op(b, "*", w2y)), w.op(w.op(a, "*", w2y), "-", w.op(b, "*", w2x)))
-
-        return closed, (first, second), ()
-
-    def _rrp(self, step: Close, params: dict[str, Any]) -> tuple[Val, tuple[Any, ...], tuple[Val, ...]]:
-        """:meth:`solvers.dyad.DyadRRP.solve`, operation for operation."""
-
-        w, problem, plan = self.w, step.problem, self.plan
-        solver: Any = solver_registry.get_solver("dyad-rrp")
-        v = _segments(problem, 0)
-        length = float(np.hypot(*v))
-        cx, cy = self._offset(problem, params)
-        term = _slide_term(problem)
-        wx, wy = (w.op(float(term.sign), "*", a) for a in params[term.direction])
-        if not any(isinstance(a, _E) for a in (cx, cy, wx, wy)):
-            raise Unsupported(f"{'+'.join(step.loops)}: a closure that no actuator moves")
-        along = w.op(w.op(cx, "*", wx), "+", w.op(cy, "*", wy))
-        off_line = w.call("abs", w.op(w.op(cx, "*", wy), "-", w.op(cy, "*", wx)))
-        margin = w.op(length, "-", off_line)
-        closed = w.bind(f"{_code(margin)} >= {_lit(-SINGULAR_TOLERANCE * plan.scale)}", _deps(margin), True)
-        root = w.call("sqrt", w.op(w.call("max", margin, 0.0), "*", w.op(length, "+", off_line)))
-        mode = float(solver.mode(problem, plan.scale))
-        s = w.where(closed, w.op(w.neg(along), "+", w.op(mode, "*", root)), 0.0)
-        tx = w.op(w.neg(cx), "-", w.op(s, "*", wx))
-        ty = w.op(w.neg(cy), "-", w.op(s, "*", wy))
-        scale2 = length * length
-        cos = w.op(w.op(w.op(v[0], "*", tx), "+", w.op(v[1], "*", ty)), "/", scale2)
-        sin = w.op(w.op(w.op(v[0], "*", ty), "-", w.op(v[1], "*", tx)), "/", scale2)
-        rotation = (w.where(closed, cos, 1.0), w.where(closed, sin, 0.0))
-        return closed, (rotation,), (s,)
+    return frozenset().union(*(a.deps for a in items if isinstance(a, Value)))
 
 
 def kernel_source(plan: AssemblyPlan) -> str:
@@ -400,9 +110,17 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
     """
 
     k = len(plan.drives)
-    w = _Writer(k)
-    trace = _Trace(plan, w)
-    trace.run()
+    w = Source(k)
+    turns: list[Any] = []
+    slides: dict[str, Val] = {}
+    for axis, d in enumerate(plan.drives):
+        on = frozenset([axis])
+        if d.kind is JointKind.R:  # cos and sin of the turn from the reference, per axis with numpy
+            turns.append((w.input(f"a{axis}[0, i{axis}]", on), w.input(f"a{axis}[1, i{axis}]", on), None))
+        else:
+            turns.append(None)
+            slides[d.name] = w.input(f"a{axis}[0, i{axis}]", on)
+    trace = Trace(plan, w, detail=False).run((turns, slides, []))
     ok_loops = []
     for loop in plan.loops:
         if loop.id not in trace.loops:
@@ -460,11 +178,11 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
             elif index[name] in columns:
                 at = f"[i{k - 1}]"
                 lines += [f"{pad * depth}m{index[name]}_{j}{at} = {pick}(m{index[name]}_{j}{at}, "
-                          f"{_code(value)} if {flag} else {far})"
+                          f"{code(value)} if {flag} else {far})"
                           for j, (value, pick, far) in enumerate(((x, "min", "inf"), (y, "min", "inf"),
                                                                   (x, "max", "-inf"), (y, "max", "-inf")))]
             else:
-                lines += widen(index[name], _code(x), _code(y), level, depth)
+                lines += widen(index[name], code(x), code(y), level, depth)
         return list(dict.fromkeys(lines))
 
     def fold_columns() -> list[str]:
@@ -487,14 +205,14 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
                 continue
             lines += [f"{pad}for i{axis} in range(n{axis}):", f"{pad * 2}if hit{axis}[i{axis}]:"]
             for name, x, y in on:
-                xs, ys = (f"t{v.code}[i{axis}]" if isinstance(v, _E) else _code(v) for v in (x, y))
+                xs, ys = (f"t{v.code}[i{axis}]" if isinstance(v, Value) else code(v) for v in (x, y))
                 lines += widen(index[name], xs, ys, axis + 1, 3)
         return lines
 
     head = [f"def kernel({', '.join(f'a{a}' for a in range(k))}, counts, bounds):"]
     head += [f"{pad}n{a} = a{a}.shape[1]" for a in range(k)]
     # a loop closing exactly where the first counter's flag is set (the five-bar's only loop) shares its counter
-    flags = [_code(every)] + [_code(ok) for ok in ok_loops]
+    flags = [code(every)] + [code(ok) for ok in ok_loops]
     counter = [flags.index(flag) for flag in flags]
     head += [f"{pad}c{j} = 0" for j in sorted(set(counter))]
     head += [f"{pad}hit{a} = np.zeros(n{a}, np.bool_)" for a in range(1, k)]
@@ -515,18 +233,18 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
                 body.extend(f"{ind}t{name} = np.empty(n{axis}, np.{'bool_' if flag else 'float64'})"
                             for name, _, flag in table)
                 body.append(f"{ind}for i{axis} in range(n{axis}):")
-                for name, code, _ in table:
-                    body.extend([f"{ind}{pad}{name} = {code}", f"{ind}{pad}t{name}[i{axis}] = {name}"])
+                for name, source, _ in table:
+                    body.extend([f"{ind}{pad}{name} = {source}", f"{ind}{pad}t{name}[i{axis}] = {name}"])
         innermost = level == k and k > 1
         for j, ok in enumerate(ok_loops):
             if _level(ok) == level and counter[j + 1] == j + 1:
-                body.extend([f"{ind}c{j + 1} += {_code(ok)}"] if innermost else
-                            [f"{ind}if {_code(ok)}:", f"{ind}{pad}c{j + 1} += {mult(level)}"])
+                body.extend([f"{ind}c{j + 1} += {code(ok)}"] if innermost else
+                            [f"{ind}if {code(ok)}:", f"{ind}{pad}c{j + 1} += {mult(level)}"])
         if level == top:
-            body.extend([f"{ind}c0 += {_code(every)}"] if innermost else
-                        [f"{ind}if {_code(every)}:", f"{ind}{pad}c0 += {mult(level)}"])
+            body.extend([f"{ind}c0 += {code(every)}"] if innermost else
+                        [f"{ind}if {code(every)}:", f"{ind}{pad}c0 += {mult(level)}"])
         if level >= top:
-            body.append(f"{ind}any{level} = {_code(every)}")
+            body.append(f"{ind}any{level} = {code(every)}")
         else:
             body.append(f"{ind}any{level} = False")
         if level < k:
