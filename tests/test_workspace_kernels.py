@@ -57,6 +57,14 @@ def _five_bar_variant(crank_a: str, crank_b: str, ground_e: str) -> str:
             .replace("E: {range: [0, 135]}", f"E: {{range: {crank_b}}}").replace("at: [4, 0]}", f"at: {ground_e}}}"))
 
 
+@pytest.mark.parametrize("grid", [1, 2, 201])
+def test_odd_and_tiny_grids_sweep_identically(grid):
+    """Two rows of cells at a time in the kernel: an odd row count leaves one row, which runs alone."""
+    plan = assembly_plan(load("five-bar"))
+    assert "i0b = i0 + 1" in compiled.kernel_source(plan)
+    _same(plan, grid)
+
+
 @pytest.mark.parametrize(("crank_a", "crank_b", "ground_e", "reachable"), [
     ("[-170, -100]", "[0, 135]", "[5.5, 0]", 560),     # most rows and columns of the grid never close
     ("[-170, -120]", "[-60, -10]", "[4, 0]", 1),       # one sample closes

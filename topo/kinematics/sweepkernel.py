@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -248,16 +249,49 @@ def _generate(plan: AssemblyPlan) -> tuple[str, list[frozenset[int]]]:
         else:
             body.append(f"{ind}any{level} = False")
         if level < k:
-            body.append(f"{ind}for i{level} in range(n{level}):")
+            start = len(body)
             emit(level + 1, depth + 1)
             if level < top:
                 body.extend([f"{ind}{pad}any{level} |= any{level + 1}"] if level + 1 == k and k > 1 else
                             [f"{ind}{pad}if any{level + 1}:", f"{ind}{pad * 2}any{level} = True"])
+            row = body[start:]
+            del body[start:]
+            if vector and level == k - 2:
+                body.extend(jammed(row, level, ind))
+            else:
+                body.append(f"{ind}for i{level} in range(n{level}):")
+                body.extend(row)
         if innermost and vector:
             body.extend(bounds_update(level, depth))
         else:
             body.append(f"{ind}if any{level}:")
             body.extend(bounds_update(level, depth + 1) or [f"{ind}{pad}pass"])
+
+    def jammed(row: list[str], level: int, ind: str) -> list[str]:
+        """The loop over axis ``level`` (the last but one) two rows at a time, each cell of both in one pass.
+
+        The innermost loop then reads and writes each column's running bounds
+        once for two cells (a min or max does not depend on the order).
+        """
+        header = f"{ind}{pad}for i{k - 1} in range(n{k - 1}):"
+        h = row.index(header)
+        e = h + 1
+        while e < len(row) and row[e].startswith(ind + pad * 2):
+            e += 1
+        names = [v.code for v in w.values if v.level >= k - 1] + [f"any{k - 1}", f"any{k}", f"i{level}"]
+        pattern = re.compile(r"\b(" + "|".join(names) + r")\b")
+
+        def other(lines: list[str]) -> list[str]:
+            return [pattern.sub(r"\1b", line) for line in lines]
+        prefix, inner, suffix = row[:h], row[h + 1:e], row[e:]
+        update = re.compile(r"^(\s*)(m\d+_\d)(\[i\d+\]) = (min|max)\(\2\3, (.*)\)$")
+        updates = [update.match(line) for line in inner]
+        cells = [line for line, u in zip(inner, updates, strict=True) if u is None]
+        both = [f"{u[1]}{u[2]}{u[3]} = {u[4]}({u[2]}{u[3]}, {u[4]}({u[5]}, {other([u[5]])[0]}))"
+                for u in updates if u is not None]
+        return ([f"{ind}for i{level} in range(0, n{level} - 1, 2):", f"{ind}{pad}i{level}b = i{level} + 1"]
+                + prefix + other(prefix) + [header] + cells + other(cells) + both + suffix + other(suffix)
+                + [f"{ind}if n{level} % 2:", f"{ind}{pad}i{level} = n{level} - 1"] + row)
 
     emit(0, 1)
     tail = fold_columns() + table_bounds() + [f"{pad}counts[{j}] += c{c}" for j, c in enumerate(counter)]
