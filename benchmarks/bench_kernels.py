@@ -2,7 +2,8 @@
 
 In one process, CPU time (user + system of this process, so the figures hold
 on a busy machine), best of ``--runs`` runs after one untimed run (which
-compiles or loads the numba kernel; its time is printed apart):
+compiles or loads the numba kernel; its time is printed apart), and for the
+numba kernel also the best wall-clock rate:
 
 * the five-bar at 2000 x 2000 and 4000 x 4000 poses, the four-bar over
   4 M crank angles, the lizard at 45^4 poses: :func:`topo.kinematics.workspace.sweep`
@@ -28,13 +29,20 @@ import time
 
 def cpu_best(runs: int, work) -> tuple[float, object]:
     """Smallest CPU time of ``runs`` calls of ``work()`` (after one untimed call) and its result."""
+    cpu, _, result = best(runs, work)
+    return cpu, result
+
+
+def best(runs: int, work) -> tuple[float, float, object]:
+    """Smallest CPU and smallest wall-clock time of ``runs`` calls of ``work()`` (after one untimed call)."""
     result = work()
-    times = []
+    cpu, wall = [], []
     for _ in range(runs):
-        start = time.process_time()
+        start, clock = time.process_time(), time.perf_counter()
         result = work()
-        times.append(time.process_time() - start)
-    return min(times), result
+        cpu.append(time.process_time() - start)
+        wall.append(time.perf_counter() - clock)
+    return min(cpu), min(wall), result
 
 
 def same(a, b) -> str:
@@ -70,7 +78,8 @@ def main() -> None:
     print(f"{os.cpu_count()} cores; CPU seconds of this process, best of {args.runs}")
     if not numba_available():
         print("numba is not installed (pip install topo-linkage[fast]): only the numpy kernel runs")
-    print(f"{'case':<22} {'poses':>11} {'numpy M/s':>10} {'numba M/s':>10} {'first call s':>12}  auto   check")
+    print(f"{'case':<22} {'poses':>11} {'numpy M/s':>10} {'numba M/s':>10} {'(wall)':>7} {'first call s':>12}  "
+          "auto   check")
     for name, grid in (("five-bar", 2000), ("five-bar", 4000), ("four-bar", 4_000_000), ("lizard", 45)):
         plan = assembly_plan(load(name))
         poses = grid ** len(plan.drives)
@@ -80,10 +89,11 @@ def main() -> None:
             start = time.process_time()
             compile_sweep(plan, "numba")
             first = time.process_time() - start
-            t_numba, fast = cpu_best(args.runs, lambda plan=plan, grid=grid: sweep(plan, grid, kernel="numba"))
+            t_numba, wall, fast = best(args.runs, lambda plan=plan, grid=grid: sweep(plan, grid, kernel="numba"))
             sizes = [grid] * len(plan.drives)
             auto = "numba" if poses >= AUTO_SAMPLES and compile_sweep(plan, "auto", sizes) else "numpy"
-            row += f" {poses / t_numba / 1e6:>10.1f} {first:>12.2f}  {auto:<5}  {same(reference, fast)}"
+            row += (f" {poses / t_numba / 1e6:>10.1f} {poses / wall / 1e6:>7.1f} {first:>12.2f}  {auto:<5}  "
+                    f"{same(reference, fast)}")
         print(row)
     try:
         import pylinkage

@@ -7,6 +7,8 @@ solving it (:mod:`~topo.kinematics.assembly`) into a
 (:mod:`~topo.kinematics.lengths`), gaits
 (:mod:`~topo.kinematics.gaits`), vector-loop equations
 (:mod:`~topo.kinematics.equations`) and workspace sweeps
-(:mod:`~topo.kinematics.workspace`). Nothing here imports
+(:mod:`~topo.kinematics.workspace`). The steps on scalars (one pose, the
+compiled sweep kernel) come from one generator,
+:mod:`~topo.kinematics.scalarcode`. Nothing here imports
 :mod:`topo.structure`.
 """
