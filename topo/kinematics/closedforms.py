@@ -31,7 +31,8 @@ import numpy as np
 
 import solvers as solver_registry
 from solvers.base import Status
-from solvers.dyad import SINGULAR_TOLERANCE, ScalarResult, ScalarSolve, _segments, _slide_term
+from solvers.onecycle import SINGULAR_TOLERANCE, known_slide, segments
+from solvers.scalar import ScalarResult, ScalarSolve
 from topo.kinematics.steps import Close
 
 __all__ = ["FORMS", "Unsupported", "rrr", "rrr_lean", "rrp", "batch_closure"]
@@ -65,10 +66,11 @@ def _geometry(step: Close, scale: float, memo: dict[int, Any]) -> Any:
     if found is None:
         problem = step.problem
         solver: Any = solver_registry.get_solver(step.solver)
-        v1 = _segments(problem, 0)
-        v2 = _segments(problem, 1) if step.solver == "dyad-rrr" else (0.0, 0.0)
+        v1 = segments(problem, 0)
+        rrr = step.solver == "dyad-rrr"
+        v2 = segments(problem, 1) if rrr else (0.0, 0.0)
         found = memo[id(step)] = (v1, v2, float(np.hypot(*v1)), float(np.hypot(*v2)), solver.mode(problem, scale),
-                                  _slide_term(problem))
+                                  None if rrr else known_slide(problem))
     return found
 
 

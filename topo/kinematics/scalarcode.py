@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING, Any
 
 import solvers as solver_registry
 from solvers.base import Status
-from solvers.dyad import ScalarSolve
+from solvers.scalar import ScalarSolve
 from topo.kinematics import closedforms
 from topo.kinematics.closedforms import Unsupported
 from topo.kinematics.steps import Close, Place, PlacedPoint, Turn, Via
