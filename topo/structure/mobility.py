@@ -61,6 +61,7 @@ __all__ = [
     "Pose",
     "Mobility",
     "rank_and_null",
+    "ranks",
     "analyze_mobility",
     "numeric_label",
 ]
@@ -214,6 +215,29 @@ def rank_and_null(matrix: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
     return rank, s, vt[rank:].T.copy()
 
 
+def ranks(matrices: list[np.ndarray]) -> list[int]:
+    """The rank of each matrix, as :func:`rank_and_null` gives it, with one SVD call per shape.
+
+    The same LAPACK routine runs on each matrix of a stack, so every rank is
+    the one a call per matrix finds, in a fraction of the time for many
+    small matrices (the branches and loops of a large mechanism).
+
+    >>> ranks([np.eye(2), np.ones((2, 2)), np.zeros((0, 3)), np.ones((1, 3))])
+    [2, 1, 0, 1]
+    """
+    out = [0] * len(matrices)
+    by_shape: dict[tuple[int, ...], list[int]] = {}
+    for i, matrix in enumerate(matrices):
+        if matrix.size:
+            by_shape.setdefault(matrix.shape, []).append(i)
+    for members in by_shape.values():
+        s = np.linalg.svd(np.stack([matrices[i] for i in members]), full_matrices=True)[1]
+        top = np.maximum(1.0, s[:, 0])
+        for i, rank in zip(members, np.sum(s > RANK_RTOL * top[:, None], axis=1).tolist(), strict=True):
+            out[i] = int(rank)
+    return out
+
+
 def _rotate(c: np.ndarray, s: np.ndarray, vec: np.ndarray) -> np.ndarray:
     """Rows of ``vec`` turned by the angles whose cosines and sines are ``c``, ``s``."""
     return np.stack([c * vec[:, 0] - s * vec[:, 1], s * vec[:, 0] + c * vec[:, 1]], axis=1)
@@ -303,6 +327,10 @@ class Kinematics:
             origin=origin, scale=scale, ground=ground, index=index,
         )
 
+    def residual(self, q: np.ndarray) -> np.ndarray:
+        """The closure residual of :meth:`closure` alone (no Jacobian is built)."""
+        return self._walk(q, None)
+
     def closure(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Closure residual and its Jacobian at coordinates ``q``.
 
@@ -312,11 +340,15 @@ class Kinematics:
         (angle wrapped to (-π, π]), and the Jacobian is its exact derivative
         at zero residual, built from the pairs' current twists.
         """
+        v, j = self.walk_pair.shape[0], len(self.pairs)
+        jac = np.zeros((v, 3, j))
+        return self._walk(q, jac), jac.reshape(3 * v, j)
+
+    def _walk(self, q: np.ndarray, jac: np.ndarray | None) -> np.ndarray:
+        """Go round every loop at ``q``: the residual, and the Jacobian added into ``jac`` (v, 3, j) if given."""
         v, width = self.walk_pair.shape
-        j = len(self.pairs)
         phi = np.zeros(v)
         t = np.zeros((v, 2))
-        jac = np.zeros((v, 3, j))
         rows = np.arange(v)
         for k in range(width):
             p = self.walk_pair[:, k]
@@ -327,12 +359,13 @@ class Kinematics:
             sign = self.walk_sign[live, k].astype(float)
             c, s = np.cos(phi[live]), np.sin(phi[live])
             is_r = self.is_r[p]
-            centre = _rotate(c, s, self.centre[p]) + t[live]
-            axis = _rotate(c, s, self.axis[p])
-            twist = np.where(is_r[:, None],
-                             np.stack([np.ones(len(p)), centre[:, 1], -centre[:, 0]], axis=1),
-                             np.stack([np.zeros(len(p)), axis[:, 0], axis[:, 1]], axis=1))
-            np.add.at(jac, (rows_k, slice(None), p), sign[:, None] * twist)
+            if jac is not None:
+                centre = _rotate(c, s, self.centre[p]) + t[live]
+                axis = _rotate(c, s, self.axis[p])
+                twist = np.where(is_r[:, None],
+                                 np.stack([np.ones(len(p)), centre[:, 1], -centre[:, 0]], axis=1),
+                                 np.stack([np.zeros(len(p)), axis[:, 0], axis[:, 1]], axis=1))
+                jac[rows_k, :, p] += sign[:, None] * twist  # one pair per loop at each step: no repeats
             # compose with the pair's motion X(sign q): X(q)^-1 = X(-q) for both kinds
             angle = sign * q[p]
             ca, sa = np.cos(angle), np.sin(angle)
@@ -342,8 +375,7 @@ class Kinematics:
             t[live] = t[live] + _rotate(c, s, shift)
             phi[live] = phi[live] + np.where(is_r, angle, 0.0)
         wrapped = np.mod(phi + np.pi, 2 * np.pi) - np.pi
-        residual = np.concatenate([wrapped[:, None], t], axis=1).reshape(-1)
-        return residual, jac.reshape(3 * v, j)
+        return np.concatenate([wrapped[:, None], t], axis=1).reshape(-1)
 
     def link_poses(self, q: np.ndarray) -> np.ndarray:
         """Pose ``(angle, x, y)`` of every link (scaled), shape ``(n, 3)``,
@@ -383,12 +415,13 @@ class Kinematics:
         structure = Structure.of(self) if structure is None else structure
         q = np.array(q, dtype=float)
         for _ in range(iterations):
-            residual, jac = self.closure(q)
+            residual = self.residual(q)  # the Jacobian only when a step is to be taken
             if residual.size == 0 or np.max(np.abs(residual)) < CLOSURE_TOL:
                 return q
             if not np.all(np.isfinite(residual)) or np.max(np.abs(residual)) > 1.0:
                 return None  # diverging: left the neighbourhood
-            q = q + factor(jac, structure).solve(-residual)
+            jac = self.closure(q)[1]
+            q = q + factor(jac, structure, with_null=False).solve(-residual)
         return None
 
     def jacobian(self, twists: np.ndarray) -> np.ndarray:
@@ -398,8 +431,7 @@ class Kinematics:
         for k in range(width):
             p = self.walk_pair[:, k]
             live = p >= 0
-            np.add.at(jac, (np.nonzero(live)[0], slice(None), p[live]),
-                      self.walk_sign[live, k, None] * twists[p[live]])
+            jac[np.nonzero(live)[0], :, p[live]] += self.walk_sign[live, k, None] * twists[p[live]]
         return jac.reshape(3 * v, len(self.pairs))
 
 
@@ -431,7 +463,7 @@ class Pose:
 
 
 def _pose(kin: Kinematics, q: np.ndarray, structure: Structure) -> Pose:
-    residual, _ = kin.closure(q)
+    residual = kin.residual(q)
     twists = kin.twists(q)
     jac = kin.jacobian(twists)
     f = factor(jac, structure)
