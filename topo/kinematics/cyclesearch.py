@@ -96,7 +96,7 @@ class CycleSearch(PlanState):
     def edge_key(self, key: Edge) -> EdgeKey:
         """Position of an edge in :meth:`edges` (the search's order)."""
         if isinstance(key, PinEdge):
-            return (0, self.pin_index[key.pin], self.m.pin_links(key.pin).index(key.link))
+            return (0, self.pin_index[key.pin], self.pin_slot[(key.pin, key.link)])
         return (1, self.p_index[key.joint])
 
     def refresh_components(self) -> None:
@@ -130,7 +130,7 @@ class CycleSearch(PlanState):
         """The edges of ``node`` in the contracted graph (as :meth:`edges` has them), in their order."""
         out: list[tuple[Edge, Node]] = []
         if isinstance(node, PinNode):
-            out = [(PinEdge(node.pin, l, False), LinkNode(l)) for l in self.m.pin_links(node.pin)]
+            out = [(PinEdge(node.pin, l, False), LinkNode(l)) for l in self.pin_members[node.pin]]
         elif isinstance(node, LinkNode):
             link = node.link
             for pin in self.m.link_pins(link):

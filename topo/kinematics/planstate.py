@@ -86,6 +86,11 @@ class PlanState:
             self.members.setdefault(g, []).append(name)
         self.link_order = order
         self.pin_index = {p: i for i, p in enumerate(mechanism.pins)}
+        self.pin_members = {p: mechanism.pin_links(p) for p in mechanism.pins}
+        self.pin_slot: dict[tuple[str, str], int] = {}  # a link's place on a pin (its first, as list.index)
+        for p, links in self.pin_members.items():
+            for k, l in enumerate(links):
+                self.pin_slot.setdefault((p, l), k)
         self.p_index = {name: i for i, name in enumerate(self.p_joint)}
         self.p_of_link: dict[str, list[str]] = {}
         for joint in self.p_joint.values():
@@ -122,7 +127,11 @@ class PlanState:
         return MechanismFileError([Problem(self.m.source, line, col, message)])
 
     def placed_source(self, pin: str) -> str | None:
-        return next((l for l in self.m.pin_links(pin) if l in self.placed), None)
+        placed = self.placed
+        for link in self.pin_members[pin]:
+            if link in placed:
+                return link
+        return None
 
     def newly_closed(self) -> tuple[str, ...]:
         """Loops whose links are all placed now and were not before (in the loops' order)."""
@@ -139,9 +148,10 @@ class PlanState:
             if self.missing[i] == 0:
                 self.ready.append(i)
         self.dirty.add(link)
+        placed, kind = self.placed, self.kind
         for pin in self.m.link_pins(link):
-            if self.kind[pin] is JointKind.R:
-                self.link_todo.update(l for l in self.m.pin_links(pin) if l not in self.placed)
+            if kind[pin] is JointKind.R:
+                self.link_todo.update(l for l in self.pin_members[pin] if l not in placed)
         for name in self.p_of_link.get(link, ()):
             self.link_todo.update(l for l in self.p_joint[name].links if l not in self.placed)
 
