@@ -88,8 +88,8 @@ class PlanState:
         self.pin_index = {p: i for i, p in enumerate(mechanism.pins)}
         self.pin_members = {p: mechanism.pin_links(p) for p in mechanism.pins}
         self.pin_slot: dict[tuple[str, str], int] = {}  # a link's place on a pin (its first, as list.index)
-        for p, links in self.pin_members.items():
-            for k, l in enumerate(links):
+        for p, on_pin in self.pin_members.items():
+            for k, l in enumerate(on_pin):
                 self.pin_slot.setdefault((p, l), k)
         self.p_index = {name: i for i, name in enumerate(self.p_joint)}
         self.p_of_link: dict[str, list[str]] = {}
