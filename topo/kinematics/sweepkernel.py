@@ -469,7 +469,7 @@ def compile_sweep(plan: AssemblyPlan, kernel: str = "auto", sizes: list[int] | N
     it faster, else None.
     """
     if kernel not in KERNELS:
-        raise UsageError(f"--kernel: unknown kernel {kernel!r} (choose from {', '.join(KERNELS)})")
+        raise UsageError(f"{kernel!r}: unknown kernel (choose from {', '.join(KERNELS)})", option="kernel")
     if kernel == "numpy":
         return None
     try:
@@ -483,6 +483,6 @@ def compile_sweep(plan: AssemblyPlan, kernel: str = "auto", sizes: list[int] | N
         return _compiled(plan)
     except Unsupported as exc:
         if kernel == "numba":
-            raise UsageError(f"--kernel numba cannot sweep {plan.mechanism.name}: {exc}; "
-                             "use --kernel numpy or auto") from None
+            raise UsageError(f"numba cannot sweep {plan.mechanism.name}: {exc}; choose numpy or auto",
+                             option="kernel") from None
         return None
