@@ -1,17 +1,8 @@
 """pyslvs mechanism expressions and Pyslvs-UI project files, both ways.
 
 pyslvs (and its GUI, Pyslvs-UI) writes a planar mechanism as one
-*mechanism expression*: a list of joints, each with its type, an optional
-slot angle and colour, its position and the links it connects::
-
-    M[
-      J[R, color[Green], P[0.0, 0.0], L[ground, L1]],
-      J[R, color[Green], P[12.92, 32.53], L[L1, L2]],
-      J[P, A[30.0], color[Green], P[51.38, -12.63], L[ground, L2]],
-      J[R, color[Green], P[33.3, 66.95], L[L2]],
-    ]
-
-The grammar and its located parser are :mod:`topo.interchange.expression`.
+*mechanism expression*, a list of joints with their types, positions and
+links (its grammar and located parser: :mod:`topo.interchange.expression`).
 
 A Pyslvs-UI project file is YAML with (among others) ``mechanism``: the
 expression, and ``input``: the input pairs ``[base, driver]`` as indices of
