@@ -150,8 +150,16 @@ class AssemblyPlan:
         for i, step in enumerate(self.steps):
             for link in (step.links if not isinstance(step, Turn) else ()):
                 placed_at.setdefault(link, i)
-        self._first_link = {pin: min(mechanism.pin_links(pin), key=lambda l: placed_at.get(l, len(self.steps)))
-                            for pin in mechanism.pins}
+        never = len(self.steps)
+        self._first_link: dict[str, str] = {}
+        for pin in mechanism.pins:
+            on_pin = mechanism.pin_links(pin)
+            first, when = on_pin[0], placed_at.get(on_pin[0], never)
+            for link in on_pin[1:]:  # the first of the earliest placed, as min() takes it
+                at = placed_at.get(link, never)
+                if at < when:
+                    first, when = link, at
+            self._first_link[pin] = first
         for joint in mechanism.joints:
             if joint.kind is JointKind.P:
                 self._first_link[joint.pin] = joint.links[1]
