@@ -133,7 +133,9 @@ class FirmataEmulator(PtyDevice):
 
     def on_bytes(self, data: bytes) -> None:
         now = time.monotonic()
-        if now < self._booted_at or self.silent:
+        # before the banner the firmware has not started: what arrives is the bootloader's, even when this
+        # thread, slowed by a loaded machine, reads it only after boot_s
+        if now < self._booted_at or self._banner_due or self.silent:
             return
         for byte in data:
             if self.hung:

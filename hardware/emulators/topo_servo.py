@@ -108,8 +108,10 @@ class TopoServoEmulator(PtyDevice):
     def on_bytes(self, data: bytes) -> None:
         now = time.monotonic()
         for byte in data:
-            if self._booted_at is None or now < self._booted_at:
-                continue                                 # the bootloader drops it
+            # the bootloader drops it: before the sketch's READY it has not started, even when this thread,
+            # slowed by a loaded machine, reads the byte only after boot_s
+            if self._booted_at is None or now < self._booted_at or (self._banner_due and not self.silent):
+                continue
             if self.hung:
                 continue
             if byte == 0x21:                             # '!': emergency stop, anywhere
