@@ -40,6 +40,7 @@ from solvers.base import Status
 from topo.errors import UnknownNameError, UnreachableError, UsageError
 from topo.gcpause import paused
 from topo.kinematics.actuation import check_values, drives
+from topo.kinematics.onepose import Pose as OnePose
 from topo.kinematics.onepose import Solver
 from topo.kinematics.plan import Planner, Sites, body_sites
 from topo.kinematics.solution import RESIDUAL_TOLERANCE, ModeChange, Solution, format_pose
@@ -206,7 +207,7 @@ class AssemblyPlan:
         if not path:
             scalars = self._scalars(inputs)
             if scalars is not None:  # one pose of plain numbers: the float path
-                return self._one_pose().solve(scalars).solution()
+                return self._solve_scalars(scalars).solution()
         values, shape = self._values(inputs or {})
         if path and len(shape) > 1:
             raise UsageError("a path of inputs must be one-dimensional")
@@ -225,7 +226,7 @@ class AssemblyPlan:
         """
         scalars = self._scalars(inputs)
         if scalars is not None:  # plain numbers: the float path, without building arrays to check them
-            pose = self._one_pose().solve(scalars)
+            pose = self._solve_scalars(scalars)
             if not pose.reachable:
                 raise self._failure(dict(zip(self.actuators, scalars, strict=True)), pose.status, pose.gap)
             return pose.solution()
@@ -253,9 +254,16 @@ class AssemblyPlan:
     # -- internals -----------------------------------------------------------
     def _one_pose(self) -> Solver:
         if self._one is None:
-            with paused():  # its first build allocates tables for every step (see topo.gcpause)
-                self._one = Solver(self)
+            self._one = Solver(self)
         return self._one
+
+    def _solve_scalars(self, scalars: list[float]) -> OnePose:
+        """One pose on floats; the first sets up every step's tables, with the collector paused
+        (see :mod:`topo.gcpause`)."""
+        if self._one is None:
+            with paused():
+                return self._one_pose().solve(scalars)
+        return self._one.solve(scalars)
 
     def _scalars(self, inputs: Mapping[str, Any] | None) -> list[float] | None:
         """The actuator values as floats when every given value is a finite plain number, else None.
