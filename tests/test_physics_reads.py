@@ -14,13 +14,13 @@ pytest.importorskip("pymunk")
 
 
 def _per_body_reads(sim: Simulation, inputs: dict[str, np.ndarray]) -> np.ndarray:
-    """Step along ``inputs`` one sample at a time, reading each probe with ``Body.local_to_world``."""
-    names = list(inputs)
-    out = []
-    for i in range(len(inputs[names[0]])):
-        sim.step({a: float(inputs[a][i]) for a in names})
-        out.append([tuple(sim.bodies[p.link].local_to_world(p.local)) for p in sim.probes])
-    return np.array(out, float)
+    """Drive along ``inputs`` reading every body one attribute at a time (no ``pymunk.batch``)."""
+    sim._reader._batch = None
+    out = sim.drive(inputs)
+    # and the last pose once more through pymunk's own transform of every probe
+    last = np.array([tuple(sim.bodies[p.link].local_to_world(p.local)) for p in sim.probes], float)
+    np.testing.assert_allclose(out[-1], last, rtol=0, atol=1e-12 * sim.scale)
+    return out
 
 
 @pytest.mark.parametrize("driver", ["kinematic", "servo"])

@@ -8,7 +8,12 @@ actuators; no kinematic answer is ever written into the space.
 
 Model
 -----
-- One body per link. A link's body frame coincides with the world frame in
+- One body per link, except that quasi-static a *rigid group* (links no
+  motion moves relative to each other: a triangle of bars, two links pinned
+  together twice, a triad on three ground pivots;
+  :func:`topo.physics.bodies.rigid_groups`) is one body, since the
+  iterative solver holds a nearly flat triangle only loosely and can push
+  it through its flat shape. A link's body frame coincides with the world frame in
   the reference pose (the convention of :mod:`topo.model`), so the body
   coordinates of a joint or point are its reference position. With
   momentum (servos, a floating robot) mass and moment come from the link's
@@ -40,6 +45,17 @@ correction, pymunk's iterative solver feeds energy into some mechanisms
 (Jansen's and Klann's legs oscillate with growing amplitude and leave their
 assembly mode); quasi-static, every bundled mechanism settles to round-off.
 
+pymunk moves the bodies before it solves the constraints, so the velocities
+a step solves carry the passive links through the *next* step. Along a path
+(:meth:`Simulation.drive`) each step's solve therefore sees the next
+sample's motion of the driven links, and a path from rest starts with one
+step in place that primes it: the passive links follow sample by sample to
+second order in the step, instead of trailing by one. Near a singularity the
+iterative solver closes the pairs by less per iteration (as the square of
+the loop's margin); quasi-static, a sample still open after its step is held,
+and a pose still moving while it settles, with the iterations doubled per
+hold (per 25 settling steps) up to :data:`MAX_ITERATIONS`.
+
 Drivers
 -------
 ``driver="kinematic"`` (the default) moves the driven link of a ground actuator
@@ -68,7 +84,7 @@ import numpy as np
 from topo.analysis import assembly_plan
 from topo.errors import UnreachableError, UsageError
 from topo.model import JointKind, Mechanism
-from topo.physics.bodies import even_inertia, groove, link_shapes, reference_geometry
+from topo.physics.bodies import groove, link_bodies, reference_geometry, rigid_groups
 from topo.physics.drivers import Rotor, Slider, motor
 from topo.physics.readout import PoseReader, Probe, Readout
 
@@ -81,10 +97,13 @@ DRIVERS = ("kinematic", "servo")
 DEFAULT_SLEW_DEG_PER_S = 300.0
 
 #: Closure (a fraction of the size) each sample of :meth:`Simulation.move_to` is held for.
-FOLLOW_TOLERANCE = 1e-2
+FOLLOW_TOLERANCE = 1e-3
 
 #: Closure (a fraction of the size) a settled pose must reach (:meth:`Simulation.settle`).
 SETTLE_CLOSURE = 1e-9
+
+#: Most solver iterations a quasi-static step is raised to where the pairs close slowly.
+MAX_ITERATIONS = 51200
 
 #: Fraction of their error the passive constraints correct per step in servo mode.
 _SERVO_PASSIVE_CORRECTION = 0.2
@@ -182,56 +201,33 @@ class Simulation:
             iterations = 50 if driver == "kinematic" else 200
         if int(iterations) < 1:
             raise UsageError(f"iterations must be at least 1, not {iterations!r}")
-        space.iterations = int(iterations)
+        space.iterations = self.iterations = int(iterations)
         if damping is None:
             damping = 0.0 if driver == "kinematic" else 1.0
         if not 0.0 <= damping <= 1.0:
             raise UsageError(f"damping must be in [0, 1], not {damping!r}")
         space.damping = float(damping)
         # Without momentum the masses only weigh the solver's corrections: even ones converge best.
-        quasi_static = damping == 0.0 and not floating
+        quasi_static = self.quasi_static = damping == 0.0 and not floating
         self.space = space
-        group = pymunk.ShapeFilter(group=1)
 
         # Which links the kinematic driver moves itself: the non-ground link of
         # each ground actuator (sign -1 when the ground is the pair's links[1]).
+        # Quasi-static, a rigid group (a triangle of bars, a dyad with both ends on one link) is one
+        # body: nothing moves inside it, and the iterative solver holds a flat one only loosely.
+        # With momentum every link keeps its own body (and mass), as the dynamic models were tuned.
+        self.groups = groups = (rigid_groups(mechanism) if quasi_static
+                                else {link.name: link.name for link in mechanism.links})
         kinematic: dict[str, tuple[str, float]] = {}
         if driver == "kinematic" and not floating:
             for name in self.actuators:
                 base, driven = mechanism.joint(name).links
-                if ground in (base, driven):
+                if ground in (base, driven) and groups[base] != groups[driven]:
                     moving, sign = (driven, 1.0) if base == ground else (base, -1.0)
                     kinematic.setdefault(moving, (name, sign))
 
-        self.bodies: dict[str, pymunk.Body] = {}
-        for link in mechanism.links:
-            name = link.name
-            if name == ground and not floating:
-                body = space.static_body
-            elif name in kinematic:
-                body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-            else:
-                body = pymunk.Body()
-            features = [pins[p] for p in mechanism.link_pins(name)]
-            features += [points[p] for p in mechanism.link_points(name)]
-            shapes = link_shapes(pymunk, body, features, 0.01 * self.scale)
-            for shape in shapes:
-                shape.filter = group
-                if body.body_type == pymunk.Body.DYNAMIC:
-                    shape.density = 1.0
-            if body is space.static_body:
-                space.add(*shapes)
-            else:
-                if name in kinematic:
-                    act = mechanism.joint(kinematic[name][0])
-                    if act.kind is JointKind.R:  # spin about the pivot, not the origin
-                        body.center_of_gravity = tuple(pins[act.pin])
-                space.add(body, *shapes)
-                if quasi_static and body.body_type == pymunk.Body.DYNAMIC:
-                    even_inertia(body, features, 0.05 * self.scale)
-                body.position = (0.0, 0.0)
-                body.angle = 0.0
-            self.bodies[name] = body
+        self.bodies = link_bodies(pymunk, space, mechanism, groups, kinematic, (pins, points), self.scale,
+                                  static_ground=not floating, even=quasi_static)
 
         # error_bias is the fraction of error left after one second: per step
         # a constraint corrects 1 - error_bias ** dt of it.
@@ -250,8 +246,8 @@ class Simulation:
         reach = 4.0 * self.scale  # groove half-length and pin lever: beyond any stroke
         for pair in mechanism.joints:
             a, b = (self.bodies[k] for k in pair.links)
-            if a.body_type != pymunk.Body.DYNAMIC and b.body_type != pymunk.Body.DYNAMIC:
-                continue  # moved exactly by the kinematic driver
+            if a is b or (a.body_type != pymunk.Body.DYNAMIC and b.body_type != pymunk.Body.DYNAMIC):
+                continue  # inside a rigid group, or moved exactly by the kinematic driver
             at = tuple(pins[pair.pin])
             if pair.kind is JointKind.R:
                 add(pymunk.PivotJoint(a, b, at, at))
@@ -273,6 +269,8 @@ class Simulation:
                 self._drivers.append((name, drv))
                 continue
             a, b = (self.bodies[k] for k in pair.links)
+            if a is b:
+                continue  # a pair inside a rigid group: the actuator cannot move
             drv = motor(pymunk, a, b, pair, ref, tuple(pins[pair.pin]), reach, follow=driver == "kinematic")
             joint = add(drv.joint)
             speed = math.radians(self._slew(name)) if pair.kind is JointKind.R else self.scale  # a size per second
@@ -302,6 +300,7 @@ class Simulation:
                   math.atan2(j.axis[1], j.axis[0]) if j.axis is not None else 0.0) for j in mechanism.joints]
         self._readout = Readout(probes, [order.index(p.link) for p in probes], pairs, self.scale)
         self._reader = PoseReader(self.space, self._body_list)
+        self._dynamic = [b for b in dict.fromkeys(self._body_list) if b.body_type == pymunk.Body.DYNAMIC]
 
     def _slew(self, actuator: str) -> float:
         servo = self.mechanism.hardware_for(actuator)
@@ -368,6 +367,30 @@ class Simulation:
         self.steps += 1
         self.time += self.dt
 
+    def _hold(self, iterations: int | None = None) -> None:
+        """One step with every actuator held at its target, with ``iterations`` for this step alone."""
+        for name, drv in self._drivers:
+            value = self._targets[name]
+            drv.steer(value, self.dt, value)
+        space = self.space
+        space.iterations = self.iterations if iterations is None else iterations
+        space.step(self.dt)
+        space.iterations = self.iterations
+        self.steps += 1
+        self.time += self.dt
+
+    def _raised(self, doublings: int) -> int:
+        """The solver iterations after ``doublings`` (quasi-static only, at most :data:`MAX_ITERATIONS`).
+
+        The iterative solver closes a stiff loop (near a singularity, where
+        the loop's constraint Jacobian is nearly rank deficient) by a smaller
+        fraction per iteration; more iterations restore the convergence per
+        step. A dynamic model keeps its own (its iterations shape its motion).
+        """
+        if not self.quasi_static:
+            return self.iterations
+        return min(MAX_ITERATIONS, self.iterations << min(doublings, 20))
+
     def drive(self, path: Mapping[str, np.ndarray], record: bool = True, *,
               close: float | None = None, max_extra: int = 50) -> np.ndarray | None:
         """Take one step toward each sample of ``path`` (arrays of length S).
@@ -388,17 +411,31 @@ class Simulation:
         targets, drivers, space, dt = self._targets, self._drivers, self.space, self.dt
         rows = columns.tolist() if columns is not None else []
         limit = None if close is None else close * self.scale
+        index = [names.index(name) if name in names else -1 for name, _ in drivers]
+        primed = False
         for i, row in enumerate(rows):  # step() inlined: this loop is the simulation's hot path
+            if not primed:  # at rest: one step in place whose solve sees the coming motion
+                for (name, drv), k in zip(drivers, index, strict=True):
+                    drv.steer(targets[name], dt, row[k] if k >= 0 else targets[name])
+                space.step(dt)
+                self.steps += 1
+                self.time += dt
+                primed = True
             targets.update(zip(names, row, strict=True))
-            for name, drv in drivers:
-                drv.steer(targets[name], dt)
+            ahead = rows[i + 1] if i + 1 < len(rows) else row
+            for (name, drv), k in zip(drivers, index, strict=True):
+                drv.steer(targets[name], dt, ahead[k] if k >= 0 else targets[name])
             space.step(dt)
             self.steps += 1
             self.time += dt
             extra = 0
             while limit is not None and extra < max_extra and self.constraint_error() > limit:
-                self.step()
+                if not extra and self.quasi_static:  # their velocities carry the motion to the next sample
+                    for body in self._dynamic:
+                        body.velocity, body.angular_velocity = (0.0, 0.0), 0.0
                 extra += 1
+                self._hold(self._raised(extra))
+                primed = False
             if poses is not None:
                 poses[i] = self._poses()  # the probes are computed from the poses once, after the loop
         return None if poses is None else self._readout.positions(poses)
@@ -483,7 +520,7 @@ class Simulation:
         previous = math.inf
         quiet = 0
         for count in range(1, max_steps + 1):
-            self.step()
+            self._hold(self._raised(count // 25))
             now = self.read()
             motion = float(np.max(np.abs(now - before), initial=0.0))
             ratio = motion / previous if previous > 0 else 0.0
