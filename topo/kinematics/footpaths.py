@@ -34,9 +34,10 @@ from types import MappingProxyType
 import numpy as np
 
 from topo.errors import UnreachableError, UsageError
+from topo.kinematics.assembly import AssemblyPlan
 from topo.kinematics.gaits import diagonal_contacts
 from topo.kinematics.ik import inverse
-from topo.model import Gait, Mechanism
+from topo.model import Gait
 
 __all__ = ["shape_points", "csv_points", "parse_foot", "foot_gait"]
 
@@ -101,7 +102,7 @@ def shape_points(shape: str, frames: int | None) -> np.ndarray:
     if kind == "csv" or path.lower().endswith(".csv"):
         points = csv_points(path)
         if frames is not None and frames != len(points):
-            raise UsageError(f"{path} has {len(points)} points but --frames is {frames}")
+            raise UsageError(f"is {frames} but {path} has {len(points)} points", option="frames")
         return points
     raise UsageError(f"foot path {shape!r}: expected ellipse:cx,cy,rx,ry[,phase], line:x0,y0,x1,y1 "
                      "or a CSV file of x,y rows")
@@ -115,12 +116,12 @@ def parse_foot(text: str) -> tuple[str, str]:
     """
     name, sep, shape = text.partition("=")
     if not sep or not name.strip() or not shape.strip():
-        raise UsageError(f"--foot {text!r}: expected NAME=SHAPE, e.g. --foot foot=ellipse:0,-2,1,0.3")
+        raise UsageError(f"{text!r}: expected NAME=SHAPE, e.g. foot=ellipse:0,-2,1,0.3", option="foot")
     return name.strip(), shape.strip()
 
 
-def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, period: float = 2.0,
-              frames: int | None = None, contacts: str = "none", plan=None) -> Gait:
+def foot_gait(plan: AssemblyPlan, name: str, feet: Mapping[str, str], *, period: float = 2.0,
+              frames: int | None = None, contacts: str = "none") -> Gait:
     """A gait whose key frames put each foot on its path (see the module docstring).
 
     Raises
@@ -131,8 +132,7 @@ def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, perio
         When a key frame's targets cannot be reached (the frame and the
         residual are named).
     """
-    from topo.analysis import assembly_plan
-
+    mechanism = plan.mechanism
     if not (period > 0 and math.isfinite(period)):
         raise UsageError(f"the period must be a positive number of seconds, found {period}")
     if not mechanism.actuators:
@@ -141,14 +141,13 @@ def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, perio
     paths = {}
     for foot, shape in feet.items():
         if foot not in known:
-            raise UsageError(f"--foot {foot}: not a joint or point of {mechanism.name}")
+            raise UsageError(f"{foot}: not a joint or point of {mechanism.name}", option="foot")
         paths[foot] = shape_points(shape, frames)
     counts = {len(p) for p in paths.values()}
     if len(counts) != 1:
         raise UsageError("every foot path needs the same number of key frames, found "
                          + ", ".join(f"{k} {len(p)}" for k, p in paths.items()))
     (count,) = counts
-    plan = assembly_plan(mechanism) if plan is None else plan
     # frame by frame along the path, each from the one before: the feet move continuously
     start: dict[str, float] = {}
     solved = []
@@ -167,8 +166,8 @@ def foot_gait(mechanism: Mechanism, name: str, feet: Mapping[str, str], *, perio
     if contacts == "diagonal":
         schedule = diagonal_contacts(mechanism, count)
         if schedule is None:
-            raise UsageError(f"{mechanism.name} has no feet named *_fl, *_fr, *_rl, *_rr for a diagonal "
-                             "contact schedule; use --contacts none")
+            raise UsageError(f"diagonal: {mechanism.name} has no feet named *_fl, *_fr, *_rl, *_rr for a "
+                             "diagonal contact schedule; choose none", option="contacts")
     elif contacts != "none":
         raise UsageError(f"contacts must be 'diagonal' or 'none', found {contacts!r}")
     return Gait(name, float(period), key_frames, schedule)
