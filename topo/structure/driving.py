@@ -39,6 +39,8 @@ Examples
 
 from __future__ import annotations
 
+import math
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -133,7 +135,7 @@ def _indices(mechanism: Mechanism, joints: Iterable[str]) -> list[int]:
     unknown = [n for n in names if n not in order]
     if unknown:
         raise UsageError(f"no pair named {', '.join(map(repr, unknown))} in {mechanism.name!r}")
-    repeated = sorted({n for n in names if names.count(n) > 1})
+    repeated = sorted(n for n, count in Counter(names).items() if count > 1)
     if repeated:
         raise UsageError(f"driving pair {', '.join(map(repr, repeated))} given twice")
     return sorted(order[n] for n in names)
@@ -254,14 +256,34 @@ def _independent(rows: np.ndarray, order: Iterable[int], threshold: float,
         if limit is not None and len(taken) == limit:
             break
         row = rows[i]
-        norm = float(np.linalg.norm(row))
+        norm = math.sqrt(float(row @ row))  # np.linalg.norm's arithmetic, without its overhead
         if norm < NULL_ATOL:
             continue
         basis = store[:len(taken)]
-        rest = row - basis.T @ (basis @ row)
-        rest -= basis.T @ (basis @ rest)  # twice is enough (Kahan)
-        size = float(np.linalg.norm(rest))
+        rest = row - _projection(basis, row)
+        rest -= _projection(basis, rest)  # twice is enough (Kahan)
+        size = math.sqrt(float(rest @ rest))
         if size > threshold * norm and len(taken) < room:
             store[len(taken)] = rest / size
             taken.append(i)
     return taken
+
+
+def _projection(basis: np.ndarray, row: np.ndarray) -> np.ndarray:
+    """``basis.T @ (basis @ row)``, touching only the columns where ``row`` is nonzero
+    and the basis rows it meets.
+
+    The null-space rows of a large mechanism are sparse (a pair moves with
+    the few freedoms of its own loops), so a long chain costs linear time,
+    not the product of its pairs and freedoms.
+
+    >>> basis = np.array([[1.0, 0.0, 0.0], [0.0, 0.6, 0.8]])
+    >>> _projection(basis, np.array([2.0, 0.0, 5.0])).tolist()
+    [2.0, 2.4, 3.2]
+    """
+    support = np.flatnonzero(row)
+    if 4 * len(support) > len(row):  # dense enough: plain products
+        return basis.T @ (basis @ row)
+    coefficients = basis[:, support] @ row[support]
+    meets = np.flatnonzero(coefficients)
+    return basis[meets].T @ coefficients[meets]
