@@ -249,11 +249,13 @@ class Motion:
         before = self.read()
         previous = math.inf
         quiet = 0
+        slow = 0   # steps that removed less than half of the motion before: the solver converges slowly
         for count in range(1, max_steps + 1):
-            self._hold(self._raised(count // 25))
+            self._hold(self._raised(slow // 25))
             now = self.read()
             motion = float(np.max(np.abs(now - before), initial=0.0))
             ratio = motion / previous if previous > 0 else 0.0
+            slow += ratio > 0.5 and motion > floor
             left = motion * ratio / (1.0 - ratio) if ratio < 1.0 else math.inf
             still = motion <= floor or left <= limit
             quiet = quiet + 1 if still and self.constraint_error() <= gap else 0

@@ -54,7 +54,8 @@ second order in the step, instead of trailing by one. Near a singularity the
 iterative solver closes the pairs by less per iteration (as the square of
 the loop's margin); quasi-static, a sample still open after its step is held,
 and a pose still moving while it settles, with the iterations doubled per
-hold (per 25 settling steps) up to :data:`MAX_ITERATIONS`.
+hold (per 25 settling steps that remove less than half of the motion before) up to
+:data:`MAX_ITERATIONS`.
 
 Drivers
 -------
