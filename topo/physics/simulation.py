@@ -8,12 +8,7 @@ actuators; no kinematic answer is ever written into the space.
 
 Model
 -----
-- One body per link, except that quasi-static a *rigid group* (links no
-  motion moves relative to each other: a triangle of bars, two links pinned
-  together twice, a triad on three ground pivots;
-  :func:`topo.physics.bodies.rigid_groups`) is one body, since the
-  iterative solver holds a nearly flat triangle only loosely and can push
-  it through its flat shape. A link's body frame coincides with the world frame in
+- One body per link. A link's body frame coincides with the world frame in
   the reference pose (the convention of :mod:`topo.model`), so the body
   coordinates of a joint or point are its reference position. With
   momentum (servos, a floating robot) mass and moment come from the link's
@@ -25,7 +20,7 @@ Model
   the space's static body.
 - An R pair is a :class:`pymunk.PivotJoint`; a P pair is a
   :class:`pymunk.GrooveJoint` along its axis on the slot (``links[0]``),
-  through the slot's centre of gravity (see :func:`topo.physics.bodies.groove`), plus a
+  through the slot's centre of gravity (see :func:`_groove`), plus a
   :class:`pymunk.GearJoint` that keeps the two links from turning relative to
   each other. With the kinematic driver all of them have ``error_bias = 0``:
   pymunk removes the whole positional error of a constraint within one step
@@ -45,24 +40,32 @@ correction, pymunk's iterative solver feeds energy into some mechanisms
 (Jansen's and Klann's legs oscillate with growing amplitude and leave their
 assembly mode); quasi-static, every bundled mechanism settles to round-off.
 
-pymunk moves the bodies before it solves the constraints, so the velocities
-a step solves carry the passive links through the *next* step. Along a path
-(:meth:`Simulation.drive`) each step's solve therefore sees the next
-sample's motion of the driven links, and a path from rest starts with one
-step in place that primes it: the passive links follow sample by sample to
-second order in the step, instead of trailing by one. Near a singularity the
-iterative solver closes the pairs by less per iteration (as the square of
-the loop's margin); quasi-static, a sample still open after its step is held,
-and a pose still moving while it settles, with the iterations doubled per
-hold (per 25 settling steps that remove less than half of the motion before) up to
-:data:`MAX_ITERATIONS`.
-
 Drivers
 -------
-``driver="kinematic"`` (the default) moves the driven link of a ground actuator
-exactly, as a kinematic body; ``driver="servo"`` makes every actuator a
-position servo on dynamic links, momentum kept. :mod:`topo.physics.drivers`
-says how each steers its link.
+``driver="kinematic"`` (the default) makes the driven link of an actuator on
+the ground a *kinematic* body: each step its angular velocity (or, for a P
+actuator, its velocity along the axis) is set to close the remaining error to
+the target within that step, so the driven link is exact and the passive links
+follow through the constraints. An actuator whose two links both move is a
+constraint between them instead: a GearJoint whose phase is the target
+relative rotation (R) or a PinJoint of length ``L + d`` between a point far
+behind the slider on the slot and the slider (P), again with error bias 0,
+and each step the driven body is also turned (or pushed) by the change of
+target, since pymunk moves bodies before it solves constraints.
+
+``driver="servo"`` uses those constraints for every actuator, with the driven
+link a dynamic body: a first-order position servo with time constant
+``servo_time_constant`` (it closes that fraction ``dt / tau`` of its error per
+step, through the constraint's ``error_bias``), speed limited by ``max_bias``
+(the hardware's ``slew_deg_per_s``, default 300 deg/s) and torque limited by
+``max_force`` (``servo_torque``, in the file's units with mass = area at
+density 1; unlimited by default). This is a dynamic model: momentum is kept.
+With every link dynamic, full error correction on the passive constraints
+makes pymunk's iterative solver unstable on a multi-loop mechanism (the
+lizard flies apart within a second), so in servo mode they correct a fifth of
+their error per step instead; settling still converges to round-off where the
+solver converges at all (not for Jansen's and Klann's legs, whose heavy
+ternary links oscillate: the check then reports poses still moving).
 
 Examples
 --------
@@ -77,20 +80,17 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from topo.analysis import assembly_plan
-from topo.errors import UsageError
+from topo.errors import UnreachableError, UsageError
 from topo.model import JointKind, Mechanism
-from topo.physics.bodies import groove, link_bodies, reference_geometry, rigid_groups
-from topo.physics.drivers import Rotor, Slider, motor
-from topo.physics.motion import FOLLOW_TOLERANCE, MAX_ITERATIONS, SETTLE_CLOSURE, Motion, straight_path
-from topo.physics.readout import PoseReader, Probe, Readout
 
-__all__ = ["DRIVERS", "FOLLOW_TOLERANCE", "MAX_ITERATIONS", "Probe", "SETTLE_CLOSURE", "Simulation",
-           "reference_geometry", "straight_path"]
+__all__ = ["DRIVERS", "Probe", "Simulation", "reference_geometry", "straight_path"]
 
 #: Names accepted by ``Simulation(driver=...)``.
 DRIVERS = ("kinematic", "servo")
@@ -98,11 +98,148 @@ DRIVERS = ("kinematic", "servo")
 #: Default servo speed when the file gives no hardware slew rate (deg/s).
 DEFAULT_SLEW_DEG_PER_S = 300.0
 
+#: Closure (a fraction of the size) each sample of :meth:`Simulation.move_to` is held for.
+FOLLOW_TOLERANCE = 1e-2
+
+#: Closure (a fraction of the size) a settled pose must reach (:meth:`Simulation.settle`).
+SETTLE_CLOSURE = 1e-9
+
 #: Fraction of their error the passive constraints correct per step in servo mode.
 _SERVO_PASSIVE_CORRECTION = 0.2
 
 
-class Simulation(Motion):
+@dataclass(frozen=True, slots=True)
+class Probe:
+    """A place where the simulation is read: a joint or point on one link.
+
+    A pin through k links is read on each of them (k probes), so a pivot
+    that pulls apart shows up as a deviation; a P joint is read on its slider
+    (``links[1]``), as the format defines its position.
+    """
+
+    name: str
+    link: str
+    local: tuple[float, float]
+
+
+def reference_geometry(mechanism: Mechanism) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Reference positions of every pin and point: the file's ``at``, taken as written.
+
+    Nothing here comes from a kinematic solution (link ``length`` overrides
+    are honoured by :func:`topo.kinematics.lengths.apply_lengths`, which rewrites
+    ``at`` to the assembled reference pose before anyone sees it).
+
+    >>> from topo.loader import load
+    >>> pins, points = reference_geometry(load("five-bar"))
+    >>> pins["E"].tolist(), points["tip"].tolist() == pins["C"].tolist()
+    ([4.0, 0.0], True)
+    """
+    pins = {p: np.asarray(mechanism.pin_position(p), float) for p in mechanism.pins}
+    points = {p.name: np.asarray(p.at, float) for p in mechanism.points}
+    return pins, points
+
+
+def straight_path(start: Mapping[str, float], end: Mapping[str, float],
+                  steps: Mapping[str, float]) -> dict[str, np.ndarray]:
+    """Samples of the straight line from ``start`` to ``end`` in actuator space.
+
+    The line is cut into the fewest equal steps that move no actuator by more
+    than ``steps[name]``; the samples exclude ``start`` and end at ``end``.
+
+    >>> path = straight_path({"A": 0.0, "E": 0.0}, {"A": 3.0, "E": 1.0}, {"A": 1.0, "E": 1.0})
+    >>> path["A"].tolist(), path["E"].tolist()
+    ([1.0, 2.0, 3.0], [0.3333333333333333, 0.6666666666666666, 1.0])
+    """
+    count = max([1] + [math.ceil(abs(end[a] - start[a]) / steps[a] - 1e-9) for a in start])
+    t = np.arange(1, count + 1) / count
+    return {a: start[a] + (end[a] - start[a]) * t for a in start}
+
+
+# --- drivers: each steers one actuator toward its target before a step -------------
+
+class _Rotor:
+    """A kinematic link turning about its ground pivot (cog placed on the pivot)."""
+
+    __slots__ = ("body", "sign", "ref")
+
+    def __init__(self, body, sign: float, ref: float):
+        self.body, self.sign, self.ref = body, sign, ref
+
+    def steer(self, value: float, dt: float) -> None:
+        target = self.sign * math.radians(value - self.ref)
+        self.body.angular_velocity = (target - self.body.angle) / dt
+
+
+class _Slider:
+    """A kinematic link sliding along a ground axis (P actuator on the ground)."""
+
+    __slots__ = ("body", "sign", "ref", "axis")
+
+    def __init__(self, body, sign: float, ref: float, axis: tuple[float, float]):
+        self.body, self.sign, self.ref, self.axis = body, sign, ref, axis
+
+    def steer(self, value: float, dt: float) -> None:
+        x, y = self.body.position
+        now = self.axis[0] * x + self.axis[1] * y
+        speed = (self.sign * (value - self.ref) - now) / dt
+        self.body.velocity = (speed * self.axis[0], speed * self.axis[1])
+
+
+def _spin_about(body, point, spin: float) -> None:
+    """Add angular velocity ``spin`` to ``body`` about the world ``point`` (which keeps its velocity)."""
+    c = body.local_to_world(body.center_of_gravity)
+    v = body.velocity
+    body.angular_velocity = body.angular_velocity + spin
+    body.velocity = (v.x + spin * (point[1] - c.y), v.y - spin * (point[0] - c.x))
+
+
+class _Gear:
+    """A GearJoint whose phase is the target rotation of links[1] relative to links[0].
+
+    With ``pivot`` (the kinematic driver) the driven body is also turned
+    about the pivot by the change of target over the step: pymunk moves
+    bodies before it solves the constraints, so a constraint alone would
+    trail its target by one step. The solver's own velocities, which carry
+    its corrections, are kept.
+    """
+
+    __slots__ = ("joint", "ref", "pivot", "last")
+
+    def __init__(self, joint, ref: float, pivot: tuple[float, float] | None):
+        self.joint, self.ref, self.pivot, self.last = joint, ref, pivot, 0.0
+
+    def steer(self, value: float, dt: float) -> None:
+        phase = math.radians(value - self.ref)
+        self.joint.phase = phase
+        if self.pivot is not None and phase != self.last:
+            _spin_about(self.joint.b, self.joint.a.local_to_world(self.pivot), (phase - self.last) / dt)
+        self.last = phase
+
+
+class _Pin:
+    """A PinJoint of length ``behind + d`` from a point far behind the slider on its slot.
+
+    With ``axis`` (the kinematic driver) the slider is also pushed along the
+    axis by the change of target over the step, as for :class:`_Gear`.
+    """
+
+    __slots__ = ("joint", "ref", "behind", "angle", "last")
+
+    def __init__(self, joint, ref: float, behind: float, axis: tuple[float, float] | None):
+        self.joint, self.ref, self.behind, self.last = joint, ref, behind, 0.0
+        self.angle = None if axis is None else math.atan2(axis[1], axis[0])
+
+    def steer(self, value: float, dt: float) -> None:
+        slide = value - self.ref
+        self.joint.distance = self.behind + slide
+        if self.angle is not None and slide != self.last:
+            b = self.joint.b
+            push = self.joint.a.rotation_vector.rotated(self.angle) * ((slide - self.last) / dt)
+            b.velocity = b.velocity + push
+        self.last = slide
+
+
+class Simulation:
     """A pymunk space of ``mechanism``, placed at the reference pose once.
 
     Parameters
@@ -178,33 +315,56 @@ class Simulation(Motion):
             iterations = 50 if driver == "kinematic" else 200
         if int(iterations) < 1:
             raise UsageError(f"iterations must be at least 1, not {iterations!r}")
-        space.iterations = self.iterations = int(iterations)
+        space.iterations = int(iterations)
         if damping is None:
             damping = 0.0 if driver == "kinematic" else 1.0
         if not 0.0 <= damping <= 1.0:
             raise UsageError(f"damping must be in [0, 1], not {damping!r}")
         space.damping = float(damping)
         # Without momentum the masses only weigh the solver's corrections: even ones converge best.
-        quasi_static = self.quasi_static = damping == 0.0 and not floating
+        quasi_static = damping == 0.0 and not floating
         self.space = space
+        group = pymunk.ShapeFilter(group=1)
 
         # Which links the kinematic driver moves itself: the non-ground link of
         # each ground actuator (sign -1 when the ground is the pair's links[1]).
-        # Quasi-static, a rigid group (a triangle of bars, a dyad with both ends on one link) is one
-        # body: nothing moves inside it, and the iterative solver holds a flat one only loosely.
-        # With momentum every link keeps its own body (and mass), as the dynamic models were tuned.
-        self.groups = groups = (rigid_groups(mechanism) if quasi_static
-                                else {link.name: link.name for link in mechanism.links})
         kinematic: dict[str, tuple[str, float]] = {}
         if driver == "kinematic" and not floating:
             for name in self.actuators:
                 base, driven = mechanism.joint(name).links
-                if ground in (base, driven) and groups[base] != groups[driven]:
+                if ground in (base, driven):
                     moving, sign = (driven, 1.0) if base == ground else (base, -1.0)
                     kinematic.setdefault(moving, (name, sign))
 
-        self.bodies = link_bodies(pymunk, space, mechanism, groups, kinematic, (pins, points), self.scale,
-                                  static_ground=not floating, even=quasi_static)
+        self.bodies: dict[str, pymunk.Body] = {}
+        for link in mechanism.links:
+            name = link.name
+            if name == ground and not floating:
+                body = space.static_body
+            elif name in kinematic:
+                body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            else:
+                body = pymunk.Body()
+            features = [pins[p] for p in mechanism.link_pins(name)]
+            features += [points[p] for p in mechanism.link_points(name)]
+            shapes = _shapes(pymunk, body, features, 0.01 * self.scale)
+            for shape in shapes:
+                shape.filter = group
+                if body.body_type == pymunk.Body.DYNAMIC:
+                    shape.density = 1.0
+            if body is space.static_body:
+                space.add(*shapes)
+            else:
+                if name in kinematic:
+                    act = mechanism.joint(kinematic[name][0])
+                    if act.kind is JointKind.R:  # spin about the pivot, not the origin
+                        body.center_of_gravity = tuple(pins[act.pin])
+                space.add(body, *shapes)
+                if quasi_static and body.body_type == pymunk.Body.DYNAMIC:
+                    _even_inertia(body, features, 0.05 * self.scale)
+                body.position = (0.0, 0.0)
+                body.angle = 0.0
+            self.bodies[name] = body
 
         # error_bias is the fraction of error left after one second: per step
         # a constraint corrects 1 - error_bias ** dt of it.
@@ -223,13 +383,13 @@ class Simulation(Motion):
         reach = 4.0 * self.scale  # groove half-length and pin lever: beyond any stroke
         for pair in mechanism.joints:
             a, b = (self.bodies[k] for k in pair.links)
-            if a is b or (a.body_type != pymunk.Body.DYNAMIC and b.body_type != pymunk.Body.DYNAMIC):
-                continue  # inside a rigid group, or moved exactly by the kinematic driver
+            if a.body_type != pymunk.Body.DYNAMIC and b.body_type != pymunk.Body.DYNAMIC:
+                continue  # moved exactly by the kinematic driver
             at = tuple(pins[pair.pin])
             if pair.kind is JointKind.R:
                 add(pymunk.PivotJoint(a, b, at, at))
             else:
-                add(groove(pymunk, a, b, pair.axis or (1.0, 0.0), reach))
+                add(_groove(pymunk, a, b, pair.axis or (1.0, 0.0), reach))
                 add(pymunk.GearJoint(a, b, 0.0, 1.0))
 
         self._drivers: list[tuple[str, Any]] = []
@@ -240,17 +400,23 @@ class Simulation(Motion):
             if moving is not None:
                 sign = kinematic[moving][1]
                 if pair.kind is JointKind.R:
-                    drv = Rotor(self.bodies[moving], sign, ref)
+                    drv = _Rotor(self.bodies[moving], sign, ref)
                 else:
-                    drv = Slider(self.bodies[moving], sign, ref, pair.axis)
+                    drv = _Slider(self.bodies[moving], sign, ref, pair.axis)
                 self._drivers.append((name, drv))
                 continue
             a, b = (self.bodies[k] for k in pair.links)
-            if a is b:
-                continue  # a pair inside a rigid group: the actuator cannot move
-            drv = motor(pymunk, a, b, pair, ref, tuple(pins[pair.pin]), reach, follow=driver == "kinematic")
-            joint = add(drv.joint)
-            speed = math.radians(self._slew(name)) if pair.kind is JointKind.R else self.scale  # a size per second
+            at = tuple(pins[pair.pin])
+            if pair.kind is JointKind.R:
+                joint = add(pymunk.GearJoint(a, b, 0.0, 1.0))
+                drv = _Gear(joint, ref, at if driver == "kinematic" else None)
+                speed = math.radians(self._slew(name))
+            else:
+                ax = pair.axis
+                joint = add(pymunk.PinJoint(a, b, (at[0] - reach * ax[0], at[1] - reach * ax[1]), at))
+                joint.distance = reach
+                drv = _Pin(joint, ref, reach, ax if driver == "kinematic" else None)
+                speed = self.scale  # one mechanism size per second
             if driver == "servo":
                 if not servo_time_constant > 0:
                     raise UsageError(f"servo time constant must be positive, not {servo_time_constant!r}")
@@ -269,15 +435,19 @@ class Simulation(Motion):
         probes += [Probe(p.name, p.link, tuple(points[p.name])) for p in mechanism.points]
         self.probes = tuple(probes)
         order = list(self.bodies)
+        self._probe_body = np.array([order.index(p.link) for p in probes], int)
+        self._probe_local = np.array([p.local for p in probes], float).reshape(-1, 2)
         self._body_list = [self.bodies[k] for k in order]
         self.names = tuple(dict.fromkeys(p.name for p in probes))
         self._first_probe = np.array([[p.name for p in probes].index(n) for n in self.names], int)
         # every pair as the simulation holds it: its two bodies, the pin, and a P pair's axis angle
-        pairs = [(order.index(j.links[0]), order.index(j.links[1]), tuple(pins[j.pin]), j.kind is JointKind.P,
-                  math.atan2(j.axis[1], j.axis[0]) if j.axis is not None else 0.0) for j in mechanism.joints]
-        self._readout = Readout(probes, [order.index(p.link) for p in probes], pairs, self.scale)
-        self._reader = PoseReader(self.space, self._body_list)
-        self._dynamic = [b for b in dict.fromkeys(self._body_list) if b.body_type == pymunk.Body.DYNAMIC]
+        self._pair_bodies = np.array([[order.index(k) for k in j.links] for j in mechanism.joints],
+                                     int).reshape(-1, 2)
+        self._pair_at = np.array([pins[j.pin] for j in mechanism.joints], float).reshape(-1, 2)
+        self._pair_slide = np.array([j.kind is JointKind.P for j in mechanism.joints], bool)
+        self._pair_axis = np.array([math.atan2(j.axis[1], j.axis[0]) if j.axis is not None else 0.0
+                                    for j in mechanism.joints])
+        self._batch = _batch_reader(self.space, self._body_list)
 
     def _slew(self, actuator: str) -> float:
         servo = self.mechanism.hardware_for(actuator)
@@ -292,11 +462,29 @@ class Simulation(Motion):
 
     def read(self) -> np.ndarray:
         """World positions of every probe, shape ``(len(probes), 2)``."""
-        return self._readout.positions(self._poses())
+        return self._probe_positions(self._poses())
 
     def _poses(self) -> np.ndarray:
-        """``(angle, x, y)`` of every body, shape ``(bodies, 3)``, in the order of ``_body_list``."""
-        return self._reader.poses()
+        """``(angle, x, y)`` of every body, shape ``(bodies, 3)``, in the order of ``_body_list``.
+
+        With ``pymunk.batch`` (pymunk 7) one call copies them all out of
+        Chipmunk; reading the bodies one attribute at a time cost more than
+        the physics step itself.
+        """
+        if self._batch is None:
+            return np.array([(b.angle, b.position.x, b.position.y) for b in self._body_list], float)
+        batch, fields, buffer, order = self._batch
+        buffer.clear()
+        batch.get_space_bodies(self.space, fields, buffer)
+        return np.frombuffer(buffer.float_buf(), dtype=float).reshape(-1, 3)[order]
+
+    def _probe_positions(self, poses: np.ndarray) -> np.ndarray:
+        """Probe positions from body poses ``(..., bodies, 3)``: shape ``(..., probes, 2)``."""
+        pose = poses[..., self._probe_body, :]
+        angle = pose[..., 0]
+        c, s = np.cos(angle), np.sin(angle)
+        x, y = self._probe_local[:, 0], self._probe_local[:, 1]
+        return np.stack((pose[..., 1] + c * x - s * y, pose[..., 2] + s * x + c * y), axis=-1)
 
     def constraint_error(self) -> float:
         """How far the bodies are from closing every pair, in lengths (0 when all hold).
@@ -306,7 +494,22 @@ class Simulation(Motion):
         rotation times the size. A model jammed with a pivot pulled apart can
         stand still; this says it is not a pose of the mechanism.
         """
-        return self._readout.closure(self._poses())
+        if not len(self._pair_at):
+            return 0.0
+        poses = self._poses()[:, [1, 2, 0]]  # (x, y, angle)
+        a, b = poses[self._pair_bodies[:, 0]], poses[self._pair_bodies[:, 1]]
+        x, y = self._pair_at[:, 0], self._pair_at[:, 1]
+
+        def world(pose: np.ndarray) -> np.ndarray:
+            c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+            return np.column_stack((pose[:, 0] + c * x - s * y, pose[:, 1] + s * x + c * y))
+
+        gap = world(b) - world(a)
+        axis = a[:, 2] + self._pair_axis
+        off = np.abs(gap[:, 0] * np.sin(axis) - gap[:, 1] * np.cos(axis))
+        turn = np.abs(np.angle(np.exp(1j * (b[:, 2] - a[:, 2])))) * self.scale
+        error = np.where(self._pair_slide, np.maximum(off, turn), np.hypot(gap[:, 0], gap[:, 1]))
+        return float(error.max())
 
     def positions(self, probes: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Position of every joint (pin) and point, read on its first link.
@@ -331,3 +534,215 @@ class Simulation(Motion):
                 axis = a.rotation_vector.rotated(math.atan2(pair.axis[1], pair.axis[0]))
                 out[name] = ref + float(d.dot(axis))
         return out
+
+    # --- motion ------------------------------------------------------------------
+
+    def step(self, targets: Mapping[str, float] | None = None) -> None:
+        """Steer every actuator toward ``targets`` (kept from before if omitted) and step once."""
+        if targets is not None:
+            self._targets.update({a: float(v) for a, v in targets.items()})
+        for name, drv in self._drivers:
+            drv.steer(self._targets[name], self.dt)
+        self.space.step(self.dt)
+        self.steps += 1
+        self.time += self.dt
+
+    def drive(self, path: Mapping[str, np.ndarray], record: bool = True, *,
+              close: float | None = None, max_extra: int = 50) -> np.ndarray | None:
+        """Take one step toward each sample of ``path`` (arrays of length S).
+
+        Returns the probe positions after each step, shape ``(S, probes, 2)``,
+        when ``record``. Reachability is the caller's business (see
+        :meth:`move_to`). With ``close`` (a fraction of the size), every
+        sample is held for up to ``max_extra`` more steps until the pairs
+        close to it again (:meth:`constraint_error`): the passive links then
+        follow the path from pose to pose, instead of trailing it where the
+        solver needs more than a step (a stiff loop near a singularity) and
+        being carried onto another branch.
+        """
+        names = [a for a in path if a in self._targets]
+        columns = np.column_stack([np.asarray(path[a], float) for a in names]) if names else None
+        count = 0 if columns is None else len(columns)
+        poses = np.empty((count, len(self._body_list), 3)) if record else None
+        targets, drivers, space, dt = self._targets, self._drivers, self.space, self.dt
+        rows = columns.tolist() if columns is not None else []
+        limit = None if close is None else close * self.scale
+        for i, row in enumerate(rows):  # step() inlined: this loop is the simulation's hot path
+            targets.update(zip(names, row, strict=True))
+            for name, drv in drivers:
+                drv.steer(targets[name], dt)
+            space.step(dt)
+            self.steps += 1
+            self.time += dt
+            extra = 0
+            while limit is not None and extra < max_extra and self.constraint_error() > limit:
+                self.step()
+                extra += 1
+            if poses is not None:
+                poses[i] = self._poses()  # the probes are computed from the poses once, after the loop
+        return None if poses is None else self._probe_positions(poses)
+
+    def step_sizes(self, max_step_deg: float = 1.0, max_step_rel: float = 0.005) -> dict[str, float]:
+        """Largest change per step of each actuator along a path: degrees for R, length for P.
+
+        Servos are asked for at most half their top speed, so that they
+        follow the path (with a lag) instead of cutting across it.
+        """
+        out = {}
+        for a in self.actuators:
+            if self.mechanism.joint(a).kind is JointKind.R:
+                top = 0.5 * self._slew(a) * self.dt
+                out[a] = min(max_step_deg, top) if self.driver == "servo" else max_step_deg
+            else:
+                top = 0.5 * self.scale * self.dt
+                out[a] = min(max_step_rel * self.scale, top) if self.driver == "servo" else max_step_rel * self.scale
+        return out
+
+    def path_to(self, target: Mapping[str, float], **step) -> tuple[dict[str, np.ndarray], Any]:
+        """The straight path from the current targets to ``target`` and its kinematic solution."""
+        unknown = sorted(set(target) - set(self.actuators))
+        if unknown:
+            raise UsageError(f"not an actuator of {self.mechanism.name}: {', '.join(unknown)} "
+                             f"(actuators: {', '.join(self.actuators)})")
+        end = {**self._targets, **{a: float(v) for a, v in target.items()}}
+        for a, v in end.items():
+            if not math.isfinite(v):
+                raise UsageError(f"actuator {a}: value must be a finite number, not {v!r}")
+        path = straight_path(self._targets, end, self.step_sizes(**step))
+        return path, self.plan.solve(path, path=True)
+
+    def move_to(self, target: Mapping[str, float], **step) -> tuple[dict[str, np.ndarray], Any, np.ndarray]:
+        """Drive along the straight path to ``target``, after checking it can be assembled.
+
+        Raises
+        ------
+        UnreachableError
+            When a sample of the path cannot be assembled (or leaves the
+            reference assembly mode); nothing is simulated then.
+
+        Returns
+        -------
+        path, solution, probes
+            The path samples, their kinematic solution and the simulated probe
+            positions after each step.
+        """
+        path, sol = self.path_to(target, **step)
+        bad = np.flatnonzero(~np.asarray(sol.reachable, bool))
+        if bad.size:
+            error = self.plan.failure(sol, int(bad[0]))
+            goal = ", ".join(f"{a}={v:g}" for a, v in target.items())
+            raise UnreachableError(f"cannot drive to {goal} along a straight path in actuator space: "
+                                   f"{error}", loop=error.loop, gap=error.gap)
+        if sol.mode_changes:   # the mechanism would arrive in another mode than the pose solved alone
+            change = sol.mode_changes[0]
+            goal = ", ".join(f"{a}={v:g}" for a, v in target.items())
+            at = ", ".join(f"{a}={float(v[change.sample]):g}" for a, v in path.items())
+            raise UnreachableError(f"cannot drive to {goal} along a straight path in actuator space: loop "
+                                   f"{change.loop} passes a singularity at {at} and goes on in another assembly "
+                                   "mode than the drawing's", loop=change.loop)
+        return path, sol, self.drive(path, close=FOLLOW_TOLERANCE)
+
+    def settle(self, max_steps: int = 2000, tolerance: float = 1e-13, closure: float = SETTLE_CLOSURE) -> int:
+        """Step at the current targets until the mechanism is at rest; return the steps taken.
+
+        The passive links close their remaining error geometrically (fast
+        far from a singularity, slowly near one), so the distance still to
+        go is estimated from two successive motions ``m1``, ``m0`` as
+        ``m1 * r / (1 - r)`` with ``r = m1 / m0``. The mechanism is at rest
+        when that estimate, or the motion itself where it is round-off
+        (``1e-15 * scale``), stays below ``tolerance * scale`` for three
+        steps in a row *and* every pair holds to ``closure * scale``
+        (:meth:`constraint_error`): a model jammed with a pivot pulled
+        apart stands still without being at rest in a pose of the
+        mechanism, and is not settled (``max_steps`` is returned).
+        """
+        limit, floor = tolerance * self.scale, 1e-15 * self.scale
+        gap = closure * self.scale
+        before = self.read()
+        previous = math.inf
+        quiet = 0
+        for count in range(1, max_steps + 1):
+            self.step()
+            now = self.read()
+            motion = float(np.max(np.abs(now - before), initial=0.0))
+            ratio = motion / previous if previous > 0 else 0.0
+            left = motion * ratio / (1.0 - ratio) if ratio < 1.0 else math.inf
+            still = motion <= floor or left <= limit
+            quiet = quiet + 1 if still and self.constraint_error() <= gap else 0
+            before, previous = now, motion
+            if quiet >= 3:
+                return count
+        return max_steps
+
+
+def _groove(pymunk: Any, a: Any, b: Any, axis: tuple[float, float], reach: float) -> Any:
+    """The sliding half of a P pair on slot ``a``: a groove through ``a``'s centre of gravity.
+
+    The GearJoint beside it keeps the two links at one relative angle, so
+    the pair only asks that *some* point of ``b`` stay on *some* line of
+    ``a`` along the axis, and every choice is the same constraint. pymunk
+    solves a groove as a point constraint projected onto the groove's normal,
+    exact only when its mass tensor has the normal as an eigenvector: with
+    the line through ``a``'s centre of gravity and the anchor the point of
+    that line nearest ``b``'s, both lever arms lie along the axes of the
+    groove and the projection is exact. Drawn through the pin, the lever arms
+    were oblique and a slot between two moving links overshot its correction
+    each step, a blow-up with full error correction.
+    """
+    u = np.array(axis, float) / math.hypot(*axis)
+    ca = np.asarray(tuple(a.local_to_world(a.center_of_gravity)), float)  # the reference pose: world = body
+    cb = np.asarray(tuple(b.local_to_world(b.center_of_gravity)), float)
+    anchor = ca + float((cb - ca) @ u) * u
+    ends = [tuple(float(v) for v in ca + s * reach * u) for s in (-1.0, 1.0)]
+    return pymunk.GrooveJoint(a, b, ends[0], ends[1], tuple(float(v) for v in anchor))
+
+
+def _even_inertia(body: Any, features: list[np.ndarray], least: float) -> None:
+    """Unit mass at the centroid of the link's features, its moment their mean square spread.
+
+    A quasi-static model keeps no momentum, so masses only weigh how the
+    iterative solver shares each correction among the links; at density 1 a
+    ternary plate outweighs a thin bar a thousandfold and the solver's
+    sweeps converge slowly or not at all on a stiff loop. Equal masses with
+    a radius of gyration of the link's own size keep every link's
+    translation and rotation equally weighted at its pairs.
+    """
+    pts = np.array(features, float).reshape(-1, 2)
+    centre = pts.mean(axis=0)
+    spread = float(np.mean(np.sum((pts - centre) ** 2, axis=1)))
+    body.mass = 1.0
+    body.moment = max(spread, least * least)
+    body.center_of_gravity = (float(centre[0]), float(centre[1]))
+
+
+def _batch_reader(space, bodies: list) -> tuple | None:
+    """``(pymunk.batch, fields, buffer, order)`` reading ``bodies`` in one call, or None before pymunk 7.
+
+    ``order`` takes the space's own order (kept from here on: no body is
+    added or removed after the simulation is built) to that of ``bodies``.
+    """
+    try:
+        from pymunk import batch
+    except ImportError:
+        return None
+    buffer = batch.Buffer()
+    batch.get_space_bodies(space, batch.BodyFields.BODY_ID, buffer)
+    index = {body_id: i for i, body_id in enumerate(np.frombuffer(buffer.int_buf(), dtype=np.uintp).tolist())}
+    if any(b.id not in index for b in bodies):
+        return None
+    order = np.array([index[b.id] for b in bodies], int)
+    return batch, batch.BodyFields.ANGLE | batch.BodyFields.POSITION, batch.Buffer(), order
+
+
+def _shapes(pymunk, body, features: list[np.ndarray], radius: float) -> list:
+    """Shapes giving a link its mass and moment: a bar, or the polygon of its features."""
+    pts = np.unique(np.round(np.array(features, float).reshape(-1, 2), 12), axis=0)
+    if len(pts) == 1:
+        return [pymunk.Circle(body, 2.0 * radius, tuple(pts[0]))]
+    centre = pts.mean(axis=0)
+    _, sv, vt = np.linalg.svd(pts - centre)
+    if len(pts) == 2 or sv[1] <= 1e-9 * max(sv[0], 1e-300):
+        along = (pts - centre) @ vt[0]
+        ends = pts[np.argmin(along)], pts[np.argmax(along)]
+        return [pymunk.Segment(body, tuple(ends[0]), tuple(ends[1]), radius)]
+    return [pymunk.Poly(body, [tuple(p) for p in pts])]
