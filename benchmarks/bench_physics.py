@@ -45,7 +45,7 @@ def drive_reading_each_body(sim, inputs) -> None:
     names = list(inputs)
     columns = np.column_stack([np.asarray(inputs[a], float) for a in names])
     bodies = sim._body_list
-    index, local = sim._probe_body, sim._probe_local
+    index, local = sim._readout.body, sim._readout.local
     out = np.empty((len(columns), len(sim.probes), 2))
     for i in range(len(columns)):
         sim.step(dict(zip(names, columns[i].tolist(), strict=True)))

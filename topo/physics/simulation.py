@@ -20,7 +20,7 @@ Model
   the space's static body.
 - An R pair is a :class:`pymunk.PivotJoint`; a P pair is a
   :class:`pymunk.GrooveJoint` along its axis on the slot (``links[0]``),
-  through the slot's centre of gravity (see :func:`_groove`), plus a
+  through the slot's centre of gravity (see :func:`topo.physics.bodies.groove`), plus a
   :class:`pymunk.GearJoint` that keeps the two links from turning relative to
   each other. With the kinematic driver all of them have ``error_bias = 0``:
   pymunk removes the whole positional error of a constraint within one step
@@ -42,30 +42,10 @@ assembly mode); quasi-static, every bundled mechanism settles to round-off.
 
 Drivers
 -------
-``driver="kinematic"`` (the default) makes the driven link of an actuator on
-the ground a *kinematic* body: each step its angular velocity (or, for a P
-actuator, its velocity along the axis) is set to close the remaining error to
-the target within that step, so the driven link is exact and the passive links
-follow through the constraints. An actuator whose two links both move is a
-constraint between them instead: a GearJoint whose phase is the target
-relative rotation (R) or a PinJoint of length ``L + d`` between a point far
-behind the slider on the slot and the slider (P), again with error bias 0,
-and each step the driven body is also turned (or pushed) by the change of
-target, since pymunk moves bodies before it solves constraints.
-
-``driver="servo"`` uses those constraints for every actuator, with the driven
-link a dynamic body: a first-order position servo with time constant
-``servo_time_constant`` (it closes that fraction ``dt / tau`` of its error per
-step, through the constraint's ``error_bias``), speed limited by ``max_bias``
-(the hardware's ``slew_deg_per_s``, default 300 deg/s) and torque limited by
-``max_force`` (``servo_torque``, in the file's units with mass = area at
-density 1; unlimited by default). This is a dynamic model: momentum is kept.
-With every link dynamic, full error correction on the passive constraints
-makes pymunk's iterative solver unstable on a multi-loop mechanism (the
-lizard flies apart within a second), so in servo mode they correct a fifth of
-their error per step instead; settling still converges to round-off where the
-solver converges at all (not for Jansen's and Klann's legs, whose heavy
-ternary links oscillate: the check then reports poses still moving).
+``driver="kinematic"`` (the default) moves the driven link of a ground actuator
+exactly, as a kinematic body; ``driver="servo"`` makes every actuator a
+position servo on dynamic links, momentum kept. :mod:`topo.physics.drivers`
+says how each steers its link.
 
 Examples
 --------
@@ -81,7 +61,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -89,6 +68,9 @@ import numpy as np
 from topo.analysis import assembly_plan
 from topo.errors import UnreachableError, UsageError
 from topo.model import JointKind, Mechanism
+from topo.physics.bodies import even_inertia, groove, link_shapes, reference_geometry
+from topo.physics.drivers import Rotor, Slider, motor
+from topo.physics.readout import PoseReader, Probe, Readout
 
 __all__ = ["DRIVERS", "Probe", "Simulation", "reference_geometry", "straight_path"]
 
@@ -108,37 +90,6 @@ SETTLE_CLOSURE = 1e-9
 _SERVO_PASSIVE_CORRECTION = 0.2
 
 
-@dataclass(frozen=True, slots=True)
-class Probe:
-    """A place where the simulation is read: a joint or point on one link.
-
-    A pin through k links is read on each of them (k probes), so a pivot
-    that pulls apart shows up as a deviation; a P joint is read on its slider
-    (``links[1]``), as the format defines its position.
-    """
-
-    name: str
-    link: str
-    local: tuple[float, float]
-
-
-def reference_geometry(mechanism: Mechanism) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Reference positions of every pin and point: the file's ``at``, taken as written.
-
-    Nothing here comes from a kinematic solution (link ``length`` overrides
-    are honoured by :func:`topo.kinematics.lengths.apply_lengths`, which rewrites
-    ``at`` to the assembled reference pose before anyone sees it).
-
-    >>> from topo.loader import load
-    >>> pins, points = reference_geometry(load("five-bar"))
-    >>> pins["E"].tolist(), points["tip"].tolist() == pins["C"].tolist()
-    ([4.0, 0.0], True)
-    """
-    pins = {p: np.asarray(mechanism.pin_position(p), float) for p in mechanism.pins}
-    points = {p.name: np.asarray(p.at, float) for p in mechanism.points}
-    return pins, points
-
-
 def straight_path(start: Mapping[str, float], end: Mapping[str, float],
                   steps: Mapping[str, float]) -> dict[str, np.ndarray]:
     """Samples of the straight line from ``start`` to ``end`` in actuator space.
@@ -153,90 +104,6 @@ def straight_path(start: Mapping[str, float], end: Mapping[str, float],
     count = max([1] + [math.ceil(abs(end[a] - start[a]) / steps[a] - 1e-9) for a in start])
     t = np.arange(1, count + 1) / count
     return {a: start[a] + (end[a] - start[a]) * t for a in start}
-
-
-# --- drivers: each steers one actuator toward its target before a step -------------
-
-class _Rotor:
-    """A kinematic link turning about its ground pivot (cog placed on the pivot)."""
-
-    __slots__ = ("body", "sign", "ref")
-
-    def __init__(self, body, sign: float, ref: float):
-        self.body, self.sign, self.ref = body, sign, ref
-
-    def steer(self, value: float, dt: float) -> None:
-        target = self.sign * math.radians(value - self.ref)
-        self.body.angular_velocity = (target - self.body.angle) / dt
-
-
-class _Slider:
-    """A kinematic link sliding along a ground axis (P actuator on the ground)."""
-
-    __slots__ = ("body", "sign", "ref", "axis")
-
-    def __init__(self, body, sign: float, ref: float, axis: tuple[float, float]):
-        self.body, self.sign, self.ref, self.axis = body, sign, ref, axis
-
-    def steer(self, value: float, dt: float) -> None:
-        x, y = self.body.position
-        now = self.axis[0] * x + self.axis[1] * y
-        speed = (self.sign * (value - self.ref) - now) / dt
-        self.body.velocity = (speed * self.axis[0], speed * self.axis[1])
-
-
-def _spin_about(body, point, spin: float) -> None:
-    """Add angular velocity ``spin`` to ``body`` about the world ``point`` (which keeps its velocity)."""
-    c = body.local_to_world(body.center_of_gravity)
-    v = body.velocity
-    body.angular_velocity = body.angular_velocity + spin
-    body.velocity = (v.x + spin * (point[1] - c.y), v.y - spin * (point[0] - c.x))
-
-
-class _Gear:
-    """A GearJoint whose phase is the target rotation of links[1] relative to links[0].
-
-    With ``pivot`` (the kinematic driver) the driven body is also turned
-    about the pivot by the change of target over the step: pymunk moves
-    bodies before it solves the constraints, so a constraint alone would
-    trail its target by one step. The solver's own velocities, which carry
-    its corrections, are kept.
-    """
-
-    __slots__ = ("joint", "ref", "pivot", "last")
-
-    def __init__(self, joint, ref: float, pivot: tuple[float, float] | None):
-        self.joint, self.ref, self.pivot, self.last = joint, ref, pivot, 0.0
-
-    def steer(self, value: float, dt: float) -> None:
-        phase = math.radians(value - self.ref)
-        self.joint.phase = phase
-        if self.pivot is not None and phase != self.last:
-            _spin_about(self.joint.b, self.joint.a.local_to_world(self.pivot), (phase - self.last) / dt)
-        self.last = phase
-
-
-class _Pin:
-    """A PinJoint of length ``behind + d`` from a point far behind the slider on its slot.
-
-    With ``axis`` (the kinematic driver) the slider is also pushed along the
-    axis by the change of target over the step, as for :class:`_Gear`.
-    """
-
-    __slots__ = ("joint", "ref", "behind", "angle", "last")
-
-    def __init__(self, joint, ref: float, behind: float, axis: tuple[float, float] | None):
-        self.joint, self.ref, self.behind, self.last = joint, ref, behind, 0.0
-        self.angle = None if axis is None else math.atan2(axis[1], axis[0])
-
-    def steer(self, value: float, dt: float) -> None:
-        slide = value - self.ref
-        self.joint.distance = self.behind + slide
-        if self.angle is not None and slide != self.last:
-            b = self.joint.b
-            push = self.joint.a.rotation_vector.rotated(self.angle) * ((slide - self.last) / dt)
-            b.velocity = b.velocity + push
-        self.last = slide
 
 
 class Simulation:
@@ -347,7 +214,7 @@ class Simulation:
                 body = pymunk.Body()
             features = [pins[p] for p in mechanism.link_pins(name)]
             features += [points[p] for p in mechanism.link_points(name)]
-            shapes = _shapes(pymunk, body, features, 0.01 * self.scale)
+            shapes = link_shapes(pymunk, body, features, 0.01 * self.scale)
             for shape in shapes:
                 shape.filter = group
                 if body.body_type == pymunk.Body.DYNAMIC:
@@ -361,7 +228,7 @@ class Simulation:
                         body.center_of_gravity = tuple(pins[act.pin])
                 space.add(body, *shapes)
                 if quasi_static and body.body_type == pymunk.Body.DYNAMIC:
-                    _even_inertia(body, features, 0.05 * self.scale)
+                    even_inertia(body, features, 0.05 * self.scale)
                 body.position = (0.0, 0.0)
                 body.angle = 0.0
             self.bodies[name] = body
@@ -389,7 +256,7 @@ class Simulation:
             if pair.kind is JointKind.R:
                 add(pymunk.PivotJoint(a, b, at, at))
             else:
-                add(_groove(pymunk, a, b, pair.axis or (1.0, 0.0), reach))
+                add(groove(pymunk, a, b, pair.axis or (1.0, 0.0), reach))
                 add(pymunk.GearJoint(a, b, 0.0, 1.0))
 
         self._drivers: list[tuple[str, Any]] = []
@@ -400,23 +267,15 @@ class Simulation:
             if moving is not None:
                 sign = kinematic[moving][1]
                 if pair.kind is JointKind.R:
-                    drv = _Rotor(self.bodies[moving], sign, ref)
+                    drv = Rotor(self.bodies[moving], sign, ref)
                 else:
-                    drv = _Slider(self.bodies[moving], sign, ref, pair.axis)
+                    drv = Slider(self.bodies[moving], sign, ref, pair.axis)
                 self._drivers.append((name, drv))
                 continue
             a, b = (self.bodies[k] for k in pair.links)
-            at = tuple(pins[pair.pin])
-            if pair.kind is JointKind.R:
-                joint = add(pymunk.GearJoint(a, b, 0.0, 1.0))
-                drv = _Gear(joint, ref, at if driver == "kinematic" else None)
-                speed = math.radians(self._slew(name))
-            else:
-                ax = pair.axis
-                joint = add(pymunk.PinJoint(a, b, (at[0] - reach * ax[0], at[1] - reach * ax[1]), at))
-                joint.distance = reach
-                drv = _Pin(joint, ref, reach, ax if driver == "kinematic" else None)
-                speed = self.scale  # one mechanism size per second
+            drv = motor(pymunk, a, b, pair, ref, tuple(pins[pair.pin]), reach, follow=driver == "kinematic")
+            joint = add(drv.joint)
+            speed = math.radians(self._slew(name)) if pair.kind is JointKind.R else self.scale  # a size per second
             if driver == "servo":
                 if not servo_time_constant > 0:
                     raise UsageError(f"servo time constant must be positive, not {servo_time_constant!r}")
@@ -435,19 +294,14 @@ class Simulation:
         probes += [Probe(p.name, p.link, tuple(points[p.name])) for p in mechanism.points]
         self.probes = tuple(probes)
         order = list(self.bodies)
-        self._probe_body = np.array([order.index(p.link) for p in probes], int)
-        self._probe_local = np.array([p.local for p in probes], float).reshape(-1, 2)
         self._body_list = [self.bodies[k] for k in order]
         self.names = tuple(dict.fromkeys(p.name for p in probes))
         self._first_probe = np.array([[p.name for p in probes].index(n) for n in self.names], int)
         # every pair as the simulation holds it: its two bodies, the pin, and a P pair's axis angle
-        self._pair_bodies = np.array([[order.index(k) for k in j.links] for j in mechanism.joints],
-                                     int).reshape(-1, 2)
-        self._pair_at = np.array([pins[j.pin] for j in mechanism.joints], float).reshape(-1, 2)
-        self._pair_slide = np.array([j.kind is JointKind.P for j in mechanism.joints], bool)
-        self._pair_axis = np.array([math.atan2(j.axis[1], j.axis[0]) if j.axis is not None else 0.0
-                                    for j in mechanism.joints])
-        self._batch = _batch_reader(self.space, self._body_list)
+        pairs = [(order.index(j.links[0]), order.index(j.links[1]), tuple(pins[j.pin]), j.kind is JointKind.P,
+                  math.atan2(j.axis[1], j.axis[0]) if j.axis is not None else 0.0) for j in mechanism.joints]
+        self._readout = Readout(probes, [order.index(p.link) for p in probes], pairs, self.scale)
+        self._reader = PoseReader(self.space, self._body_list)
 
     def _slew(self, actuator: str) -> float:
         servo = self.mechanism.hardware_for(actuator)
@@ -462,29 +316,11 @@ class Simulation:
 
     def read(self) -> np.ndarray:
         """World positions of every probe, shape ``(len(probes), 2)``."""
-        return self._probe_positions(self._poses())
+        return self._readout.positions(self._poses())
 
     def _poses(self) -> np.ndarray:
-        """``(angle, x, y)`` of every body, shape ``(bodies, 3)``, in the order of ``_body_list``.
-
-        With ``pymunk.batch`` (pymunk 7) one call copies them all out of
-        Chipmunk; reading the bodies one attribute at a time cost more than
-        the physics step itself.
-        """
-        if self._batch is None:
-            return np.array([(b.angle, b.position.x, b.position.y) for b in self._body_list], float)
-        batch, fields, buffer, order = self._batch
-        buffer.clear()
-        batch.get_space_bodies(self.space, fields, buffer)
-        return np.frombuffer(buffer.float_buf(), dtype=float).reshape(-1, 3)[order]
-
-    def _probe_positions(self, poses: np.ndarray) -> np.ndarray:
-        """Probe positions from body poses ``(..., bodies, 3)``: shape ``(..., probes, 2)``."""
-        pose = poses[..., self._probe_body, :]
-        angle = pose[..., 0]
-        c, s = np.cos(angle), np.sin(angle)
-        x, y = self._probe_local[:, 0], self._probe_local[:, 1]
-        return np.stack((pose[..., 1] + c * x - s * y, pose[..., 2] + s * x + c * y), axis=-1)
+        """``(angle, x, y)`` of every body, shape ``(bodies, 3)``, in the order of ``_body_list``."""
+        return self._reader.poses()
 
     def constraint_error(self) -> float:
         """How far the bodies are from closing every pair, in lengths (0 when all hold).
@@ -494,22 +330,7 @@ class Simulation:
         rotation times the size. A model jammed with a pivot pulled apart can
         stand still; this says it is not a pose of the mechanism.
         """
-        if not len(self._pair_at):
-            return 0.0
-        poses = self._poses()[:, [1, 2, 0]]  # (x, y, angle)
-        a, b = poses[self._pair_bodies[:, 0]], poses[self._pair_bodies[:, 1]]
-        x, y = self._pair_at[:, 0], self._pair_at[:, 1]
-
-        def world(pose: np.ndarray) -> np.ndarray:
-            c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
-            return np.column_stack((pose[:, 0] + c * x - s * y, pose[:, 1] + s * x + c * y))
-
-        gap = world(b) - world(a)
-        axis = a[:, 2] + self._pair_axis
-        off = np.abs(gap[:, 0] * np.sin(axis) - gap[:, 1] * np.cos(axis))
-        turn = np.abs(np.angle(np.exp(1j * (b[:, 2] - a[:, 2])))) * self.scale
-        error = np.where(self._pair_slide, np.maximum(off, turn), np.hypot(gap[:, 0], gap[:, 1]))
-        return float(error.max())
+        return self._readout.closure(self._poses())
 
     def positions(self, probes: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Position of every joint (pin) and point, read on its first link.
@@ -580,7 +401,7 @@ class Simulation:
                 extra += 1
             if poses is not None:
                 poses[i] = self._poses()  # the probes are computed from the poses once, after the loop
-        return None if poses is None else self._probe_positions(poses)
+        return None if poses is None else self._readout.positions(poses)
 
     def step_sizes(self, max_step_deg: float = 1.0, max_step_rel: float = 0.005) -> dict[str, float]:
         """Largest change per step of each actuator along a path: degrees for R, length for P.
@@ -673,76 +494,3 @@ class Simulation:
             if quiet >= 3:
                 return count
         return max_steps
-
-
-def _groove(pymunk: Any, a: Any, b: Any, axis: tuple[float, float], reach: float) -> Any:
-    """The sliding half of a P pair on slot ``a``: a groove through ``a``'s centre of gravity.
-
-    The GearJoint beside it keeps the two links at one relative angle, so
-    the pair only asks that *some* point of ``b`` stay on *some* line of
-    ``a`` along the axis, and every choice is the same constraint. pymunk
-    solves a groove as a point constraint projected onto the groove's normal,
-    exact only when its mass tensor has the normal as an eigenvector: with
-    the line through ``a``'s centre of gravity and the anchor the point of
-    that line nearest ``b``'s, both lever arms lie along the axes of the
-    groove and the projection is exact. Drawn through the pin, the lever arms
-    were oblique and a slot between two moving links overshot its correction
-    each step, a blow-up with full error correction.
-    """
-    u = np.array(axis, float) / math.hypot(*axis)
-    ca = np.asarray(tuple(a.local_to_world(a.center_of_gravity)), float)  # the reference pose: world = body
-    cb = np.asarray(tuple(b.local_to_world(b.center_of_gravity)), float)
-    anchor = ca + float((cb - ca) @ u) * u
-    ends = [tuple(float(v) for v in ca + s * reach * u) for s in (-1.0, 1.0)]
-    return pymunk.GrooveJoint(a, b, ends[0], ends[1], tuple(float(v) for v in anchor))
-
-
-def _even_inertia(body: Any, features: list[np.ndarray], least: float) -> None:
-    """Unit mass at the centroid of the link's features, its moment their mean square spread.
-
-    A quasi-static model keeps no momentum, so masses only weigh how the
-    iterative solver shares each correction among the links; at density 1 a
-    ternary plate outweighs a thin bar a thousandfold and the solver's
-    sweeps converge slowly or not at all on a stiff loop. Equal masses with
-    a radius of gyration of the link's own size keep every link's
-    translation and rotation equally weighted at its pairs.
-    """
-    pts = np.array(features, float).reshape(-1, 2)
-    centre = pts.mean(axis=0)
-    spread = float(np.mean(np.sum((pts - centre) ** 2, axis=1)))
-    body.mass = 1.0
-    body.moment = max(spread, least * least)
-    body.center_of_gravity = (float(centre[0]), float(centre[1]))
-
-
-def _batch_reader(space, bodies: list) -> tuple | None:
-    """``(pymunk.batch, fields, buffer, order)`` reading ``bodies`` in one call, or None before pymunk 7.
-
-    ``order`` takes the space's own order (kept from here on: no body is
-    added or removed after the simulation is built) to that of ``bodies``.
-    """
-    try:
-        from pymunk import batch
-    except ImportError:
-        return None
-    buffer = batch.Buffer()
-    batch.get_space_bodies(space, batch.BodyFields.BODY_ID, buffer)
-    index = {body_id: i for i, body_id in enumerate(np.frombuffer(buffer.int_buf(), dtype=np.uintp).tolist())}
-    if any(b.id not in index for b in bodies):
-        return None
-    order = np.array([index[b.id] for b in bodies], int)
-    return batch, batch.BodyFields.ANGLE | batch.BodyFields.POSITION, batch.Buffer(), order
-
-
-def _shapes(pymunk, body, features: list[np.ndarray], radius: float) -> list:
-    """Shapes giving a link its mass and moment: a bar, or the polygon of its features."""
-    pts = np.unique(np.round(np.array(features, float).reshape(-1, 2), 12), axis=0)
-    if len(pts) == 1:
-        return [pymunk.Circle(body, 2.0 * radius, tuple(pts[0]))]
-    centre = pts.mean(axis=0)
-    _, sv, vt = np.linalg.svd(pts - centre)
-    if len(pts) == 2 or sv[1] <= 1e-9 * max(sv[0], 1e-300):
-        along = (pts - centre) @ vt[0]
-        ends = pts[np.argmin(along)], pts[np.argmax(along)]
-        return [pymunk.Segment(body, tuple(ends[0]), tuple(ends[1]), radius)]
-    return [pymunk.Poly(body, [tuple(p) for p in pts])]

@@ -1,0 +1,164 @@
+"""Reading a simulation back: body poses, probes and how well every pair holds.
+
+Everything a :class:`~topo.physics.simulation.Simulation` reports is computed
+here from one array, the pose ``(angle, x, y)`` of every body, read out of
+Chipmunk in one call (:class:`PoseReader`). Body frames coincide with the
+world frame at the reference pose, so a joint or point of a link has its
+reference position as body coordinates and its world position is that pose
+applied to it:
+
+- a :class:`Probe` is a joint or point read on one link (a pin through k
+  links is read k times, so a pivot pulled apart shows as a deviation);
+- :class:`Readout` turns poses into probe positions and into the largest
+  failure of a pair to close (:meth:`Readout.closure`).
+
+Examples
+--------
+>>> import numpy as np
+>>> readout = Readout([Probe("B", "crank", (1.0, 0.0))], body_of=[0], pairs=[], scale=1.0)
+>>> readout.positions(np.array([[np.pi / 2, 0.0, 0.0]])).round(12).tolist()   # a quarter turn
+[[0.0, 1.0]]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Probe", "PoseReader", "Readout"]
+
+
+@dataclass(frozen=True, slots=True)
+class Probe:
+    """A place where the simulation is read: a joint or point on one link.
+
+    A pin through k links is read on each of them (k probes), so a pivot
+    that pulls apart shows up as a deviation; a P joint is read on its slider
+    (``links[1]``), as the format defines its position.
+    """
+
+    name: str
+    link: str
+    local: tuple[float, float]
+
+
+class PoseReader:
+    """``(angle, x, y)`` of a list of pymunk bodies, in that list's order.
+
+    With ``pymunk.batch`` (pymunk 7) one call copies them all out of
+    Chipmunk; reading the bodies one attribute at a time cost more than the
+    physics step itself. The space's own order is taken once (no body is
+    added or removed after the simulation is built); without the batch
+    module, or when a body is not in the space, bodies are read one by one.
+    """
+
+    __slots__ = ("bodies", "space", "_batch", "_fields", "_buffer", "order")
+
+    def __init__(self, space: Any, bodies: Sequence[Any]):
+        self.space, self.bodies = space, list(bodies)
+        self._batch: Any = None
+        self.order: np.ndarray | None = None
+        try:
+            from pymunk import batch
+        except ImportError:
+            return
+        buffer = batch.Buffer()
+        batch.get_space_bodies(space, batch.BodyFields.BODY_ID, buffer)
+        ids = np.frombuffer(buffer.int_buf(), dtype=np.uintp).tolist()
+        index = {body_id: i for i, body_id in enumerate(ids)}
+        if any(b.id not in index for b in self.bodies):
+            return
+        self.order = np.array([index[b.id] for b in self.bodies], int)
+        self._batch, self._fields, self._buffer = batch, batch.BodyFields.ANGLE | batch.BodyFields.POSITION, \
+            batch.Buffer()
+
+    def raw(self) -> np.ndarray:
+        """The space's bodies in the space's order, shape ``(space bodies, 3)`` (batch only).
+
+        A copy: taking ``raw()[order]`` later gives :meth:`poses`, so a
+        recording loop can keep the raw rows and reorder them all at once.
+        """
+        buffer = self._buffer
+        buffer.clear()
+        self._batch.get_space_bodies(self.space, self._fields, buffer)
+        out: np.ndarray = np.frombuffer(buffer.float_buf(), dtype=float).reshape(-1, 3).copy()
+        return out
+
+    @property
+    def batched(self) -> bool:
+        """True when one call reads every body (:meth:`raw` is available)."""
+        return self._batch is not None
+
+    def poses(self) -> np.ndarray:
+        """``(angle, x, y)`` of every body, shape ``(bodies, 3)``."""
+        if self._batch is None:
+            return np.array([(b.angle, b.position.x, b.position.y) for b in self.bodies], float)
+        buffer = self._buffer
+        buffer.clear()
+        self._batch.get_space_bodies(self.space, self._fields, buffer)
+        poses: np.ndarray = np.frombuffer(buffer.float_buf(), dtype=float).reshape(-1, 3)[self.order]
+        return poses
+
+
+class Readout:
+    """Probe positions and pair closure from body poses.
+
+    Parameters
+    ----------
+    probes : sequence of Probe
+    body_of : sequence of int
+        The index of each probe's body in the pose array.
+    pairs : sequence of (int, int, (x, y), slide, axis angle)
+        Every pair as the simulation holds it: the indices of its two bodies,
+        its pin's reference position, whether it is a P pair and its axis
+        angle on the slot (radians, on ``links[0]``).
+    scale : float
+        The mechanism's size: a relative rotation of a P pair counts as that
+        rotation times the size.
+    """
+
+    __slots__ = ("probes", "body", "local", "pair_bodies", "pair_at", "pair_slide", "pair_axis", "scale")
+
+    def __init__(self, probes: Sequence[Probe], body_of: Sequence[int], pairs: Sequence[tuple[Any, ...]], scale: float):
+        self.probes = tuple(probes)
+        self.body = np.array(body_of, int)
+        self.local = np.array([p.local for p in probes], float).reshape(-1, 2)
+        self.pair_bodies = np.array([(a, b) for a, b, *_ in pairs], int).reshape(-1, 2)
+        self.pair_at = np.array([at for _, _, at, _, _ in pairs], float).reshape(-1, 2)
+        self.pair_slide = np.array([slide for *_, slide, _ in pairs], bool)
+        self.pair_axis = np.array([axis for *_, axis in pairs], float)
+        self.scale = float(scale)
+
+    def positions(self, poses: np.ndarray) -> np.ndarray:
+        """Probe positions from body poses ``(..., bodies, 3)``: shape ``(..., probes, 2)``."""
+        pose = poses[..., self.body, :]
+        angle = pose[..., 0]
+        c, s = np.cos(angle), np.sin(angle)
+        x, y = self.local[:, 0], self.local[:, 1]
+        return np.stack((pose[..., 1] + c * x - s * y, pose[..., 2] + s * x + c * y), axis=-1)
+
+    def closure(self, poses: np.ndarray) -> float:
+        """How far ``poses`` (shape ``(bodies, 3)``) are from closing every pair, in lengths.
+
+        For an R pair the gap between the pin on its two links; for a P pair
+        the slider's distance from the slot's line and their relative
+        rotation times the size (0 when every pair holds).
+        """
+        if not len(self.pair_at):
+            return 0.0
+        a, b = poses[self.pair_bodies[:, 0]], poses[self.pair_bodies[:, 1]]
+        x, y = self.pair_at[:, 0], self.pair_at[:, 1]
+
+        def world(pose: np.ndarray) -> np.ndarray:
+            c, s = np.cos(pose[:, 0]), np.sin(pose[:, 0])
+            return np.column_stack((pose[:, 1] + c * x - s * y, pose[:, 2] + s * x + c * y))
+
+        gap = world(b) - world(a)
+        axis = a[:, 0] + self.pair_axis
+        off = np.abs(gap[:, 0] * np.sin(axis) - gap[:, 1] * np.cos(axis))
+        turn = np.abs(np.angle(np.exp(1j * (b[:, 0] - a[:, 0])))) * self.scale
+        error = np.where(self.pair_slide, np.maximum(off, turn), np.hypot(gap[:, 0], gap[:, 1]))
+        return float(error.max())
