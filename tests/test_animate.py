@@ -72,6 +72,7 @@ def test_links_are_bars_or_polygons(lizard):
     assert kinds["e"]                              # a coupler carrying a foot is a triangle
 
 
+@pytest.mark.slow
 def test_a_ground_slot_is_a_rail_and_the_ground_keeps_its_shape():
     """The slider-crank's slider D moves along the ground's slot: the ground is drawn without it,
     the same at every pose, and the slot as a rail through every position of D."""

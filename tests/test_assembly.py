@@ -68,6 +68,7 @@ def test_closure_residuals_are_round_off(name):
         assert np.all(gap[sol.loop_reachable[loop]] == 0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_analytic_and_numeric_agree(name):
     m = loaded(name)
@@ -161,6 +162,7 @@ def test_solution_type():
     assert isinstance(assembly_plan(load("four-bar")).solve({}), Solution)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_analyze_reports_the_solved_reference_pose(name, run_cli):
     import json

@@ -83,6 +83,7 @@ def _foot_jacobian_norm(plan) -> float:
     return float(np.linalg.norm(np.array(columns).T, 2))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("samples, front, rear", [
     (160, (-50.0, -130.0), (-130.0, -50.0)),    # symmetric, the coincidence between two samples
     (161, (-50.0, -130.0), (-130.0, -50.0)),    # symmetric, one sample exactly at the coincidence
@@ -176,6 +177,7 @@ def _three_rrr_route(plan, samples):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["3-rrr", "leg"])
 def test_fast_path_equals_sample_by_sample_continuation(case, monkeypatch):
     if case == "3-rrr":
@@ -247,6 +249,7 @@ def _two_changes(changes, period=1.0):
     assert changes[1]["t"] == pytest.approx(0.75 * period, abs=0.03)
 
 
+@pytest.mark.slow
 def test_json_outputs_along_paths_report_mode_changes(crossing_file, tmp_path, run_cli):
     import csv
     import json

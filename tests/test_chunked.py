@@ -71,6 +71,7 @@ def _peak(plan, n: int) -> int:
         tracemalloc.stop()
 
 
+@pytest.mark.slow
 def test_a_large_summary_runs_in_memory_independent_of_the_sample_count():
     plan = assembly_plan(load("five-bar"))
     plan.solve(_grid(3))  # imports and caches outside the measurement

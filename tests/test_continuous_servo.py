@@ -56,6 +56,7 @@ def test_the_command_path_sends_speeds_and_holds_a_pose_still():
         servo_commands(m, (servo,), Motion(values, speeds={"A": np.array([0.0, 301.0])}))
 
 
+@pytest.mark.slow
 def test_drive_turns_the_crank_at_the_gait_speed(tmp_path):
     path = tmp_path / "crank.yaml"
     path.write_text(crank(servo="{channel: 2, pin: 9, kind: continuous, stop_us: 1500, max_speed_deg_per_s: 360}"))
@@ -68,6 +69,7 @@ def test_drive_turns_the_crank_at_the_gait_speed(tmp_path):
     assert sent[-1] == 1500 and report["frames_sent"] == len(sent) == 101
 
 
+@pytest.mark.slow
 def test_the_bundled_jansen_leg_drives_its_crank_clockwise():
     out = topo_cli("drive", "jansen-leg", "--backend", "fake", "--json")
     assert out.returncode == 0, out.stderr

@@ -15,7 +15,7 @@ parallelograms and stretched or folded poses). For each one:
   one exception is a pose clamped onto a singularity (a stretched dyad a
   hair too short), accepted within the file tolerance of 1e-6 of the size
   (spec section 1), whose mismatch topo must then report as its residual;
-* ``workspace`` at a small grid and (for every 30th case, every 20th in the
+* ``workspace`` at a small grid and (for every 50th case, every 20th in the
   slow run) the physics check run without an internal error.
 
 The normal suite runs :data:`FAST` cases; ``pytest -m corpus`` runs
@@ -35,7 +35,7 @@ from topo.kinematics.workspace import sweep
 from topo.loader import load_text
 from topo.model import JointKind
 
-FAST = 60
+FAST = 200
 SLOW = 2000
 CLOSE = 1e-9  # of the size
 
@@ -153,9 +153,10 @@ def _check(seed: int, tally, physics: bool) -> None:
             assert _allowed(exc), exc
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(FAST))
 def test_random_mechanism(seed, tally):
-    _check(seed, tally, physics=seed % 30 == 0)
+    _check(seed, tally, physics=seed % 50 == 0)
 
 
 @pytest.mark.corpus

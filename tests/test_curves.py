@@ -126,6 +126,7 @@ def test_bad_trace_arguments_exit_2(argv, message, run_cli, tmp_path, monkeypatc
     assert not (tmp_path / "x.csv").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_every_bundled_mechanism_writes_its_curves(name, run_cli, tmp_path):
     out = tmp_path / "c.csv"

@@ -52,6 +52,7 @@ def test_random_graphs_match_networkx_total_length(seed):
     assert all(is_cycle(c) for c in ours) and gf2_rank(ours) == len(ours)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", bundled_names())
 def test_bundled_mechanisms_match_networkx(name):
     g = topology_graph(load(name))
@@ -106,6 +107,7 @@ def test_the_distance_table_gives_the_same_basis_as_a_dijkstra_per_root(seed):
     assert minimum_cycle_basis(g, table_from=0) == minimum_cycle_basis(g, table_from=10**9)
 
 
+@pytest.mark.slow
 def test_the_distance_table_gives_the_same_loops_on_a_long_chain(monkeypatch):
     spec = importlib.util.spec_from_file_location(
         "bench_driving", Path(__file__).resolve().parents[1] / "benchmarks" / "bench_driving.py")

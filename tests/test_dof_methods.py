@@ -56,6 +56,7 @@ def test_bundled_dof_methods_agree_or_a_warning_says_why(name):
     assert report["driving"]["valid"], report["driving"]  # the library declares valid drivers
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", SOURCES)
 def test_jacobian_mobility_equals_the_link_twist_formulation(source):
     # 3 (n - 1) link twists, 2 pin equations per pair: no loops involved
@@ -91,6 +92,7 @@ def test_jacobian_mobility_equals_the_link_twist_formulation(source):
         assert body_dof == len(kin.pairs) - pose.rank, source
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", SOURCES)
 def test_factorization_matches_a_dense_svd(source):
     m = loaded(source)
@@ -104,6 +106,7 @@ def test_factorization_matches_a_dense_svd(source):
             assert np.linalg.svd(pose.null, compute_uv=False).min() >= 1 - 1e-9  # documented bound
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", SOURCES)
 def test_nearby_poses_are_assembled_and_distinct(source):
     m = loaded(source)
@@ -129,6 +132,7 @@ def test_nearby_poses_are_assembled_and_distinct(source):
                 assert np.hypot(ends[0][0] - ends[1][0], ends[0][1] - ends[1][1]) < 1e-9
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", SOURCES)
 def test_any_cycle_basis_gives_the_same_constraint_space(source):
     m = loaded(source)

@@ -72,6 +72,7 @@ def test_fake_walk_json(run_cli, manual_clock):
     assert manual_clock.now() == pytest.approx(2.0)
 
 
+@pytest.mark.slow
 @needs_pty
 def test_transcript_is_the_same_for_every_backend_and_is_what_the_boards_decoded(
         run_cli, manual_clock, emulators):
@@ -103,6 +104,7 @@ def fast(b) -> tuple[str, ...]:
     return ("--timeout", str(b.fast["timeout"]), "--connect-timeout", str(b.fast["connect_timeout"]))
 
 
+@pytest.mark.slow
 @needs_pty
 def test_text_report(run_cli, manual_clock, board):
     b = board()
@@ -113,6 +115,7 @@ def test_text_report(run_cli, manual_clock, board):
     assert "channel 3 (pin 9) R12: 781..1276 us" in out
 
 
+@pytest.mark.slow
 @needs_pty
 def test_the_transcript_is_what_the_firmware_received_and_pulsed(run_cli, manual_clock, board):
     b = board()
@@ -149,6 +152,7 @@ def test_board_that_never_answers_exits_4(run_cli, board):
                    "sketch flashed, at 115200 baud? StandardFirmata needs the firmata backend)\n")
 
 
+@pytest.mark.slow
 @needs_pty
 def test_board_that_stops_mid_gait_exits_4(run_cli, board, tmp_path):
     b = board(hang_after=30)

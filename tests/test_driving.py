@@ -116,6 +116,7 @@ def test_bad_names_are_usage_errors():
         check_driving_pairs(m, ["A", "A"], mob)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", [*bundled_names(), *sorted(str(p) for p in DATA.glob("*.yaml"))])
 def test_the_automatic_choice_is_valid_and_prefers_the_ground(source):
     m = load(source)

@@ -94,6 +94,7 @@ def _check_sheet(mechanism, path, positions):
     return layers
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_dxf_holes_are_the_joint_distances_at_the_reference(name, run_cli, tmp_path):
     mechanism = loaded(name)

@@ -73,6 +73,7 @@ def hex_data_bytes(text: str) -> int:
 
 
 # -- the build ---------------------------------------------------------------
+@pytest.mark.slow
 def test_build_command_writes_the_firmware_and_reports_what_the_hex_holds(firmware_build):
     # The session's build is the command's: python -m hardware.firmware build --out DIR.
     out = firmware_build.report
@@ -119,6 +120,7 @@ def test_pulse_widths_order_and_frame_period(avr):
             assert 0 <= (rise - before_rise) / PS_PER_US - before_width <= 1.0
 
 
+@pytest.mark.slow
 def test_a_fuzzed_stream_never_resets_hangs_or_pulses_outside_the_limits(avr, firmware_build):
     rng = random.Random(1717)
     board = avr()
@@ -187,6 +189,7 @@ def test_a_fuzzed_stream_never_resets_hangs_or_pulses_outside_the_limits(avr, fi
 
 
 # -- the emulator command ------------------------------------------------------
+@pytest.mark.slow
 def test_emulator_command_runs_the_firmware_for_topo_drive(firmware_build, tmp_path):
     vcd = tmp_path / "uno.vcd"
     served = subprocess.Popen([sys.executable, "-m", "hardware.emulators", "avr", "--vcd", str(vcd),

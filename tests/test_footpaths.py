@@ -21,6 +21,7 @@ def _foot_positions(path, gait_name, feet):
     return {f: (sol.points[f] if f in sol.points else sol.joints[f]) for f in feet}, gait
 
 
+@pytest.mark.slow
 def test_lizard_ellipses_become_key_frames_that_put_the_feet_on_them(tmp_path, capsys):
     out = tmp_path / "lizard.yaml"
     argv = ["gait", "lizard", "--name", "stroke", "--out", str(out), "--frames", "8", "--contacts", "diagonal",
@@ -51,6 +52,7 @@ def test_line_goes_out_and_back():
     assert np.allclose(points, [[0, 0], [1, 2], [2, 4], [3, 6], [2, 4], [1, 2]], atol=1e-12)
 
 
+@pytest.mark.slow
 def test_bad_foot_paths_are_refused(tmp_path, capsys):
     base = ["gait", "lizard", "--name", "s", "--out", str(tmp_path / "x.yaml")]
     for bad in (["--foot", "foot_fl=circle:0,0,1"], ["--foot", "foot_fl=ellipse:1,2"],

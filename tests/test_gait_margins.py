@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from topo.analysis import assembly_plan
 from topo.cli import main
@@ -25,6 +26,7 @@ def test_gait_margin_is_the_minimum_over_a_fine_sampling(lizard):
     assert low["where"].startswith(("frame", "between frames"))
 
 
+@pytest.mark.slow
 def test_drive_and_gait_print_the_smallest_margin(lizard, capsys, tmp_path):
     assert main(["drive", "lizard", "--backend", "fake", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

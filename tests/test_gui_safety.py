@@ -69,6 +69,7 @@ def assert_stop_ends_every_round(events: list[str], rounds: int) -> None:
         assert "move" not in calls[calls.index("stop"):], (index, calls)
 
 
+@pytest.mark.slow
 def test_estop_sends_stop_in_every_round_of_a_race_with_play(session):
     controller, backend = session
     rounds = 2000
@@ -106,6 +107,7 @@ def post(server: ControlServer, path: str, body: dict) -> tuple[int, dict]:
         return response.status, json.load(response)
 
 
+@pytest.mark.slow
 def test_estop_over_http_answers_and_stops_in_every_round():
     with Recording() as backend, \
             ControlServer(Controller(LIZARD, backend, backend_name="fake", plan=PLAN, tick=0.001)) as server:
@@ -195,6 +197,7 @@ def server():
         yield running, backend
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path, raw, message", [
     ("/api/pose", b'{"inputs": {"R1": 1' + b"0" * 400 + b"}}", "R1=an integer of 401 digits is outside its range"),
     ("/api/pose", b'{"inputs": {"R1": 1' + b"0" * 399 + b".5}}", "R1=inf is outside its range"),
@@ -215,6 +218,7 @@ def test_hostile_bodies_are_400_with_a_message(server, path, raw, message):
     assert post(running, "/api/estop", {})[1]["estop"] is True
 
 
+@pytest.mark.slow
 def test_idle_connections_time_out_and_never_hold_more_threads_than_the_bound(server):
     import socket
 

@@ -381,6 +381,7 @@ def test_scene_has_sliders_loops_and_a_reachable_region(gui):
         assert x0 < joint.at[0] < x1 and y0 < joint.at[1] < y1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", bundled_names())
 def test_every_bundled_mechanism_gets_a_scene_and_solved_poses(name):
     mechanism = load(name)
@@ -427,6 +428,7 @@ def _start_cli(*args: str) -> tuple[subprocess.Popen, str]:
     raise AssertionError("no URL printed: " + "".join(lines) + process.stderr.read())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mechanism", ["lizard", "four-bar"])
 def test_cli_prints_a_token_url_serves_and_stops_on_ctrl_c(mechanism):
     process, url = _start_cli(mechanism)

@@ -16,6 +16,7 @@ def run_json(run_cli, *argv):
     return json.loads(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", bundled_names())
 def test_analyze_keys(run_cli, name):
     report = run_json(run_cli, "analyze", name)

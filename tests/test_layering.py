@@ -102,6 +102,7 @@ def _core(name: str) -> bool:
     return name in BASE or name in ON_TOP or _within(name, *CORE, *LOADER)
 
 
+@pytest.mark.slow
 def test_structure_and_kinematics_never_import_each_other():
     joiners = ("topo.analysis", "topo.report")
     assert _violations(lambda n, i, _: _within(n, "topo.structure") and _within(i, "topo.kinematics", *joiners)) == []
@@ -154,11 +155,13 @@ def loaded_by_an_analysis() -> dict[str, bool]:
     return {name: flag == "True" for name, flag in zip(HEAVY, flags, strict=True)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("heavy", HEAVY)
 def test_import_topo_stays_light(heavy, loaded_by_an_analysis):
     assert loaded_by_an_analysis[heavy] is False
 
 
+@pytest.mark.slow
 def test_analysis_and_a_pose_need_no_networkx():
     """networkx stays off the path of ``topo.analyze`` (the POC blocks are found in plain Python)."""
     code = ("import sys, topo\n"

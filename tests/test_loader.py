@@ -214,6 +214,7 @@ def test_python_tag_is_refused_and_never_run(tmp_path):
     assert not marker.exists()
 
 
+@pytest.mark.slow
 def test_alias_bomb_is_refused_fast_in_bounded_memory():
     rows = ["a: &a [x, x, x, x, x, x, x, x, x]"]
     for i in range(1, 10):

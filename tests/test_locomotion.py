@@ -85,6 +85,7 @@ def test_the_walk_gait_moves_the_lizard_forward(walked):
     assert all(f in stance_at(WALK, t) for f, t in downs)
 
 
+@pytest.mark.slow
 def test_a_gait_with_every_foot_always_in_stance_does_not_move_the_body():
     # topo gait's default: front against rear, one stroke out and back. With the
     # diagonal schedule the feet change over and it creeps forward; with every
@@ -139,6 +140,7 @@ def test_the_slip_is_at_least_the_change_of_distance_between_the_stance_feet():
     assert run.slip_per_cycle == pytest.approx(sum(run.slip_per_foot().values()))
 
 
+@pytest.mark.slow
 def test_the_mirrored_gait_drifts_the_mirrored_way():
     # A gait that favours the left: the right actuators take 85 % strides about
     # their centres, so the lizard turns.
@@ -172,6 +174,7 @@ def test_on_a_frictionless_floor_the_lizard_stays_put(walked):
     assert ice.slip_per_cycle > 3 * walked.slip_per_cycle
 
 
+@pytest.mark.slow
 def test_the_simulation_is_deterministic(walked):
     again = walk(LIZARD, "walk")
     assert np.array_equal(again.path, walked.path) and np.array_equal(again.slip, walked.slip)

@@ -50,6 +50,7 @@ def _sites(solution):
     return {**solution.joints, **solution.points}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_jacobian_matches_finite_differences(name):
     plan = assembly_plan(loaded(name))
@@ -72,6 +73,7 @@ def test_jacobian_matches_finite_differences(name):
             assert np.allclose(links[link.name][:, k], (turn[1] - turn[0]) / (2 * h), atol=1e-6), (link.name, a)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_velocities_and_accelerations_match_finite_differences_in_time(name):
     """Along v(t) = v0 + w t + a t^2 / 2: positions' first and second differences."""

@@ -98,6 +98,7 @@ def _check_plan(plan, rows) -> set[int]:
     return seen
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_one_pose_equals_the_batch_path(name):
     plan = assembly_plan(load(name))
@@ -107,6 +108,7 @@ def test_one_pose_equals_the_batch_path(name):
     assert Status.CLOSED in seen
 
 
+@pytest.mark.slow
 def test_generated_mechanisms_with_slides_and_rigid_links():
     """Random valid mechanisms (the corpus generator): RRP, RPR and rigid closures, P actuators.
 
@@ -127,6 +129,7 @@ def test_generated_mechanisms_with_slides_and_rigid_links():
     assert {Status.CLOSED, Status.UNREACHABLE} <= seen
 
 
+@pytest.mark.slow
 def test_step_by_step_equals_compiled():
     """The two float engines give the same numbers, to the last bit, on every bundled mechanism.
 
@@ -146,6 +149,7 @@ def test_step_by_step_equals_compiled():
             assert program.residuals(s1) == steps.residuals(s2), name
 
 
+@pytest.mark.slow
 def test_a_large_plan_runs_step_by_step_and_agrees():
     m = load_text(five_bar_chain_yaml(40), "chain.yaml")
     plan = assembly_plan(m)
@@ -157,6 +161,7 @@ def test_a_large_plan_runs_step_by_step_and_agrees():
     assert {Status.CLOSED, Status.UNREACHABLE} <= seen
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("solver_name", ["dyad-rrr", "dyad-rrp", "dyad-rpr", "rigid"])
 def test_scalar_forms_equal_the_array_forms(solver_name):
     """Each closed form's scalar closure against its array solve, on random spans around the reference."""

@@ -145,6 +145,7 @@ def test_spec_errors_are_located(tmp_path, capsys, text, line, column, words):
 
 
 # -- the search ----------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_path_synthesis_converges_to_the_known_point(spec_file):
     result = optimize(load_spec(spec_file), budget=320, seed=3)
     assert result.evaluations <= 320 and result.generations == 320 // 16
@@ -213,6 +214,7 @@ def test_the_search_settings_reach_differential_evolution(spec_file, tmp_path):
         assert other[1] != default[1]
 
 
+@pytest.mark.slow
 def test_a_checkpoint_resumes_to_the_same_result(spec_file, tmp_path):
     spec = load_spec(spec_file)
     straight = optimize(spec, budget=160, seed=2)
@@ -226,6 +228,7 @@ def test_a_checkpoint_resumes_to_the_same_result(spec_file, tmp_path):
         optimize(other, budget=64, seed=2, checkpoint=checkpoint)
 
 
+@pytest.mark.slow
 def test_infeasible_candidates_are_penalties_not_crashes(tmp_path):
     # a coupler longer than crank + ground + rocker allows cannot be assembled at all
     text = ("mechanism: four-bar\nparameters:\n  coupler.length: [1, 12]\n"
@@ -235,6 +238,7 @@ def test_infeasible_candidates_are_penalties_not_crashes(tmp_path):
     assert result.best is not None and result.best <= result.initial
 
 
+@pytest.mark.slow
 def test_cli_writes_a_design_that_reproduces_the_objective(spec_file, tmp_path, capsys):
     out = tmp_path / "best.yaml"
     status = main(["optimize", str(spec_file), "--workers", "0", "--budget", "128", "--seed", "1",
@@ -260,6 +264,7 @@ def test_walk_distance_of_the_lizard_gait_improves(tmp_path):
     assert result.sense == "max" and result.best >= result.initial > 1.0
 
 
+@pytest.mark.slow
 def test_gait_objectives_agree_with_their_own_modules(lizard):
     from topo.kinematics.gaitloads import gait_efforts
     from topo.kinematics.margins import gait_margin
@@ -275,6 +280,7 @@ def test_gait_objectives_agree_with_their_own_modules(lizard):
     assert walk_distance(beest, gait="walk", view="side", cycles=2) == side.distance_per_cycle > 0
 
 
+@pytest.mark.slow
 def test_a_torque_search_lowers_the_peak_effort():
     text = ("mechanism: lizard\nparameters:\n  walk.R1.amplitude: [5, 40]\n  walk.R5.amplitude: [5, 40]\n"
             "objective:\n  peak_effort: {gait: walk, friction: 1.23}\nsearch: {popsize: 6}\n")

@@ -261,6 +261,7 @@ def test_tracking_error_halves_with_the_time_step(lizard):
     assert fine.max_tracking == pytest.approx(coarse.max_tracking / 2, rel=0.15)
 
 
+@pytest.mark.slow
 def test_weak_servos_lag_more():
     from dataclasses import replace
 

@@ -57,6 +57,7 @@ def _poses(mechanism, count=3):
     return plan, poses
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_round_trip_keeps_the_analysis_and_the_positions(name, run_cli, tmp_path):
     original = loaded(name)

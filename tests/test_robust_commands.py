@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import yaml
 
 SMALL = ("--amplitude", "A=3", "--amplitude", "E=3")  # the five-bar's strokes that assemble
@@ -21,6 +22,7 @@ def test_gait_without_named_feet_leaves_contacts_out(tmp_path, run_cli):
     assert len(yaml.safe_load((tmp_path / "lizard.yaml").read_text())["gaits"]["trot"]["contacts"]) == 8
 
 
+@pytest.mark.slow
 def test_animate_walk_takes_the_body_length_it_asks_for(tmp_path, run_cli):
     source = tmp_path / "five-bar.yaml"
     assert run_cli("gait", "five-bar", "--name", "sway", "--out", source, *SMALL)[0] == 0
@@ -63,6 +65,7 @@ def test_workspace_reports_the_margin_to_singularity(run_cli):
     assert "margin to singularity per loop" in out and "L1  min 0.0836" in out
 
 
+@pytest.mark.slow
 def test_workspace_plot_of_unreachable_inputs_and_of_an_open_chain(tmp_path, run_cli):
     """A one-actuator sweep with unreachable values (NaN in its curves) and a
     serial arm (no loop) both draw: finite axis limits, the arm's region drawn."""

@@ -24,6 +24,7 @@ from topo.structure.mobility import analyze_mobility
 DATA = Path(__file__).parent / "data"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["stretched-four-bar", "stretched-five-bar"])
 def test_stretched_linkage_is_not_reported_mobile(name):
     path = DATA / f"{name}.yaml"

@@ -28,6 +28,7 @@ def _slides_between_moving_links(m) -> bool:
     return any(j.kind is JointKind.P and m.ground not in j.links for j in m.joints)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [24, 76, 92])
 def test_generated_dyads_agree_with_the_kinematics(seed):
     """24 and 76: P pairs between two moving links (the groove overshot its correction and the

@@ -30,6 +30,7 @@ def strandbeest_walk(tmp_path_factory):
     return out, plot
 
 
+@pytest.mark.slow
 def test_the_strandbeest_walks_forward_by_its_kinematic_stroke(strandbeest_walk):
     out, plot = strandbeest_walk
     assert out.returncode == 0, out.stderr
@@ -69,6 +70,7 @@ def test_side_frame_and_feet():
     assert feet_of(m, m.gait("walk")) == tuple(f"{p}.foot" for p in ("r0", "r1", "r2", "f0", "f1", "f2"))
 
 
+@pytest.mark.slow
 def test_walking_the_wrong_way_misses_the_criteria():
     out = topo_cli("simulate", "strandbeest", "--gait", "walk", "--walk", "--view", "side", "--cycles", "2",
                    "--forward", "-x")
@@ -77,6 +79,7 @@ def test_walking_the_wrong_way_misses_the_criteria():
     assert "topo: error: gait 'walk' moves -" in out.stderr
 
 
+@pytest.mark.slow
 def test_animation_of_the_side_view_draws_the_floor(tmp_path):
     gif = tmp_path / "walk.gif"
     out = topo_cli("animate", "strandbeest", "--gait", "walk", "--walk", "--view", "side", "--cycles", "2",
@@ -90,6 +93,7 @@ def test_animation_of_the_side_view_draws_the_floor(tmp_path):
     assert 1 <= across.sum() < 6  # one thin line across the picture
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, words", [
     (["--walk", "--view", "side"], "--walk needs --gait"),
     (["--gait", "walk", "--view", "side"], "--view goes with --walk"),

@@ -71,6 +71,7 @@ def assert_stopped(kind: str, emulator) -> None:
         assert emulator.attached == set() and emulator.writes
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("device", BACKENDS, indirect=True)
 @pytest.mark.parametrize("signum", SIGNALS)
 def test_a_signal_stops_topo_drive(device, signum):
@@ -93,6 +94,7 @@ def test_a_signal_stops_topo_drive(device, signum):
         assert pulsed(kind, emulator) < 10001 * 4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("device", BACKENDS, indirect=True)
 @pytest.mark.parametrize("signum", SIGNALS)
 def test_a_signal_stops_topo_gui(device, signum):

@@ -62,6 +62,7 @@ def test_deviation_above_the_tolerance_exits_5_with_the_report(run_cli):
     assert err.startswith("topo: error: physics check failed")
 
 
+@pytest.mark.slow
 def test_gait_reports_tracking_and_speed(run_cli):
     status, out, err = run_cli("simulate", "lizard", "--gait", "walk", "--poses", "2")
     assert status == 0, err
@@ -87,6 +88,7 @@ def test_unreachable_gait_names_frame_and_loop(run_cli, gaits_file):
     assert status == 0, err
 
 
+@pytest.mark.slow
 def test_plot_writes_a_png(run_cli, tmp_path):
     out_png = tmp_path / "check.png"
     status, out, err = run_cli("simulate", "five-bar", "--poses", "4", "--plot", out_png)

@@ -12,6 +12,7 @@ from topo.analysis import assembly_plan, solve_pose
 from topo.loader import load
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_json_is_the_solution_object_at_the_reference(name, run_cli):
     m = load(name)
@@ -75,6 +76,7 @@ def test_bad_settings_exit_2(run_cli, argv, message):
     assert "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_console_script(tmp_path):
     import subprocess
 

@@ -45,6 +45,7 @@ def _path(points, steps):
     return np.concatenate(out + [np.array(points[-1:])])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, pair", [("five-bar", ("A", "E")), ("lizard", ("R1", "R5"))])
 def test_path_through_c5_and_across_the_unreachable_region_keeps_the_mode(name, pair):
     m = loaded(name)
@@ -128,6 +129,7 @@ def test_three_rrr_forward_kinematics():
         assert np.abs(along.joints[pin][same] - reached.joints[pin][order][same]).max() < 1e-9
 
 
+@pytest.mark.slow
 def test_stephenson_driven_at_its_far_link():
     m = load_text(STEPHENSON_FAR)
     plan = assembly_plan(m)
@@ -189,6 +191,7 @@ def _numeric_problems():
     return list(problems.values())
 
 
+@pytest.mark.slow
 def test_direct_equations_match_the_sympy_derivation_and_finite_differences():
     rng = np.random.default_rng(3)
     problems = _numeric_problems()

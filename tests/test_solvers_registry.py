@@ -90,6 +90,7 @@ class Broken:
 '''
 
 
+@pytest.mark.slow
 def test_entry_point_plugins(tmp_path):
     (tmp_path / "topo_plugin_example.py").write_text(PLUGIN)
     info = tmp_path / "topo_plugin_example-1.0.dist-info"

@@ -42,6 +42,7 @@ def _world(solution, mechanism, name):
     return solution.points[name] if name in solution.points else solution.joints[name]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_virtual_work_matches_finite_differences(name):
     mechanism = loaded(name)
@@ -65,6 +66,7 @@ def test_virtual_work_matches_finite_differences(name):
         assert held.multiplier_efforts[drive.name][0] == pytest.approx(held.efforts[drive.name][0], abs=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_every_link_is_in_equilibrium_with_the_reported_forces(name, capsys):
     mechanism = loaded(name)
@@ -119,6 +121,7 @@ def test_every_link_is_in_equilibrium_with_the_reported_forces(name, capsys):
         assert abs(torque[link.name]) < 1e-9 * total, link.name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["four-bar", "five-bar", "lizard", "slider-crank", "watt-six-bar", "3-rrr"])
 def test_efforts_and_pair_forces_match_pymunk(name):
     import pymunk

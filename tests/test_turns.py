@@ -43,6 +43,7 @@ def test_continuous_crank_takes_any_value_modulo_360():
         assert np.allclose(sol.joints[name][0], sol.joints[name][2], atol=1e-12)
 
 
+@pytest.mark.slow
 def test_a_range_of_a_whole_turn_accepts_225(tmp_path):
     # issue 12: [-180, 180] refused 225 although it is the pose at -135
     path = tmp_path / "m.yaml"
@@ -113,6 +114,7 @@ def test_every_pose_of_a_turning_gait_assembles_and_covers_the_whole_turn():
     assert np.allclose(foot[0], foot[-1], atol=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("actuator, gaits, line, words", [
     ("{range: [0, 300]}", "gaits:\n  g: {period: 1, frames: [{A: 0}, {A: 90}], turns: {A: 1}}\n",
      11, "which is not continuous"),
@@ -157,6 +159,7 @@ actuators:
         load_text(text)
 
 
+@pytest.mark.slow
 def test_simulate_gait_turns_the_crank_in_pymunk():
     out = topo_cli("simulate", "klann-leg", "--gait", "walk", "--poses", "2", "--json")
     assert out.returncode == 0, out.stderr

@@ -5,9 +5,11 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 from PIL import Image
 
 
+@pytest.mark.slow
 def test_walk_report_json(run_cli):
     status, out, err = run_cli("simulate", "lizard", "--gait", "walk", "--walk", "--json")
     assert status == 0 and err == ""
@@ -30,6 +32,7 @@ def test_walk_report_text_prints_the_floor_defaults(run_cli):
     assert len([line for line in out.splitlines() if line.strip()[:1].isdigit()]) == 3   # one row per cycle
 
 
+@pytest.mark.slow
 def test_missed_criteria_exit_5_with_the_report(run_cli):
     status, out, err = run_cli("simulate", "lizard", "--gait", "walk", "--walk", "--cycles", "2",
                                "--min-distance", "50", "--max-drift", "1e-9")
@@ -69,6 +72,7 @@ def test_a_gait_without_contacts_cannot_walk(run_cli, tmp_path):
     assert "has no contacts" in err
 
 
+@pytest.mark.slow
 def test_walk_plot(run_cli, tmp_path):
     png = tmp_path / "walk.png"
     status, out, err = run_cli("simulate", "lizard", "--gait", "walk", "--walk", "--cycles", "2", "--plot", png)
@@ -78,6 +82,7 @@ def test_walk_plot(run_cli, tmp_path):
         assert im.format == "PNG" and im.size[0] > 400
 
 
+@pytest.mark.slow
 def test_walk_gif(run_cli, tmp_path):
     gif = tmp_path / "walk.gif"
     status, out, err = run_cli("animate", "lizard", "--gait", "walk", "--walk", "--cycles", "2", "--frames", "6",

@@ -148,6 +148,7 @@ def test_plot_writes_a_png(run_cli, tmp_path, name):
     assert (spread > 0.2).mean() > 0.001
 
 
+@pytest.mark.slow
 def test_progress_bar_on_a_terminal_only():
     """stderr a real pseudo-terminal: a tqdm bar; stdout stays the JSON result."""
     import fcntl

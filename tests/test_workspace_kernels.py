@@ -37,6 +37,7 @@ def _same(plan, grid):
     return reference
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["five-bar", "four-bar", "slider-crank"])
 def test_numba_and_numpy_give_identical_counts_and_bounds(name):
     plan = assembly_plan(load(name))
@@ -65,6 +66,7 @@ def test_odd_and_tiny_grids_sweep_identically(grid):
     _same(plan, grid)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("crank_a", "crank_b", "ground_e", "reachable"), [
     ("[-170, -100]", "[0, 135]", "[5.5, 0]", 560),     # most rows and columns of the grid never close
     ("[-170, -120]", "[-60, -10]", "[4, 0]", 1),       # one sample closes
@@ -129,6 +131,7 @@ def _entry(plan):
     return cache.folder("kernels") / f"sweep_{digest}.py"
 
 
+@pytest.mark.slow
 def test_a_corrupted_cache_entry_is_ignored_and_rewritten():
     plan = assembly_plan(load("five-bar"))
     values = grid_values(plan, 300)
@@ -143,6 +146,7 @@ def test_a_corrupted_cache_entry_is_ignored_and_rewritten():
     assert entry.read_text() == compiled.kernel_source(plan)
 
 
+@pytest.mark.slow
 def test_the_cache_key_changes_with_the_structure():
     five_bar = assembly_plan(load("five-bar"))
     longer = assembly_plan(load_text(_five_bar_with_longer_cranks()))
@@ -163,6 +167,7 @@ def _five_bar_with_longer_cranks() -> str:
     return text.replace("at: [0, 0]}", "at: [-0.5, 0]}", 1)
 
 
+@pytest.mark.slow
 def test_a_cache_folder_others_can_write_is_not_used(tmp_path, monkeypatch):
     shared = tmp_path / "shared"
     shared.mkdir()

@@ -81,6 +81,7 @@ def _parse(text: str, monkeypatch, use_c: bool):
 needs_libyaml = pytest.mark.skipif(yamlsource.C_LOADER is None, reason="PyYAML was built without libyaml")
 
 
+@pytest.mark.slow
 @needs_libyaml
 @pytest.mark.parametrize("path", [bundled_path(name) for name in BUNDLED] + DATA, ids=lambda p: p.name)
 def test_every_value_keeps_its_position(path, monkeypatch):
@@ -98,6 +99,7 @@ def test_non_ascii_keys_values_anchors_and_block_scalars(monkeypatch):
             fast.value["joints"].value["B"].value["at"].value[1].column) == (9, 18)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(BAD))
 def test_bad_files_give_the_same_located_messages(case, monkeypatch):
     fast, pure = _parse(BAD[case], monkeypatch, True), _parse(BAD[case], monkeypatch, False)
