@@ -48,6 +48,7 @@ def least_subchain_dof(n: int, edges) -> int:
     return int((3 * (size - 1) - 2 * inner)[proper].min())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("links, dof, count", PUBLISHED)
 def test_published_counts_from_the_command(capsys, links, dof, count):
     status, out, err = run_cli(capsys, "atlas", "--links", str(links), "--dof", str(dof), "--json")
@@ -111,6 +112,7 @@ def test_no_two_ten_link_chains_are_isomorphic():
     assert sum(len(b) for b in buckets.values()) == 230 and compared > 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("links, dof, fractionated, count", [
     (4, 1, False, 1), (6, 1, False, 2), (5, 2, False, 1), (7, 2, False, 3), (7, 2, True, 4)])
 def test_complete_against_every_graph_of_networkx_atlas(links, dof, fractionated, count):
@@ -215,6 +217,7 @@ def test_every_written_file_analyzes_with_the_dof_by_all_three_methods(capsys, t
         check_file(path, dof)
 
 
+@pytest.mark.slow
 def test_a_sample_of_ten_link_files_analyze_with_one_dof(tmp_path):
     from topo.synthesis.drawing import drawing
 
@@ -268,6 +271,7 @@ def test_the_lizard_query_finds_the_lizard(capsys):
     assert stated and int(stated.group(1)) == report["alternatives"] == len(report["inversions"])
 
 
+@pytest.mark.slow
 def test_output_poc_query_matches_the_links_pinned_to_the_ground(capsys):
     for label, adjacent in (("t^1 r^1", True), ("t^2 r^1", False)):
         status, out, err = run_cli(capsys, "atlas", "--links", "6", "--dof", "1", "--output-poc", label, "--json")

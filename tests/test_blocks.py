@@ -53,6 +53,7 @@ def test_blocks_between_follow_the_block_cut_tree(seed):
         assert not nx.has_path(rest, start, end)
 
 
+@pytest.mark.slow
 def test_a_long_chain_recurses_nowhere():
     chain = {i: [j for j in (i - 1, i + 1) if 0 <= j < 20000] for i in range(20000)}
     assert len(blocks(chain)) == 19999

@@ -40,6 +40,7 @@ EXPECTED_F = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", bundled_names())
 def test_bundled_dof_methods_agree_or_a_warning_says_why(name):
     m = loaded(name)

@@ -164,6 +164,7 @@ def test_board_that_stops_mid_gait_exits_4(run_cli, board, tmp_path):
     assert b.received().endswith(b"!")
 
 
+@pytest.mark.slow
 @needs_pty
 def test_firmata_board_that_stops_mid_gait_exits_4(run_cli, emulators, tmp_path):
     board = emulators(FirmataEmulator, hang_after=30)

@@ -244,6 +244,7 @@ def test_idle_connections_time_out_and_never_hold_more_threads_than_the_bound(se
     assert status == 200 and state["estop"] is True
 
 
+@pytest.mark.slow
 def test_a_client_that_goes_away_mid_response_is_one_log_line(server, caplog):
     import logging
     import socket

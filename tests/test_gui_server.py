@@ -293,6 +293,7 @@ def test_concurrent_requests_share_the_backend_one_at_a_time():
 
 # -- gaits ---------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_gait_plays_pauses_and_follows_its_key_frames(gui):
     server, backend, client = gui
     state = client.post("/api/gait", {"action": "play", "name": "walk", "speed": 2.0})[1]

@@ -201,6 +201,7 @@ def test_board_that_never_answers_fails_fast(board):
     assert b.received().count(b"HELLO") >= 1
 
 
+@pytest.mark.slow
 def test_board_that_stops_mid_gait_gets_the_emergency_stop(board):
     b = board(hang_after=20)
     timeout = b.fast["timeout"]
@@ -309,6 +310,7 @@ def test_unsolicited_watchdog_ends_the_session():
             host.move({0: 1500})
 
 
+@pytest.mark.slow
 def test_idle_host_keeps_the_watchdog_fed(board):
     b = board()
     with hardware.open_backend("arduino", b.port, watchdog_ms=120, **b.fast) as host:
@@ -383,6 +385,7 @@ def test_the_pinger_thread_ends_with_the_backend():
         assert threading.active_count() == before
 
 
+@pytest.mark.slow
 def test_close_and_open_again(board):
     b = board()
     host = hardware.open_backend("arduino", b.port, watchdog_ms=120, **b.fast)

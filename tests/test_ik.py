@@ -91,6 +91,7 @@ def test_ik_keeps_the_reference_assembly_mode():
     assert found.inputs["A"][0] == pytest.approx(100.0, abs=1e-7)
 
 
+@pytest.mark.slow
 def test_ik_cli_json_and_unreachable(capsys):
     assert main(["ik", "five-bar", "--target", "tip=2,3", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

@@ -55,6 +55,7 @@ def test_workspace_keys(run_cli):
     assert all(len(box) == 4 for box in out["bounds"].values() if box is not None)
 
 
+@pytest.mark.slow
 def test_simulate_keys(run_cli):
     out = run_json(run_cli, "simulate", "four-bar")
     assert {"poses", "max_deviation", "scale", "relative", "tolerance", "per_pose"} <= set(out)

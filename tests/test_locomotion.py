@@ -70,6 +70,7 @@ def test_body_frame_of_the_lizard():
         body_frame(load("five-bar"))                            # its two pivots lie along x
 
 
+@pytest.mark.slow
 def test_the_walk_gait_moves_the_lizard_forward(walked):
     assert walked.cycles == 6 and walked.steps == 6 * 480
     assert walked.distance_per_cycle >= 0.25 * walked.frame.length
@@ -99,6 +100,7 @@ def test_a_gait_with_every_foot_always_in_stance_does_not_move_the_body():
     assert {f for f, _, _, _ in planted.touchdowns} == set(FEET) and len(planted.touchdowns) == 4
 
 
+@pytest.mark.slow
 def test_lifting_the_feet_is_what_makes_the_walk_go(walked):
     # The walk's own frames with every foot down: the four feet slide against each
     # other (Coulomb friction: the slip goes where it dissipates least, which lets
@@ -116,6 +118,7 @@ def test_a_gait_that_does_not_move_does_not_slip():
     assert run.slip[-1].max() < 1e-9
 
 
+@pytest.mark.slow
 def test_the_slip_is_at_least_the_change_of_distance_between_the_stance_feet():
     # Two feet held to the floor cannot change their distance without slipping:
     # over a stance the pair slips at least the total variation of that distance.

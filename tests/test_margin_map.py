@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from topo.cli import main
 from topo.plot.margins import map_grid
 
 
+@pytest.mark.slow
 def test_margin_map_is_written_and_coloured(tmp_path, capsys):
     import matplotlib.image
 

@@ -168,6 +168,7 @@ def test_margin_vanishes_at_a_dead_point_and_velocities_become_singular():
     assert speed[edge].min() > 10 * speed[ok].min()   # the crank turns ever faster near a dead point
 
 
+@pytest.mark.slow
 def test_margins_lie_in_unit_interval_for_every_bundled_mechanism():
     for name in BUNDLED:
         plan = assembly_plan(loaded(name))

@@ -106,6 +106,7 @@ def test_gait_parameters_shape_the_frames(lizard):
 
 
 # -- spec files ----------------------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("text, line, column, words", [
     ("mechanism: four-bar\nparameters: {C.x: [5, 3]}\nobjective: {path_error: {point: C, targets: [[1, 2]]}}\n",
      2, 19, "low < high"),
@@ -199,6 +200,7 @@ def test_same_seed_same_result_with_one_and_two_workers_and_an_external_schedule
     assert serial.best < serial.initial
 
 
+@pytest.mark.slow
 def test_the_search_settings_reach_differential_evolution(spec_file, tmp_path):
     def second_generation(spec) -> list:
         checkpoint = tmp_path / f"run{len(list(tmp_path.iterdir()))}.json"
@@ -312,6 +314,7 @@ def test_servo_slew_limit_agrees_with_the_send_path_check():
             assert "(86 deg/s)" in refusals[0].message
 
 
+@pytest.mark.slow
 def test_servo_torque_limit_agrees_with_the_statics_of_every_pose():
     from hardware.commands import Motion, torque_check
     from topo.kinematics.gaitloads import gait_efforts

@@ -136,6 +136,7 @@ def test_bundled_mechanisms_agree_with_the_kinematics(name):
         assert max(values) - min(values) >= 0.4 * (hi - lo)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("text", [PUSHED_ROCKER, ELBOW_FIVE_BAR], ids=["P-actuator", "moving-base"])
 def test_prismatic_and_moving_base_actuators(text):
     m = load_text(text, "inline.yaml")
@@ -153,6 +154,7 @@ def test_p_actuator_slides_the_slider():
     assert sim.positions()["S"] == pytest.approx([0.75, 0.0], abs=1e-12)
 
 
+@pytest.mark.slow
 def test_servo_driver_agrees_after_settling():
     report = check(load("five-bar"), driver="servo", poses=8)
     assert report.passed and report.relative <= 1e-6
@@ -214,6 +216,7 @@ def test_unknown_actuator_is_a_usage_error():
         Simulation(load("five-bar")).move_to({"Q": 1.0})
 
 
+@pytest.mark.slow
 def test_the_simulation_is_deterministic(lizard):
     m = lizard
     first, second = check(m, poses=4), check(m, poses=4)

@@ -131,6 +131,7 @@ def _structural_dof(mechanism, seed: int) -> int:
 COINCIDENT_PINS = {"redundant-bearing.yaml"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", [*bundled_names(), *[p.name for p in DATA_FILES if p.name not in COINCIDENT_PINS]])
 def test_set_rules_equal_the_structural_rank(source):
     # Yang's rules are about structure: at random geometry they must agree with the rank

@@ -18,6 +18,7 @@ LEGS = {"fl": ("fl.hip", "fl.hip#2"), "fr": ("fl.hip#3", "fl.hip#4"),
         "rl": ("rl.hip", "rl.hip#2"), "rr": ("rl.hip#3", "rl.hip#4")}
 
 
+@pytest.mark.slow
 def test_eight_degrees_of_freedom_by_all_three_methods_with_valid_drivers():
     out = subprocess.run([sys.executable, "-m", "topo", "analyze", "quadruped", "--json"],
                          capture_output=True, text=True, timeout=300)

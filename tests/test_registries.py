@@ -69,6 +69,7 @@ def test_an_unknown_backend_is_the_topo_lookup_error():
         hardware.backend_class("fak")
 
 
+@pytest.mark.slow
 def test_hardware_entry_points(tmp_path):
     (tmp_path / "topo_board_example.py").write_text(
         "from hardware.fake import FakeBackend\n\n\nclass Echo(FakeBackend):\n    name = 'echo'\n")

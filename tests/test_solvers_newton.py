@@ -106,6 +106,7 @@ def test_a_far_guess_lands_in_the_other_mode_and_says_so():
     assert sol.reachable[0] and not sol.branch[0]
 
 
+@pytest.mark.slow
 def test_three_rrr_forward_kinematics():
     m = load_text(THREE_RRR)
     plan = assembly_plan(m)

@@ -23,6 +23,7 @@ def test_walk_report_json(run_cli):
     assert set(report["slip_per_foot"]) == {"foot_fl", "foot_fr", "foot_rl", "foot_rr"}
 
 
+@pytest.mark.slow
 def test_walk_report_text_prints_the_floor_defaults(run_cli):
     status, out, err = run_cli("simulate", "lizard", "--gait", "walk", "--walk", "--cycles", "3")
     assert status == 0, err

@@ -14,6 +14,7 @@ def klann_walk():
     return walk_side(load("klann-walker"), "walk", cycles=3)
 
 
+@pytest.mark.slow
 def test_the_klann_walker_walks_forward(klann_walk):
     run = klann_walk
     print(format_side_walk(run))

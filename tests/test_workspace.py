@@ -40,6 +40,7 @@ def test_five_bar_matches_a_plain_circle_intersection(grid):
     assert result.bounds["A"] == [0.0, 0.0, 0.0, 0.0]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_chunked_broadcast_sweep_equals_a_flat_solve(name):
     plan = assembly_plan(loaded(name))
