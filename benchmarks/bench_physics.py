@@ -12,10 +12,16 @@ Times, for each driver (kinematic, servo):
   time it runs (simulated seconds per wall-clock second);
 - the whole pose check (:func:`topo.physics.check.check`, 8 poses);
 - the gait's steps with the read-back as before (every body read one
-  attribute at a time after each step, probes transformed each step) against
-  :meth:`Simulation.drive` now (one ``pymunk.batch`` read per step, the
-  probes transformed once for the whole run): steps per second of both, on
-  the same inputs, with the goal of 30 k steps/s (bare steps: the ceiling).
+  attribute at a time after each step, probes transformed each step), the
+  general loop of :meth:`Simulation.drive` (pymunk's wrappers, one
+  ``pymunk.batch`` read per step) and :meth:`Simulation.drive` now (the
+  direct loop of :mod:`topo.physics.fastpath`: the driven bodies' settings
+  computed for the whole path, Chipmunk called directly): steps per second
+  of each, on the same inputs, with the goal of 30 k steps/s (bare steps:
+  the ceiling).
+
+Times are processor time (``time.process_time``), the best of ``--runs``:
+the machine may be shared.
 
 Each figure is the best of ``--runs`` runs. Usage:
 ``python benchmarks/bench_physics.py [--runs R] [--steps N] [--dt S]``
@@ -29,12 +35,12 @@ import time
 
 
 def best(runs: int, work) -> float:
-    """Smallest wall time of ``runs`` calls of ``work()``."""
+    """Smallest processor time of ``runs`` calls of ``work()``."""
     times = []
     for _ in range(runs):
-        start = time.perf_counter()
+        start = time.process_time()
         work()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return min(times)
 
 
@@ -54,6 +60,18 @@ def drive_reading_each_body(sim, inputs) -> None:
         c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
         out[i] = np.column_stack((pose[:, 0] + c * local[:, 0] - s * local[:, 1],
                                   pose[:, 1] + s * local[:, 0] + c * local[:, 1]))
+
+
+def general_loop(sim, inputs) -> None:
+    """:meth:`Simulation.drive` with its direct loop turned off (pymunk's wrappers every step)."""
+    from topo.physics import motion
+
+    direct = motion.drive_kinematic
+    motion.drive_kinematic = lambda *args: None
+    try:
+        sim.drive(inputs)
+    finally:
+        motion.drive_kinematic = direct
 
 
 def main() -> None:
@@ -77,7 +95,7 @@ def main() -> None:
           f"{len(lizard.links)} links, {len(lizard.joints)} pairs; dt = {args.dt * 1e3:.3g} ms; "
           f"best of {args.runs}")
     print(f"{'driver':<10} {'bare step/s':>12} {'steer step/s':>13} {'gait step/s':>12} "
-          f"{'x real time':>12} {'check 8 poses':>14} {'reads before':>13} {'reads now':>10}")
+          f"{'x real time':>12} {'check 8 poses':>14} {'reads before':>13} {'general':>9} {'reads now':>10}")
     _, walk, _ = gait_solution(lizard, plan, "walk", np.arange(1, args.steps + 1) * args.dt)
     for driver in ("kinematic", "servo"):
         sim = Simulation(lizard, plan, driver=driver, dt=args.dt)
@@ -97,9 +115,10 @@ def main() -> None:
                    key=lambda run: run.steps_per_second)
         whole = best(args.runs, lambda driver=driver: check(lizard, driver=driver, plan=plan, dt=args.dt))
         before = args.steps / best(args.runs, lambda sim=sim: drive_reading_each_body(sim, walk))
+        general = args.steps / best(args.runs, lambda sim=sim: general_loop(sim, walk))
         now = args.steps / best(args.runs, lambda sim=sim: sim.drive(walk))
         print(f"{driver:<10} {bare_rate:>12.0f} {steer_rate:>13.0f} {gait.steps_per_second:>12.0f} "
-              f"{gait.real_time_factor:>11.1f}x {whole:>12.3f} s {before:>13.0f} {now:>10.0f}")
+              f"{gait.real_time_factor:>11.1f}x {whole:>12.3f} s {before:>13.0f} {general:>9.0f} {now:>10.0f}")
     print("goal: the kinematic gait (reads now) at least 30000 steps/s")
 
 

@@ -138,6 +138,25 @@ def test_a_single_pose_after_the_crossing_keeps_the_drawn_mode():
     assert grid.mode_changes == ()
 
 
+def test_a_path_that_starts_past_the_crossing_starts_in_the_drawn_mode():
+    """Spec section 5: a path follows from its own previous sample; its first sample has none, so
+    it is the pose of section 1 (the drawn mode), the same as that pose solved alone. Reaching the
+    first sample is a path of its own (``topo simulate`` and ``drive`` move there along one, which
+    reports or refuses the crossing)."""
+    m, plan = _leg()
+    route = _route(160)
+    whole = plan.solve(route, path=True)
+    cross = whole.mode_changes[0].sample
+    late = {k: v[cross + 10:] for k, v in route.items()}       # every sample past the crossing
+    along = plan.solve(late, path=True)
+    first = plan.solve_one({k: float(v[0]) for k, v in late.items()})
+    assert along.reachable.all() and along.mode_changes == ()
+    np.testing.assert_allclose(along.points["foot"][0], first.points["foot"][0], rtol=0, atol=1e-12)
+    assert along.points["foot"][:, 1].min() > 0.0                  # the drawn mode: above the hip
+    # the path through the crossing reaches the same inputs in the other mode, and says so
+    assert whole.points["foot"][cross + 10:, 1].max() < 0.0
+
+
 def test_there_and_back_returns_to_the_start():
     m, plan = _leg()
     there = _route(120)

@@ -16,7 +16,9 @@ parallelograms and stretched or folded poses). For each one:
   hair too short), accepted within the file tolerance of 1e-6 of the size
   (spec section 1), whose mismatch topo must then report as its residual;
 * ``workspace`` at a small grid and (for every 50th case, every 20th in the
-  slow run) the physics check run without an internal error.
+  slow run) the physics check run without an internal error, and every
+  physics check that runs passes: the pymunk model settles where the
+  kinematics says, at every pose it checks.
 
 The normal suite runs :data:`FAST` cases; ``pytest -m corpus`` runs
 :data:`SLOW` more. Each run prints its counts.
@@ -147,10 +149,14 @@ def _check(seed: int, tally, physics: bool) -> None:
 
         try:
             checked = check(m, poses=2, plan=plan)
-            tally["physics checks"] += 1
-            tally["physics passed"] += int(checked.passed)
         except TopoError as exc:
             assert _allowed(exc), exc
+        else:
+            tally["physics checks"] += 1
+            # correct kinematics and the simulation agree: a disagreement is a bug of either
+            assert checked.passed, (c.text, [(dict(p.inputs), p.max_deviation) for p in checked.poses])
+            assert all(p.settled for p in checked.poses), (c.text, [p.steps for p in checked.poses])
+            tally["physics passed"] += 1
 
 
 @pytest.mark.slow

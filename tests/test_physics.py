@@ -252,16 +252,19 @@ def test_lizard_gait_tracks_and_comes_back(lizard):
     run = play_gait(m, "walk")
     assert run.steps == 480 and run.sim_time == pytest.approx(2.0)
     assert run.final_deviation <= 1e-6 * run.scale
-    # the passive links trail the cranks by about one step: small, and not zero
-    assert 0.0 < run.max_tracking < 0.01 * run.scale
+    # the passive links follow the cranks to second order in the step: small, and not zero
+    assert 0.0 < run.max_tracking < 1e-3 * run.scale
     assert run.real_time_factor > 0
 
 
-def test_tracking_error_halves_with_the_time_step(lizard):
+def test_tracking_error_quarters_with_the_time_step(lizard):
+    """Each step's solve sees the next step's motion of the cranks (the drive knows the path), so
+    the passive links no longer trail by a step: what is left is the second-order error of one
+    step's rotation, a quarter at half the step (it halved when they trailed)."""
     m = lizard
     coarse = play_gait(m, "walk", dt=1 / 120)
     fine = play_gait(m, "walk", dt=1 / 240)
-    assert fine.max_tracking == pytest.approx(coarse.max_tracking / 2, rel=0.15)
+    assert fine.max_tracking == pytest.approx(coarse.max_tracking / 4, rel=0.15)
 
 
 @pytest.mark.slow

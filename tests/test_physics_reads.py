@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -14,13 +17,13 @@ pytest.importorskip("pymunk")
 
 
 def _per_body_reads(sim: Simulation, inputs: dict[str, np.ndarray]) -> np.ndarray:
-    """Step along ``inputs`` one sample at a time, reading each probe with ``Body.local_to_world``."""
-    names = list(inputs)
-    out = []
-    for i in range(len(inputs[names[0]])):
-        sim.step({a: float(inputs[a][i]) for a in names})
-        out.append([tuple(sim.bodies[p.link].local_to_world(p.local)) for p in sim.probes])
-    return np.array(out, float)
+    """Drive along ``inputs`` reading every body one attribute at a time (no ``pymunk.batch``)."""
+    sim._reader._batch = None
+    out = sim.drive(inputs)
+    # and the last pose once more through pymunk's own transform of every probe
+    last = np.array([tuple(sim.bodies[p.link].local_to_world(p.local)) for p in sim.probes], float)
+    np.testing.assert_allclose(out[-1], last, rtol=0, atol=1e-12 * sim.scale)
+    return out
 
 
 @pytest.mark.parametrize("driver", ["kinematic", "servo"])
@@ -46,3 +49,28 @@ def test_read_matches_the_last_recorded_step():
     assert sim.drive(path, record=False) is None
     positions = sim.positions()
     assert set(positions) == set(sim.names)
+
+
+CASES = Path(__file__).parent / "data" / "cases"
+
+
+@pytest.mark.parametrize("name", ["lizard", "pushed-rocker"])
+def test_the_direct_loop_equals_the_general_one(name):
+    """A path driven without holds goes through Chipmunk's calls directly (topo.physics.fastpath);
+    the general loop (asked to hold only past an infinite gap, so it never does) takes the same
+    steps through pymunk's wrappers: the two give the same numbers, bit for bit. The lizard turns
+    four cranks (rotors); the pushed rocker slides one (a slider)."""
+    m = load(name) if name == "lizard" else load(str(CASES / f"{name}.yaml"))
+    plan = assembly_plan(m)
+    a = plan.actuators[0]
+    if name == "lizard":
+        _, inputs, _ = gait_solution(m, plan, "walk", np.arange(1, 241) / 240.0)
+    else:
+        ref = plan.reference_inputs[a]
+        inputs = {a: ref + 0.05 * m.size * np.sin(np.linspace(0.0, np.pi, 120))}
+    fast, general = Simulation(m, plan), Simulation(m, plan)
+    moved = fast.drive(inputs)
+    np.testing.assert_array_equal(moved, general.drive(inputs, close=math.inf))
+    assert fast.steps == general.steps == len(inputs[a]) + 1 and fast.time == general.time
+    np.testing.assert_array_equal(fast.read(), general.read())
+    assert np.ptp(moved[:, :, 0], axis=0).max() > 0.01 * m.size     # it moved

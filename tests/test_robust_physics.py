@@ -7,6 +7,9 @@ fault, and these tests hold it to the kinematic answer.
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pymunk
 import pytest
 from corpus import case
@@ -63,3 +66,74 @@ def test_an_under_actuated_mechanism_is_refused():
     with pytest.raises(UsageError, match="do not determine") as err:
         check(m, poses=2, plan=assembly_plan(m))
     assert err.value.exit_status == 2
+
+
+PHYSICS = Path(__file__).parent / "data" / "physics"
+
+
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s in (188, 1860) else s
+                                  for s in (480, 1500, 188, 1100, 1860)])
+def test_generated_mechanisms_near_singularities_agree_with_the_kinematics(seed):
+    """The corpus cases whose check failed on correct kinematics (each file says why): rigid
+    groups are one body, each step's solve sees the next step's motion, the solver's iterations
+    rise where the pairs close slowly, poses keep a margin to singularity, and each pose is
+    compared with the kinematics along the route the simulation was driven."""
+    path = PHYSICS / f"corpus-{seed}.yaml"
+    m = load(str(path))
+    plan = assembly_plan(m)
+    report = check(m, poses=2, plan=plan)
+    assert len(report.poses) == 2
+    assert all(p.settled for p in report.poses), [p.steps for p in report.poses]
+    assert report.passed and report.relative < 1e-9, report.relative
+    # the second pose moved the mechanism (not the reference checked twice)
+    moved = max(abs(report.poses[1].inputs[a] - plan.reference_inputs[a]) for a in plan.actuators)
+    assert moved > 1.0 if m.joint(plan.actuators[0]).kind is JointKind.R else moved > 1e-3 * m.size
+
+
+@pytest.mark.parametrize("seed, groups", [
+    (480, [{"c1", "l2", "l3", "l6", "l7"}]),                     # triangles on the crank
+    (1100, [{"l2", "l3"}]),                                      # two links pinned together twice
+    (1860, [{"ground", "T2", "l3", "l4", "l5"}, {"c1", "T6", "l7", "l8", "l9"}]),  # a triad on ground pivots
+])
+def test_rigid_groups_stay_rigid_in_the_kinematic_solution(seed, groups):
+    """The groups found at the reference pose (from the pairs' velocity constraints) keep their
+    shape at every pose the kinematics solves: each link of a group turns by the same angle and
+    carries the group's pins to the same place as the group's first link would."""
+    from topo.physics.bodies import rigid_groups
+
+    m = load(str(PHYSICS / f"corpus-{seed}.yaml"))
+    found = rigid_groups(m)
+    merged: dict[str, set[str]] = {}
+    for link, head in found.items():
+        merged.setdefault(head, set()).add(link)
+    assert sorted(map(sorted, (g for g in merged.values() if len(g) > 1))) == sorted(map(sorted, groups))
+    plan = assembly_plan(m)
+    a = plan.actuators[0]
+    span = 20.0 if m.joint(a).kind is JointKind.R else 0.05 * m.size
+    sol = plan.solve({a: plan.reference_inputs[a] + np.linspace(-span, span, 9)})
+    ok = np.asarray(sol.reachable, bool)
+    assert ok.sum() >= 3
+    for group in groups:
+        angles = np.array([sol.angles[link][ok] for link in sorted(group)])
+        assert np.ptp(angles, axis=0).max() < 1e-9
+    if any("ground" in g for g in groups):
+        ground = next(g for g in groups if "ground" in g)
+        assert max(np.abs(sol.angles[link][ok]).max() for link in ground) < 1e-9
+
+
+def test_a_drive_from_rest_follows_from_its_first_sample():
+    """The step before a path primes the passive links with its first motion: driven from rest
+    along 1-degree steps, the four-bar's passive joints are within a second-order error of the
+    kinematics at every sample, the first included (they trailed by a whole step before)."""
+    from topo.physics.check import deviations
+
+    m = load("four-bar")
+    plan = assembly_plan(m)
+    sim = Simulation(m, plan)
+    a = plan.actuators[0]
+    path = {a: plan.reference_inputs[a] + np.arange(1, 21, dtype=float)}
+    probes = sim.drive(path)
+    dist = deviations(sim, probes, plan.solve(path, path=True)).max(axis=1)
+    step = np.radians(1.0) * sim.scale                             # how far one step moves a joint at most
+    assert dist.max() < 0.05 * step, dist
+    assert dist[0] < 0.05 * step

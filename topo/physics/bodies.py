@@ -22,13 +22,14 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from topo.model import Mechanism
+from topo.model import JointKind, Mechanism
 
-__all__ = ["reference_geometry", "link_shapes", "even_inertia", "groove"]
+__all__ = ["reference_geometry", "link_shapes", "even_inertia", "groove", "rigid_groups", "link_bodies"]
 
 
 def reference_geometry(mechanism: Mechanism) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
@@ -100,3 +101,121 @@ def link_shapes(pymunk: Any, body: Any, features: list[np.ndarray], radius: floa
         ends = pts[np.argmin(along)], pts[np.argmax(along)]
         return [pymunk.Segment(body, tuple(ends[0]), tuple(ends[1]), radius)]
     return [pymunk.Poly(body, [tuple(p) for p in pts])]
+
+
+def rigid_groups(mechanism: Mechanism) -> dict[str, str]:
+    """Each link's rigid group: links that no motion of the mechanism moves relative to each other.
+
+    The pairs' velocity constraints at the reference pose (actuators free)
+    are written in every moving link's twist ``(t_x, t_y, ω · size)``; links
+    whose twists are equal over the whole null space (to round-off) turn as
+    one body, and are named by the group's first link in file order (the
+    ground's group by the ground). A triangle of three bars, two links
+    joined by two pins, a dyad with both ends on one link: each is one rigid
+    body, at every pose reached continuously, since a rigid structure keeps
+    its shape. Where the reference is singular (a stretched dyad), the
+    structure moves infinitesimally and stays apart.
+
+    >>> from topo.loader import load
+    >>> sorted(set(rigid_groups(load("four-bar")).values())) == sorted(l.name for l in load("four-bar").links)
+    True
+    """
+    links = [link.name for link in mechanism.links]
+    moving = [name for name in links if name != mechanism.ground]
+    column = {name: 3 * i for i, name in enumerate(moving)}
+    size = mechanism.size or 1.0
+    rows: list[np.ndarray] = []
+
+    def velocity(link: str, at: np.ndarray, sign: float, row: list[np.ndarray]) -> None:
+        if link in column:  # the point at `at` of `link` moves with t + θ k×at
+            c = column[link]
+            row[0][c], row[0][c + 2] = sign, -sign * at[1] / size
+            row[1][c + 1], row[1][c + 2] = sign, sign * at[0] / size
+
+    for pair in mechanism.joints:
+        at = np.asarray(mechanism.pin_position(pair.pin), float)
+        block = [np.zeros(3 * len(moving)), np.zeros(3 * len(moving))]
+        a, b = pair.links
+        velocity(b, at, 1.0, block)
+        velocity(a, at, -1.0, block)
+        if pair.kind is JointKind.R:
+            rows += block
+        else:
+            ux, uy = pair.axis or (1.0, 0.0)
+            rows.append(-uy * block[0] + ux * block[1])   # across the slot
+            turn = np.zeros(3 * len(moving))
+            for link, sign in ((b, 1.0), (a, -1.0)):
+                if link in column:
+                    turn[column[link] + 2] = sign
+            rows.append(turn)
+    if not moving:
+        return {name: name for name in links}
+    matrix = np.array(rows, float).reshape(-1, 3 * len(moving))
+    if len(matrix):
+        _, sv, vt = np.linalg.svd(matrix)
+        rank = int(np.count_nonzero(sv > 1e-10 * max(float(sv[0]), 1e-300)))
+        null = vt[rank:].T
+    else:
+        null = np.eye(3 * len(moving))
+    twist = {mechanism.ground: np.zeros((3, null.shape[1]))}
+    twist.update({name: null[column[name]:column[name] + 3] for name in moving})
+    group: dict[str, str] = {}
+    for name in links:
+        group[name] = next((g for g in dict.fromkeys(group.values())
+                            if np.max(np.abs(twist[g] - twist[name]), initial=0.0) <= 1e-9), name)
+    ground = group[mechanism.ground]
+    return {name: mechanism.ground if g == ground else g for name, g in group.items()}
+
+
+def link_bodies(pymunk: Any, space: Any, mechanism: Mechanism, groups: Mapping[str, str],
+                kinematic: Mapping[str, tuple[str, float]],
+                geometry: tuple[dict[str, np.ndarray], dict[str, np.ndarray]], scale: float, *,
+                static_ground: bool = True, even: bool = False) -> dict[str, Any]:
+    """Add a body for every rigid group of links to ``space``; return each link's body.
+
+    ``groups`` maps a link to its group's first link (:func:`rigid_groups`,
+    or every link to itself); ``kinematic`` names the links a kinematic
+    driver moves (by their ground actuator, turning about its pin), whose
+    group becomes a kinematic body; the ground's group is the space's static
+    body with ``static_ground``. Shapes come from :func:`link_shapes` at
+    density 1 (one filter group: the links never collide); with ``even``
+    (quasi-static) the masses are :func:`even_inertia`'s instead.
+    """
+    pins, points = geometry
+    ground = mechanism.ground
+    members: dict[str, list[str]] = {}
+    for link in mechanism.links:
+        members.setdefault(groups[link.name], []).append(link.name)
+    shape_filter = pymunk.ShapeFilter(group=1)
+    bodies: dict[str, Any] = {}
+    for head, names in members.items():
+        driven = next((n for n in names if n in kinematic), None)
+        if head == ground and static_ground:
+            body = space.static_body
+        elif driven is not None:
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        else:
+            body = pymunk.Body()
+        features, shapes = [], []
+        for name in names:
+            own = [pins[p] for p in mechanism.link_pins(name)] + [points[p] for p in mechanism.link_points(name)]
+            features += own
+            shapes += link_shapes(pymunk, body, own, 0.01 * scale)
+        for shape in shapes:
+            shape.filter = shape_filter
+            if body.body_type == pymunk.Body.DYNAMIC:
+                shape.density = 1.0
+        if body is space.static_body:
+            space.add(*shapes)
+        else:
+            if driven is not None:
+                act = mechanism.joint(kinematic[driven][0])
+                if act.kind is JointKind.R:  # spin about the pivot, not the origin
+                    body.center_of_gravity = tuple(pins[act.pin])
+            space.add(body, *shapes)
+            if even and body.body_type == pymunk.Body.DYNAMIC:
+                even_inertia(body, features, 0.05 * scale)
+            body.position = (0.0, 0.0)
+            body.angle = 0.0
+        bodies.update(dict.fromkeys(names, body))
+    return bodies

@@ -34,6 +34,8 @@ import numpy as np
 from topo.analysis import Analysis, assembly_plan
 from topo.errors import UnreachableError, UsageError
 from topo.kinematics.gaits import check_assembles, interpolate
+from topo.kinematics.margins import loop_margins
+from topo.kinematics.workspace import NEAR_SINGULAR
 from topo.model import Gait, JointKind, Mechanism
 from topo.physics.simulation import Simulation
 from topo.structure.driving import check_driving_pairs
@@ -154,13 +156,29 @@ def _halton(count: int, dims: int) -> np.ndarray:
     return out
 
 
+def _margin_floor(plan: Any, reference: Mapping[str, np.ndarray]) -> dict[str, float]:
+    """Per loop, the least margin to singularity a checked pose and its route keep.
+
+    :data:`~topo.kinematics.workspace.NEAR_SINGULAR`, or half the loop's
+    margin at the reference where that is lower already (a loop drawn near
+    a singularity, or one whose margin never changes, such as a rigid
+    triangle). Near a singularity the loop stiffens less and less, and the
+    iterative solver of the simulation converges as slowly as the margin's
+    square: such poses say more about the solver than about the kinematics.
+    """
+    sol = plan.solve(reference)
+    return {loop: min(NEAR_SINGULAR, 0.5 * float(np.asarray(margin, float)[0]))
+            for loop, margin in loop_margins(plan, sol).items()}
+
+
 def spread_poses(mechanism: Mechanism, plan: Any, count: int, scale: float,
                  candidates: int = 256, samples: int = 24) -> list[dict[str, float]]:
     """Reachable actuator vectors spread over the ranges, the reference first.
 
     Candidates are Halton points in the box of actuator ranges; a candidate is
     kept when ``samples`` points on the straight line from the reference to
-    it all assemble in the reference mode. The kept ones are ordered by
+    it all assemble in the reference mode, each loop's margin to singularity
+    above its floor (:func:`_margin_floor`). The kept ones are ordered by
     greedy farthest-point selection in range-normalised coordinates, so the
     first ``count`` of the list are as spread out as the sampling allows;
     the rest follow as spares.
@@ -171,12 +189,21 @@ def spread_poses(mechanism: Mechanism, plan: Any, count: int, scale: float,
     lo = np.array([ranges[a][0] for a in names])
     hi = np.array([ranges[a][1] for a in names])
     box = lo + (hi - lo) * _halton(candidates, len(names))
-    t = np.arange(1, samples + 1) / samples
-    line = ref + (box[:, None, :] - ref) * t[None, :, None]  # (candidates, samples, k)
-    flat = line.reshape(-1, len(names))
-    sol = plan.solve({a: flat[:, i] for i, a in enumerate(names)})
-    ok = np.asarray(sol.reachable, bool).reshape(candidates, samples)
-    kept = box[ok.all(axis=1)]
+    # March out along every line at once, dropping a candidate at its first pose that does not
+    # assemble (an unreachable pose is the costly one for a numeric loop) or comes near a singularity.
+    floor = _margin_floor(plan, {a: np.array([v]) for a, v in zip(names, ref, strict=True)})
+    live = np.ones(candidates, bool)
+    for step in range(1, samples + 1):
+        index = np.flatnonzero(live)
+        if not index.size:
+            break
+        at = ref + (box[index] - ref) * (step / samples)
+        sol = plan.solve({a: at[:, i] for i, a in enumerate(names)})
+        ok = np.asarray(sol.reachable, bool)
+        for loop, margin in loop_margins(plan, sol).items():
+            ok &= np.asarray(margin, float) >= floor.get(loop, 0.0)
+        live[index[~ok]] = False
+    kept = box[live]
     width = np.where(hi > lo, hi - lo, 1.0)
     # On a full turn -179.3 and 178.6 degrees are nearly the same pose: measure around the circle.
     circular = np.array([_full_turn(mechanism, a, ranges[a]) for a in names], bool)
@@ -254,8 +281,10 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
     plan : AssemblyPlan, optional
         Gives the actuators, the reference inputs and reachability.
     answer : callable, optional
-        The kinematic solution under test, ``inputs -> Solution`` (default
-        ``plan.solve``); the simulation itself never sees it.
+        The kinematic solution under test, ``inputs -> Solution``; the
+        simulation itself never sees it. By default, the plan's solution
+        along the route the simulation was driven (``path=True``, its last
+        sample): the pose reached continuously, as spec section 5 has it.
     progress : callable, optional
         Called with 1 after each pose (a progress bar's ``update``).
     """
@@ -266,7 +295,6 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
     if plan is None:
         plan = assembly_plan(mechanism)
     _require_determined(mechanism, plan)
-    answer = plan.solve if answer is None else answer
     sim = Simulation(mechanism, plan, driver=driver, dt=dt)
     results: list[PoseCheck] = []
     for target in spread_poses(mechanism, plan, poses, sim.scale):
@@ -276,18 +304,20 @@ def check(mechanism: Mechanism, *, poses: int = 8, tolerance: float = 1e-6, driv
         try:
             route = _route(sim, target)
             for waypoint in route:
-                sim.move_to(waypoint)  # raises before anything moves if a sample is unreachable
+                _, sol, _ = sim.move_to(waypoint)  # raises before anything moves if a sample is unreachable
         except UnreachableError:
             continue  # a spare whose path fails between the coarse samples
         settled = sim.settle(max_steps=SETTLE_STEPS) < SETTLE_STEPS
         probes = sim.read()
-        sol = answer({a: np.array([v]) for a, v in target.items()})
-        dist = deviations(sim, probes[None], sol, slice(0, 1))[0]
+        row = slice(sol.samples - 1, sol.samples)  # where the route's path ends (spec section 5)
+        if answer is not None:
+            sol, row = answer({a: np.array([v]) for a, v in target.items()}), slice(0, 1)
+        dist = deviations(sim, probes[None], sol, row)[0]
         worst = int(np.argmax(dist)) if dist.size else 0
         kin = {}
         for name in sim.names:
             src = sol.joints if name in sol.joints else sol.points
-            kin[name] = tuple(float(x) for x in np.asarray(src[name], float)[0])
+            kin[name] = tuple(float(x) for x in np.asarray(src[name], float)[row][0])
         simulated = {name: tuple(float(x) for x in pos) for name, pos in sim.positions().items()}
         results.append(PoseCheck(dict(target), float(dist.max(initial=0.0)),
                                  sim.probes[worst].name if dist.size else "-", kin, simulated,

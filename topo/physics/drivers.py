@@ -65,9 +65,16 @@ class Rotor:
     def __init__(self, body: Any, sign: float, ref: float):
         self.body, self.sign, self.ref = body, sign, ref
 
-    def steer(self, value: float, dt: float) -> None:
+    def steer(self, value: float, dt: float, ahead: float | None = None) -> None:
         target = self.sign * math.radians(value - self.ref)
-        self.body.angular_velocity = (target - self.body.angle) / dt
+        body = self.body
+        if ahead is None:
+            body.angular_velocity = (target - body.angle) / dt
+            return
+        # pymunk moves bodies before it solves: the solve should see the turn of the next step
+        spin = self.sign * math.radians(ahead - value) / dt
+        body.angle = target - spin * dt
+        body.angular_velocity = spin
 
 
 class Slider:
@@ -78,11 +85,18 @@ class Slider:
     def __init__(self, body: Any, sign: float, ref: float, axis: tuple[float, float]):
         self.body, self.sign, self.ref, self.axis = body, sign, ref, axis
 
-    def steer(self, value: float, dt: float) -> None:
-        x, y = self.body.position
-        now = self.axis[0] * x + self.axis[1] * y
-        speed = (self.sign * (value - self.ref) - now) / dt
-        self.body.velocity = (speed * self.axis[0], speed * self.axis[1])
+    def steer(self, value: float, dt: float, ahead: float | None = None) -> None:
+        ux, uy = self.axis
+        body = self.body
+        target = self.sign * (value - self.ref)
+        if ahead is None:
+            x, y = body.position
+            speed = (target - (ux * x + uy * y)) / dt
+        else:
+            speed = self.sign * (ahead - value) / dt
+            start = target - speed * dt
+            body.position = (start * ux, start * uy)
+        body.velocity = (speed * ux, speed * uy)
 
 
 def _spin_about(body: Any, point: Any, spin: float) -> None:
@@ -108,7 +122,7 @@ class Gear:
     def __init__(self, joint: Any, ref: float, pivot: tuple[float, float] | None):
         self.joint, self.ref, self.pivot, self.last = joint, ref, pivot, 0.0
 
-    def steer(self, value: float, dt: float) -> None:
+    def steer(self, value: float, dt: float, ahead: float | None = None) -> None:
         phase = math.radians(value - self.ref)
         self.joint.phase = phase
         if self.pivot is not None and phase != self.last:
@@ -129,7 +143,7 @@ class Pin:
         self.joint, self.ref, self.behind, self.last = joint, ref, behind, 0.0
         self.angle = None if axis is None else math.atan2(axis[1], axis[0])
 
-    def steer(self, value: float, dt: float) -> None:
+    def steer(self, value: float, dt: float, ahead: float | None = None) -> None:
         slide = value - self.ref
         self.joint.distance = self.behind + slide
         if self.angle is not None and slide != self.last:

@@ -8,7 +8,12 @@ actuators; no kinematic answer is ever written into the space.
 
 Model
 -----
-- One body per link. A link's body frame coincides with the world frame in
+- One body per link, except that quasi-static a *rigid group* (links no
+  motion moves relative to each other: a triangle of bars, two links pinned
+  together twice, a triad on three ground pivots;
+  :func:`topo.physics.bodies.rigid_groups`) is one body, since the
+  iterative solver holds a nearly flat triangle only loosely and can push
+  it through its flat shape. A link's body frame coincides with the world frame in
   the reference pose (the convention of :mod:`topo.model`), so the body
   coordinates of a joint or point are its reference position. With
   momentum (servos, a floating robot) mass and moment come from the link's
@@ -40,6 +45,18 @@ correction, pymunk's iterative solver feeds energy into some mechanisms
 (Jansen's and Klann's legs oscillate with growing amplitude and leave their
 assembly mode); quasi-static, every bundled mechanism settles to round-off.
 
+pymunk moves the bodies before it solves the constraints, so the velocities
+a step solves carry the passive links through the *next* step. Along a path
+(:meth:`Simulation.drive`) each step's solve therefore sees the next
+sample's motion of the driven links, and a path from rest starts with one
+step in place that primes it: the passive links follow sample by sample to
+second order in the step, instead of trailing by one. Near a singularity the
+iterative solver closes the pairs by less per iteration (as the square of
+the loop's margin); quasi-static, a sample still open after its step is held,
+and a pose still moving while it settles, with the iterations doubled per
+hold (per 25 settling steps that remove less than half of the motion before) up to
+:data:`MAX_ITERATIONS`.
+
 Drivers
 -------
 ``driver="kinematic"`` (the default) moves the driven link of a ground actuator
@@ -60,19 +77,20 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from topo.analysis import assembly_plan
-from topo.errors import UnreachableError, UsageError
+from topo.errors import UsageError
 from topo.model import JointKind, Mechanism
-from topo.physics.bodies import even_inertia, groove, link_shapes, reference_geometry
+from topo.physics.bodies import groove, link_bodies, reference_geometry, rigid_groups
 from topo.physics.drivers import Rotor, Slider, motor
+from topo.physics.motion import FOLLOW_TOLERANCE, MAX_ITERATIONS, SETTLE_CLOSURE, Motion, straight_path
 from topo.physics.readout import PoseReader, Probe, Readout
 
-__all__ = ["DRIVERS", "Probe", "Simulation", "reference_geometry", "straight_path"]
+__all__ = ["DRIVERS", "FOLLOW_TOLERANCE", "MAX_ITERATIONS", "Probe", "SETTLE_CLOSURE", "Simulation",
+           "reference_geometry", "straight_path"]
 
 #: Names accepted by ``Simulation(driver=...)``.
 DRIVERS = ("kinematic", "servo")
@@ -80,33 +98,11 @@ DRIVERS = ("kinematic", "servo")
 #: Default servo speed when the file gives no hardware slew rate (deg/s).
 DEFAULT_SLEW_DEG_PER_S = 300.0
 
-#: Closure (a fraction of the size) each sample of :meth:`Simulation.move_to` is held for.
-FOLLOW_TOLERANCE = 1e-2
-
-#: Closure (a fraction of the size) a settled pose must reach (:meth:`Simulation.settle`).
-SETTLE_CLOSURE = 1e-9
-
 #: Fraction of their error the passive constraints correct per step in servo mode.
 _SERVO_PASSIVE_CORRECTION = 0.2
 
 
-def straight_path(start: Mapping[str, float], end: Mapping[str, float],
-                  steps: Mapping[str, float]) -> dict[str, np.ndarray]:
-    """Samples of the straight line from ``start`` to ``end`` in actuator space.
-
-    The line is cut into the fewest equal steps that move no actuator by more
-    than ``steps[name]``; the samples exclude ``start`` and end at ``end``.
-
-    >>> path = straight_path({"A": 0.0, "E": 0.0}, {"A": 3.0, "E": 1.0}, {"A": 1.0, "E": 1.0})
-    >>> path["A"].tolist(), path["E"].tolist()
-    ([1.0, 2.0, 3.0], [0.3333333333333333, 0.6666666666666666, 1.0])
-    """
-    count = max([1] + [math.ceil(abs(end[a] - start[a]) / steps[a] - 1e-9) for a in start])
-    t = np.arange(1, count + 1) / count
-    return {a: start[a] + (end[a] - start[a]) * t for a in start}
-
-
-class Simulation:
+class Simulation(Motion):
     """A pymunk space of ``mechanism``, placed at the reference pose once.
 
     Parameters
@@ -182,56 +178,33 @@ class Simulation:
             iterations = 50 if driver == "kinematic" else 200
         if int(iterations) < 1:
             raise UsageError(f"iterations must be at least 1, not {iterations!r}")
-        space.iterations = int(iterations)
+        space.iterations = self.iterations = int(iterations)
         if damping is None:
             damping = 0.0 if driver == "kinematic" else 1.0
         if not 0.0 <= damping <= 1.0:
             raise UsageError(f"damping must be in [0, 1], not {damping!r}")
         space.damping = float(damping)
         # Without momentum the masses only weigh the solver's corrections: even ones converge best.
-        quasi_static = damping == 0.0 and not floating
+        quasi_static = self.quasi_static = damping == 0.0 and not floating
         self.space = space
-        group = pymunk.ShapeFilter(group=1)
 
         # Which links the kinematic driver moves itself: the non-ground link of
         # each ground actuator (sign -1 when the ground is the pair's links[1]).
+        # Quasi-static, a rigid group (a triangle of bars, a dyad with both ends on one link) is one
+        # body: nothing moves inside it, and the iterative solver holds a flat one only loosely.
+        # With momentum every link keeps its own body (and mass), as the dynamic models were tuned.
+        self.groups = groups = (rigid_groups(mechanism) if quasi_static
+                                else {link.name: link.name for link in mechanism.links})
         kinematic: dict[str, tuple[str, float]] = {}
         if driver == "kinematic" and not floating:
             for name in self.actuators:
                 base, driven = mechanism.joint(name).links
-                if ground in (base, driven):
+                if ground in (base, driven) and groups[base] != groups[driven]:
                     moving, sign = (driven, 1.0) if base == ground else (base, -1.0)
                     kinematic.setdefault(moving, (name, sign))
 
-        self.bodies: dict[str, pymunk.Body] = {}
-        for link in mechanism.links:
-            name = link.name
-            if name == ground and not floating:
-                body = space.static_body
-            elif name in kinematic:
-                body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-            else:
-                body = pymunk.Body()
-            features = [pins[p] for p in mechanism.link_pins(name)]
-            features += [points[p] for p in mechanism.link_points(name)]
-            shapes = link_shapes(pymunk, body, features, 0.01 * self.scale)
-            for shape in shapes:
-                shape.filter = group
-                if body.body_type == pymunk.Body.DYNAMIC:
-                    shape.density = 1.0
-            if body is space.static_body:
-                space.add(*shapes)
-            else:
-                if name in kinematic:
-                    act = mechanism.joint(kinematic[name][0])
-                    if act.kind is JointKind.R:  # spin about the pivot, not the origin
-                        body.center_of_gravity = tuple(pins[act.pin])
-                space.add(body, *shapes)
-                if quasi_static and body.body_type == pymunk.Body.DYNAMIC:
-                    even_inertia(body, features, 0.05 * self.scale)
-                body.position = (0.0, 0.0)
-                body.angle = 0.0
-            self.bodies[name] = body
+        self.bodies = link_bodies(pymunk, space, mechanism, groups, kinematic, (pins, points), self.scale,
+                                  static_ground=not floating, even=quasi_static)
 
         # error_bias is the fraction of error left after one second: per step
         # a constraint corrects 1 - error_bias ** dt of it.
@@ -250,8 +223,8 @@ class Simulation:
         reach = 4.0 * self.scale  # groove half-length and pin lever: beyond any stroke
         for pair in mechanism.joints:
             a, b = (self.bodies[k] for k in pair.links)
-            if a.body_type != pymunk.Body.DYNAMIC and b.body_type != pymunk.Body.DYNAMIC:
-                continue  # moved exactly by the kinematic driver
+            if a is b or (a.body_type != pymunk.Body.DYNAMIC and b.body_type != pymunk.Body.DYNAMIC):
+                continue  # inside a rigid group, or moved exactly by the kinematic driver
             at = tuple(pins[pair.pin])
             if pair.kind is JointKind.R:
                 add(pymunk.PivotJoint(a, b, at, at))
@@ -273,6 +246,8 @@ class Simulation:
                 self._drivers.append((name, drv))
                 continue
             a, b = (self.bodies[k] for k in pair.links)
+            if a is b:
+                continue  # a pair inside a rigid group: the actuator cannot move
             drv = motor(pymunk, a, b, pair, ref, tuple(pins[pair.pin]), reach, follow=driver == "kinematic")
             joint = add(drv.joint)
             speed = math.radians(self._slew(name)) if pair.kind is JointKind.R else self.scale  # a size per second
@@ -302,6 +277,7 @@ class Simulation:
                   math.atan2(j.axis[1], j.axis[0]) if j.axis is not None else 0.0) for j in mechanism.joints]
         self._readout = Readout(probes, [order.index(p.link) for p in probes], pairs, self.scale)
         self._reader = PoseReader(self.space, self._body_list)
+        self._dynamic = [b for b in dict.fromkeys(self._body_list) if b.body_type == pymunk.Body.DYNAMIC]
 
     def _slew(self, actuator: str) -> float:
         servo = self.mechanism.hardware_for(actuator)
@@ -355,142 +331,3 @@ class Simulation:
                 axis = a.rotation_vector.rotated(math.atan2(pair.axis[1], pair.axis[0]))
                 out[name] = ref + float(d.dot(axis))
         return out
-
-    # --- motion ------------------------------------------------------------------
-
-    def step(self, targets: Mapping[str, float] | None = None) -> None:
-        """Steer every actuator toward ``targets`` (kept from before if omitted) and step once."""
-        if targets is not None:
-            self._targets.update({a: float(v) for a, v in targets.items()})
-        for name, drv in self._drivers:
-            drv.steer(self._targets[name], self.dt)
-        self.space.step(self.dt)
-        self.steps += 1
-        self.time += self.dt
-
-    def drive(self, path: Mapping[str, np.ndarray], record: bool = True, *,
-              close: float | None = None, max_extra: int = 50) -> np.ndarray | None:
-        """Take one step toward each sample of ``path`` (arrays of length S).
-
-        Returns the probe positions after each step, shape ``(S, probes, 2)``,
-        when ``record``. Reachability is the caller's business (see
-        :meth:`move_to`). With ``close`` (a fraction of the size), every
-        sample is held for up to ``max_extra`` more steps until the pairs
-        close to it again (:meth:`constraint_error`): the passive links then
-        follow the path from pose to pose, instead of trailing it where the
-        solver needs more than a step (a stiff loop near a singularity) and
-        being carried onto another branch.
-        """
-        names = [a for a in path if a in self._targets]
-        columns = np.column_stack([np.asarray(path[a], float) for a in names]) if names else None
-        count = 0 if columns is None else len(columns)
-        poses = np.empty((count, len(self._body_list), 3)) if record else None
-        targets, drivers, space, dt = self._targets, self._drivers, self.space, self.dt
-        rows = columns.tolist() if columns is not None else []
-        limit = None if close is None else close * self.scale
-        for i, row in enumerate(rows):  # step() inlined: this loop is the simulation's hot path
-            targets.update(zip(names, row, strict=True))
-            for name, drv in drivers:
-                drv.steer(targets[name], dt)
-            space.step(dt)
-            self.steps += 1
-            self.time += dt
-            extra = 0
-            while limit is not None and extra < max_extra and self.constraint_error() > limit:
-                self.step()
-                extra += 1
-            if poses is not None:
-                poses[i] = self._poses()  # the probes are computed from the poses once, after the loop
-        return None if poses is None else self._readout.positions(poses)
-
-    def step_sizes(self, max_step_deg: float = 1.0, max_step_rel: float = 0.005) -> dict[str, float]:
-        """Largest change per step of each actuator along a path: degrees for R, length for P.
-
-        Servos are asked for at most half their top speed, so that they
-        follow the path (with a lag) instead of cutting across it.
-        """
-        out = {}
-        for a in self.actuators:
-            if self.mechanism.joint(a).kind is JointKind.R:
-                top = 0.5 * self._slew(a) * self.dt
-                out[a] = min(max_step_deg, top) if self.driver == "servo" else max_step_deg
-            else:
-                top = 0.5 * self.scale * self.dt
-                out[a] = min(max_step_rel * self.scale, top) if self.driver == "servo" else max_step_rel * self.scale
-        return out
-
-    def path_to(self, target: Mapping[str, float], **step) -> tuple[dict[str, np.ndarray], Any]:
-        """The straight path from the current targets to ``target`` and its kinematic solution."""
-        unknown = sorted(set(target) - set(self.actuators))
-        if unknown:
-            raise UsageError(f"not an actuator of {self.mechanism.name}: {', '.join(unknown)} "
-                             f"(actuators: {', '.join(self.actuators)})")
-        end = {**self._targets, **{a: float(v) for a, v in target.items()}}
-        for a, v in end.items():
-            if not math.isfinite(v):
-                raise UsageError(f"actuator {a}: value must be a finite number, not {v!r}")
-        path = straight_path(self._targets, end, self.step_sizes(**step))
-        return path, self.plan.solve(path, path=True)
-
-    def move_to(self, target: Mapping[str, float], **step) -> tuple[dict[str, np.ndarray], Any, np.ndarray]:
-        """Drive along the straight path to ``target``, after checking it can be assembled.
-
-        Raises
-        ------
-        UnreachableError
-            When a sample of the path cannot be assembled (or leaves the
-            reference assembly mode); nothing is simulated then.
-
-        Returns
-        -------
-        path, solution, probes
-            The path samples, their kinematic solution and the simulated probe
-            positions after each step.
-        """
-        path, sol = self.path_to(target, **step)
-        bad = np.flatnonzero(~np.asarray(sol.reachable, bool))
-        if bad.size:
-            error = self.plan.failure(sol, int(bad[0]))
-            goal = ", ".join(f"{a}={v:g}" for a, v in target.items())
-            raise UnreachableError(f"cannot drive to {goal} along a straight path in actuator space: "
-                                   f"{error}", loop=error.loop, gap=error.gap)
-        if sol.mode_changes:   # the mechanism would arrive in another mode than the pose solved alone
-            change = sol.mode_changes[0]
-            goal = ", ".join(f"{a}={v:g}" for a, v in target.items())
-            at = ", ".join(f"{a}={float(v[change.sample]):g}" for a, v in path.items())
-            raise UnreachableError(f"cannot drive to {goal} along a straight path in actuator space: loop "
-                                   f"{change.loop} passes a singularity at {at} and goes on in another assembly "
-                                   "mode than the drawing's", loop=change.loop)
-        return path, sol, self.drive(path, close=FOLLOW_TOLERANCE)
-
-    def settle(self, max_steps: int = 2000, tolerance: float = 1e-13, closure: float = SETTLE_CLOSURE) -> int:
-        """Step at the current targets until the mechanism is at rest; return the steps taken.
-
-        The passive links close their remaining error geometrically (fast
-        far from a singularity, slowly near one), so the distance still to
-        go is estimated from two successive motions ``m1``, ``m0`` as
-        ``m1 * r / (1 - r)`` with ``r = m1 / m0``. The mechanism is at rest
-        when that estimate, or the motion itself where it is round-off
-        (``1e-15 * scale``), stays below ``tolerance * scale`` for three
-        steps in a row *and* every pair holds to ``closure * scale``
-        (:meth:`constraint_error`): a model jammed with a pivot pulled
-        apart stands still without being at rest in a pose of the
-        mechanism, and is not settled (``max_steps`` is returned).
-        """
-        limit, floor = tolerance * self.scale, 1e-15 * self.scale
-        gap = closure * self.scale
-        before = self.read()
-        previous = math.inf
-        quiet = 0
-        for count in range(1, max_steps + 1):
-            self.step()
-            now = self.read()
-            motion = float(np.max(np.abs(now - before), initial=0.0))
-            ratio = motion / previous if previous > 0 else 0.0
-            left = motion * ratio / (1.0 - ratio) if ratio < 1.0 else math.inf
-            still = motion <= floor or left <= limit
-            quiet = quiet + 1 if still and self.constraint_error() <= gap else 0
-            before, previous = now, motion
-            if quiet >= 3:
-                return count
-        return max_steps
