@@ -137,3 +137,40 @@ def test_a_drive_from_rest_follows_from_its_first_sample():
     step = np.radians(1.0) * sim.scale                             # how far one step moves a joint at most
     assert dist.max() < 0.05 * step, dist
     assert dist[0] < 0.05 * step
+
+
+def _link_motion(m, sol, ok, link):
+    """Rotation (radians) and translation of ``link``'s body frame at the rows ``ok``, shape (S, 3)."""
+    if link == m.ground:
+        return np.zeros((int(ok.sum()), 3))
+    theta = sol.angles[link][ok]
+    pin = next(j.pin for j in m.joints if j.kind is JointKind.R and link in j.links)
+    p0 = np.asarray(m.pin_position(pin), float)
+    p = np.asarray(sol.joints[pin], float)[ok]
+    c, s = np.cos(theta), np.sin(theta)
+    t = p - np.column_stack([c * p0[0] - s * p0[1], s * p0[0] + c * p0[1]])
+    return np.column_stack([theta * m.size, t])
+
+
+@pytest.mark.parametrize("name", ["klann-walker", "corpus:275"])
+def test_links_that_only_happen_to_move_alike_are_not_one_body(name):
+    """At the reference of the Klann walker the mirrored legs' connecting rods move alike (the
+    crank at a dead centre); a slider-crank drawn at its dead centre has its slider at rest (275).
+    The twists at one pose merge them; the pairs among them alone do not hold them rigid, so they stay apart,
+    and the kinematics indeed moves them relative to each other."""
+    from topo.physics.bodies import _twist_partition, rigid_groups
+
+    m = _mechanism(int(name.split(":")[1])) if name.startswith("corpus:") else load(name)
+    first = [c for c in _twist_partition(m, [link.name for link in m.links], m.ground) if len(c) > 1]
+    assert first  # the first-order test alone is fooled here
+    assert len(set(rigid_groups(m).values())) == len(m.links)
+    plan = assembly_plan(m)
+    a = plan.actuators[0]
+    span = 20.0 if m.joint(a).kind is JointKind.R else 0.05 * m.size
+    sol = plan.solve({a: plan.reference_inputs[a] + np.linspace(-span, span, 9)}, path=True)
+    ok = np.asarray(sol.reachable, bool)
+    assert ok.sum() >= 3
+    for merged in first:
+        motion = {link: _link_motion(m, sol, ok, link) for link in merged}
+        relative = [np.ptp(motion[link] - motion[merged[0]], axis=0).max() for link in merged[1:]]
+        assert min(relative) > 1e-3 * m.size, relative

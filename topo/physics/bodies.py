@@ -103,26 +103,53 @@ def link_shapes(pymunk: Any, body: Any, features: list[np.ndarray], radius: floa
     return [pymunk.Poly(body, [tuple(p) for p in pts])]
 
 
-def rigid_groups(mechanism: Mechanism) -> dict[str, str]:
-    """Each link's rigid group: links that no motion of the mechanism moves relative to each other.
+def _find(root: dict[str, str], x: str) -> str:
+    """The representative of ``x`` in the union-find forest ``root`` (added as its own root if new)."""
+    while root.setdefault(x, x) != x:
+        x = root[x]
+    return x
 
-    The pairs' velocity constraints at the reference pose (actuators free)
-    are written in every moving link's twist ``(t_x, t_y, ω · size)``; links
-    whose twists are equal over the whole null space (to round-off) turn as
-    one body, and are named by the group's first link in file order (the
-    ground's group by the ground). A triangle of three bars, two links
-    joined by two pins, a dyad with both ends on one link: each is one rigid
-    body, at every pose reached continuously, since a rigid structure keeps
-    its shape. Where the reference is singular (a stretched dyad), the
-    structure moves infinitesimally and stays apart.
 
-    >>> from topo.loader import load
-    >>> sorted(set(rigid_groups(load("four-bar")).values())) == sorted(l.name for l in load("four-bar").links)
-    True
+def _pairs_among(mechanism: Mechanism, member: set[str]) -> list[tuple[str, str, str, Any]]:
+    """The pairs that hold the links of ``member`` together: ``(a, b, pin, P pair or None)``.
+
+    The links a pin joins by R pairs all share its point, also those whose
+    pairs run through a link left out (a pin of the ground and two links is
+    written as two pairs with the ground): each such set of members is
+    chained pin-wise, first to every other, in file order. P pairs are
+    kept as they are.
     """
-    links = [link.name for link in mechanism.links]
-    moving = [name for name in links if name != mechanism.ground]
+    order = {link.name: i for i, link in enumerate(mechanism.links)}
+    out: list[tuple[str, str, str, Any]] = []
+    turning: dict[str, list[tuple[str, str]]] = {}
+    for pair in mechanism.joints:
+        if pair.kind is JointKind.R:
+            turning.setdefault(pair.pin, []).append(pair.links)
+        elif pair.links[0] in member and pair.links[1] in member:
+            out.append((pair.links[0], pair.links[1], pair.pin, pair))
+    for pin, pairs in turning.items():
+        root: dict[str, str] = {}
+        for a, b in pairs:
+            root[_find(root, a)] = _find(root, b)
+        sets: dict[str, list[str]] = {}
+        for name in sorted(root, key=order.__getitem__):
+            if name in member:
+                sets.setdefault(_find(root, name), []).append(name)
+        out += [(names[0], other, pin, None) for names in sets.values() for other in names[1:]]
+    return out
+
+
+def _twist_partition(mechanism: Mechanism, links: list[str], fixed: str | None) -> list[list[str]]:
+    """Links of ``links`` whose twists are equal over the null space of the pairs among them.
+
+    The pairs' velocity constraints at the reference pose are written in
+    every link's twist ``(t_x, t_y, ω · size)``; ``fixed`` (the ground, when
+    it is among ``links``) has no twist. Returns the classes in file order.
+    """
+    member = set(links)
+    moving = [name for name in links if name != fixed]
     column = {name: 3 * i for i, name in enumerate(moving)}
+    width = 3 * len(moving)
     size = mechanism.size or 1.0
     rows: list[np.ndarray] = []
 
@@ -132,39 +159,86 @@ def rigid_groups(mechanism: Mechanism) -> dict[str, str]:
             row[0][c], row[0][c + 2] = sign, -sign * at[1] / size
             row[1][c + 1], row[1][c + 2] = sign, sign * at[0] / size
 
-    for pair in mechanism.joints:
-        at = np.asarray(mechanism.pin_position(pair.pin), float)
-        block = [np.zeros(3 * len(moving)), np.zeros(3 * len(moving))]
-        a, b = pair.links
+    for a, b, pin, pair in _pairs_among(mechanism, member):
+        at = np.asarray(mechanism.pin_position(pin), float)
+        block = [np.zeros(width), np.zeros(width)]
         velocity(b, at, 1.0, block)
         velocity(a, at, -1.0, block)
-        if pair.kind is JointKind.R:
+        if pair is None:
             rows += block
         else:
             ux, uy = pair.axis or (1.0, 0.0)
             rows.append(-uy * block[0] + ux * block[1])   # across the slot
-            turn = np.zeros(3 * len(moving))
+            turn = np.zeros(width)
             for link, sign in ((b, 1.0), (a, -1.0)):
                 if link in column:
                     turn[column[link] + 2] = sign
             rows.append(turn)
-    if not moving:
-        return {name: name for name in links}
-    matrix = np.array(rows, float).reshape(-1, 3 * len(moving))
-    if len(matrix):
+    matrix = np.array(rows, float).reshape(-1, width)
+    if len(matrix) and width:
         _, sv, vt = np.linalg.svd(matrix)
         rank = int(np.count_nonzero(sv > 1e-10 * max(float(sv[0]), 1e-300)))
         null = vt[rank:].T
     else:
-        null = np.eye(3 * len(moving))
-    twist = {mechanism.ground: np.zeros((3, null.shape[1]))}
-    twist.update({name: null[column[name]:column[name] + 3] for name in moving})
-    group: dict[str, str] = {}
+        null = np.eye(width)
+    twist = {name: null[column[name]:column[name] + 3] for name in moving}
+    if fixed is not None:
+        twist[fixed] = np.zeros((3, null.shape[1]))
+    classes: list[list[str]] = []
     for name in links:
-        group[name] = next((g for g in dict.fromkeys(group.values())
-                            if np.max(np.abs(twist[g] - twist[name]), initial=0.0) <= 1e-9), name)
-    ground = group[mechanism.ground]
-    return {name: mechanism.ground if g == ground else g for name, g in group.items()}
+        home = next((c for c in classes if np.max(np.abs(twist[c[0]] - twist[name]), initial=0.0) <= 1e-9),
+                    None)
+        if home is None:
+            classes.append([name])
+        else:
+            home.append(name)
+    return classes
+
+
+def rigid_groups(mechanism: Mechanism) -> dict[str, str]:
+    """Each link's rigid group: links that no motion of the mechanism moves relative to each other.
+
+    Links whose twists at the reference pose are equal over every motion the
+    pairs allow (the null space of their velocity constraints, actuators
+    free) are candidates; a candidate group is kept only where the pairs
+    among its own links hold it rigid (the same test on the group alone,
+    every link free, finds one class), and is split by that test otherwise,
+    until every group holds itself together. The first test alone is fooled
+    by a pose where two links happen to move alike (the mirrored legs of a
+    walker at a dead centre of their common crank); the second proves the
+    group rigid at every pose reached continuously, since a structure held
+    rigid by its own pairs keeps its shape. A triangle of three bars, two
+    links joined by two pins, a dyad with both ends on one link, a triad on
+    three ground pivots: each is one body. Links held together only through
+    others (the links of a loop of one R pair and P pairs never turn) stay
+    apart: separate bodies are always a faithful model, one body a faster
+    one where it is sure. Where the reference is singular
+    (a stretched dyad), the structure moves infinitesimally and stays
+    apart. Groups are named by their first link in file order (the ground's
+    by the ground).
+
+    >>> from topo.loader import load
+    >>> sorted(set(rigid_groups(load("four-bar")).values())) == sorted(l.name for l in load("four-bar").links)
+    True
+    >>> len(set(rigid_groups(load("klann-walker")).values())) == len(load("klann-walker").links)
+    True
+    """
+    links = [link.name for link in mechanism.links]
+    ground = mechanism.ground
+    pending = _twist_partition(mechanism, links, ground)
+    group: dict[str, str] = {}
+    while pending:
+        candidate = pending.pop(0)
+        if len(candidate) == 1:
+            group[candidate[0]] = candidate[0]
+            continue
+        parts = _twist_partition(mechanism, candidate, None)
+        if len(parts) > 1:
+            pending += parts
+            continue
+        head = ground if ground in candidate else candidate[0]
+        group.update({name: head for name in candidate})
+    return {name: group[name] for name in links}
 
 
 def link_bodies(pymunk: Any, space: Any, mechanism: Mechanism, groups: Mapping[str, str],
