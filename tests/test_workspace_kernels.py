@@ -22,10 +22,23 @@ numba = pytest.importorskip("numba", reason="numba is not installed (the optiona
 GRIDS = {1: 40_000, 2: 200, 4: 12}
 
 
+@pytest.fixture(scope="session")
+def kernel_cache(request, tmp_path_factory) -> str:
+    """The tests' own cache folder, never the user's: kept in pytest's cache between runs (numba takes
+    10-20 s to compile a large mechanism's kernel; an entry is used only if its text is the generated
+    source, so a change of the generator compiles anew), else one of this session. One per xdist
+    worker: numba's cache files are not written safely by two processes at once."""
+    worker = getattr(request.config, "workerinput", {}).get("workerid", "main")
+    store = getattr(request.config, "cache", None)
+    if store is None:  # -p no:cacheprovider
+        return str(tmp_path_factory.getbasetemp() / "topo-cache")
+    return str(store.mkdir("topo-kernels") / worker)
+
+
 @pytest.fixture(autouse=True)
-def private_cache(tmp_path_factory, monkeypatch):
-    """Kernels compiled by the tests go to a cache folder of the test session, never the user's."""
-    monkeypatch.setenv(cache.ENVIRONMENT, str(tmp_path_factory.getbasetemp() / "topo-cache"))
+def private_cache(kernel_cache, monkeypatch):
+    """Kernels compiled by the tests go to the tests' cache folder (:func:`kernel_cache`)."""
+    monkeypatch.setenv(cache.ENVIRONMENT, kernel_cache)
 
 
 def _same(plan, grid):
