@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import io
+import os
 import shutil
 import subprocess
 from dataclasses import dataclass
@@ -16,11 +17,32 @@ from boards import EmulatorBoard, FirmwareBoard
 from hardware.firmware import __main__ as firmware_cli
 from hardware.firmware.build import BuildError, Sizes, find_core, sizes_of
 from mechanisms import bundled_names
+from topo import cache
 from topo.cli import main
 from topo.loader import load
 from topo.model import Mechanism
 
 BUNDLED = bundled_names()
+
+
+@pytest.fixture(scope="session", autouse=True)
+def topo_cache(request, tmp_path_factory):
+    """topo's cache folder for the whole run, never the user's (``$TOPO_CACHE_DIR``, inherited by
+    the commands tests start), shared by the xdist workers, which take turns at an entry
+    (:func:`topo.cache.locked`). Kept in pytest's cache between runs: numba takes 10-20 s to
+    compile a large mechanism's sweep kernel, and an entry is used only if its text is the
+    generated source, so a changed generator compiles anew. Without pytest's cache, a folder of
+    this run."""
+    store = getattr(request.config, "cache", None)
+    path = str(store.mkdir("topo-cache") if store is not None
+               else tmp_path_factory.getbasetemp().parent / "topo-cache")
+    before = os.environ.get(cache.ENVIRONMENT)
+    os.environ[cache.ENVIRONMENT] = path
+    yield path
+    if before is None:
+        os.environ.pop(cache.ENVIRONMENT, None)
+    else:
+        os.environ[cache.ENVIRONMENT] = before
 
 
 @functools.cache

@@ -1,4 +1,7 @@
-"""The compiled sweep kernel (numba) against the numpy sweep, its cache, and ``--kernel``."""
+"""The compiled sweep kernel (numba) against the numpy sweep, its cache, and ``--kernel``.
+
+Kernels go to the tests' own cache folder (conftest's ``topo_cache``), never the user's.
+"""
 
 from __future__ import annotations
 
@@ -20,25 +23,6 @@ numba = pytest.importorskip("numba", reason="numba is not installed (the optiona
 
 #: Values per actuator: every one- and two-actuator mechanism at about 40 000 samples.
 GRIDS = {1: 40_000, 2: 200, 4: 12}
-
-
-@pytest.fixture(scope="session")
-def kernel_cache(request, tmp_path_factory) -> str:
-    """The tests' own cache folder, never the user's: kept in pytest's cache between runs (numba takes
-    10-20 s to compile a large mechanism's kernel; an entry is used only if its text is the generated
-    source, so a change of the generator compiles anew), else one of this session. One per xdist
-    worker: numba's cache files are not written safely by two processes at once."""
-    worker = getattr(request.config, "workerinput", {}).get("workerid", "main")
-    store = getattr(request.config, "cache", None)
-    if store is None:  # -p no:cacheprovider
-        return str(tmp_path_factory.getbasetemp() / "topo-cache")
-    return str(store.mkdir("topo-kernels") / worker)
-
-
-@pytest.fixture(autouse=True)
-def private_cache(kernel_cache, monkeypatch):
-    """Kernels compiled by the tests go to the tests' cache folder (:func:`kernel_cache`)."""
-    monkeypatch.setenv(cache.ENVIRONMENT, kernel_cache)
 
 
 def _same(plan, grid):
@@ -151,9 +135,10 @@ def test_a_corrupted_cache_entry_is_ignored_and_rewritten():
     expected = compiled.CompiledSweep(plan).run(values)
     entry = _entry(plan)
     assert entry.read_text() == compiled.kernel_source(plan)
-    entry.write_text("import os\nos.remove(__file__)\n")  # not the generated source: never executed
-    for extra in (entry.parent / "__pycache__").iterdir():  # numba's index and machine code, damaged
-        extra.write_bytes(b"\x00garbage")
+    with cache.locked(entry.with_suffix(".lock")):  # as topo takes turns with other processes
+        entry.write_text("import os\nos.remove(__file__)\n")  # not the generated source: never executed
+        for extra in (entry.parent / "__pycache__").glob(f"{entry.stem}.*"):  # numba's index and code
+            extra.write_bytes(b"\x00garbage")
     again = compiled.CompiledSweep(plan)
     assert again.run(values) == expected
     assert entry.read_text() == compiled.kernel_source(plan)
@@ -169,6 +154,24 @@ def test_the_cache_key_changes_with_the_structure():
     compiled.CompiledSweep(longer)
     assert first.is_file() and second.is_file()
     assert _entry(assembly_plan(load("five-bar"))) == first   # the same structure: the same entry
+
+
+def test_processes_take_turns_at_a_cache_entry(tmp_path):
+    """A second process holding an entry's lock keeps this one waiting until it lets go."""
+    import subprocess
+    import sys
+
+    lock, log = tmp_path / "entry.lock", tmp_path / "log"
+    holder = subprocess.Popen(
+        [sys.executable, "-c",
+         "import sys, time; from pathlib import Path; from topo import cache\n"
+         "with cache.locked(Path(sys.argv[1])):\n"
+         "    print('held', flush=True); time.sleep(0.5); Path(sys.argv[2]).write_text('released')\n",
+         str(lock), str(log)], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+    with cache.locked(lock):
+        assert log.read_text() == "released"   # granted only once the holder was done
+    assert holder.wait(timeout=30) == 0
 
 
 def _five_bar_with_longer_cranks() -> str:

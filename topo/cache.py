@@ -28,9 +28,10 @@ import contextlib
 import os
 import stat
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["root", "folder", "write_atomically", "discard", "ENVIRONMENT"]
+__all__ = ["root", "folder", "write_atomically", "discard", "locked", "ENVIRONMENT"]
 
 #: The environment variable naming the cache folder.
 ENVIRONMENT = "TOPO_CACHE_DIR"
@@ -86,3 +87,30 @@ def discard(path: Path) -> None:
     """Remove ``path`` if it is there (a damaged entry; it is written afresh next time)."""
     with contextlib.suppress(OSError):
         path.unlink()
+
+
+@contextlib.contextmanager
+def locked(path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on the file ``path`` (created if missing) for the ``with`` block.
+
+    Processes sharing a cache folder (the workers of one machine) take turns
+    at an entry this way: numba writes its machine code and index as two
+    files, which a second process writing the same entry at once can leave
+    mismatched. Where the platform has no ``fcntl`` (Windows), or the lock
+    file cannot be opened, the block runs unlocked.
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not on POSIX
+        yield
+        return
+    try:
+        handle = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+    except OSError:
+        yield
+        return
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(handle)  # closing the descriptor releases the lock

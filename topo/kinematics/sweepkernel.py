@@ -400,6 +400,7 @@ def _load_kernel(source: str, label: str, shape: tuple[int, int, int]) -> Any:
 
     A damaged entry (its text, or numba's files beside it) is removed and
     written afresh once; should that fail too, the kernel is compiled in memory.
+    Processes sharing the cache take turns at an entry (:func:`topo.cache.locked`).
     """
     import hashlib
 
@@ -411,15 +412,16 @@ def _load_kernel(source: str, label: str, shape: tuple[int, int, int]) -> Any:
     folder = cache.folder("kernels")
     if folder is not None:
         path = folder / f"sweep_{digest}.py"
-        for _ in range(2):
-            try:
-                function = numba.njit(cache=True, **options)(_cached_module(path, source, digest).kernel)
-                _warm_up(function, shape)
-                return function
-            except Exception:  # a damaged entry: remove it with numba's files, and write it afresh
-                cache.discard(path)
-                for stale in (folder / "__pycache__").glob(f"sweep_{digest}.*"):
-                    cache.discard(stale)
+        with cache.locked(folder / f"sweep_{digest}.lock"):  # one process at a time writes an entry
+            for _ in range(2):
+                try:
+                    function = numba.njit(cache=True, **options)(_cached_module(path, source, digest).kernel)
+                    _warm_up(function, shape)
+                    return function
+                except Exception:  # a damaged entry: remove it with numba's files, and write it afresh
+                    cache.discard(path)
+                    for stale in (folder / "__pycache__").glob(f"sweep_{digest}.*"):
+                        cache.discard(stale)
     namespace: dict[str, Any] = {}
     exec(compile(source, f"<topo sweep kernel of {label}>", "exec"), namespace)
     return numba.njit(**options)(namespace["kernel"])
