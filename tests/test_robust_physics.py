@@ -71,7 +71,7 @@ def test_an_under_actuated_mechanism_is_refused():
 PHYSICS = Path(__file__).parent / "data" / "physics"
 
 
-@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s in (188, 1860) else s
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s != 480 else s
                                   for s in (480, 1500, 188, 1100, 1860)])
 def test_generated_mechanisms_near_singularities_agree_with_the_kinematics(seed):
     """The corpus cases whose check failed on correct kinematics (each file says why): rigid

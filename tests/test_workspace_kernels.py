@@ -156,6 +156,7 @@ def test_the_cache_key_changes_with_the_structure():
     assert _entry(assembly_plan(load("five-bar"))) == first   # the same structure: the same entry
 
 
+@pytest.mark.slow
 def test_processes_take_turns_at_a_cache_entry(tmp_path):
     """A second process holding an entry's lock keeps this one waiting until it lets go."""
     import subprocess
