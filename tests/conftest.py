@@ -31,8 +31,8 @@ def topo_cache(request, tmp_path_factory):
     the commands tests start), shared by the xdist workers, which take turns at an entry
     (:func:`topo.cache.locked`). Kept in pytest's cache between runs: numba takes 10-20 s to
     compile a large mechanism's sweep kernel, and an entry is used only if its text is the
-    generated source, so a changed generator compiles anew. Without pytest's cache, a folder of
-    this run."""
+    generated source, so a changed generator compiles anew. Without pytest's cache
+    (``-p no:cacheprovider``), a folder beside pytest's temporary folders."""
     store = getattr(request.config, "cache", None)
     path = str(store.mkdir("topo-cache") if store is not None
                else tmp_path_factory.getbasetemp().parent / "topo-cache")

@@ -103,39 +103,24 @@ def link_shapes(pymunk: Any, body: Any, features: list[np.ndarray], radius: floa
     return [pymunk.Poly(body, [tuple(p) for p in pts])]
 
 
-def _find(root: dict[str, str], x: str) -> str:
-    """The representative of ``x`` in the union-find forest ``root`` (added as its own root if new)."""
-    while root.setdefault(x, x) != x:
-        x = root[x]
-    return x
-
-
 def _pairs_among(mechanism: Mechanism, member: set[str]) -> list[tuple[str, str, str, Any]]:
     """The pairs that hold the links of ``member`` together: ``(a, b, pin, P pair or None)``.
 
-    The links a pin joins by R pairs all share its point, also those whose
+    The links an R pin passes through all share its point, also where their
     pairs run through a link left out (a pin of the ground and two links is
-    written as two pairs with the ground): each such set of members is
-    chained pin-wise, first to every other, in file order. P pairs are
-    kept as they are.
+    written as two pairs with the ground): the members on each pin are
+    chained, first to every other. A P pair joins its two links alone.
     """
-    order = {link.name: i for i, link in enumerate(mechanism.links)}
     out: list[tuple[str, str, str, Any]] = []
-    turning: dict[str, list[tuple[str, str]]] = {}
+    pins: set[str] = set()
     for pair in mechanism.joints:
-        if pair.kind is JointKind.R:
-            turning.setdefault(pair.pin, []).append(pair.links)
-        elif pair.links[0] in member and pair.links[1] in member:
-            out.append((pair.links[0], pair.links[1], pair.pin, pair))
-    for pin, pairs in turning.items():
-        root: dict[str, str] = {}
-        for a, b in pairs:
-            root[_find(root, a)] = _find(root, b)
-        sets: dict[str, list[str]] = {}
-        for name in sorted(root, key=order.__getitem__):
-            if name in member:
-                sets.setdefault(_find(root, name), []).append(name)
-        out += [(names[0], other, pin, None) for names in sets.values() for other in names[1:]]
+        if pair.kind is JointKind.P:
+            if pair.links[0] in member and pair.links[1] in member:
+                out.append((pair.links[0], pair.links[1], pair.pin, pair))
+        elif pair.pin not in pins:
+            pins.add(pair.pin)
+            names = [link for link in mechanism.pin_links(pair.pin) if link in member]
+            out += [(names[0], other, pair.pin, None) for other in names[1:]]
     return out
 
 
